@@ -1,5 +1,6 @@
 pub mod allocation;
 pub mod dp;
+pub mod observer;
 pub mod params;
 pub mod pid;
 pub mod process;
