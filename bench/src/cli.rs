@@ -40,10 +40,14 @@ pub enum BenchCmd {
         #[arg(long)]
         pin: bool,
     },
-    /// Controller cycle compute time per allocator and heap allocations per cycle.
+    /// Controller cycle compute time per allocator, each estimator's update, and heap
+    /// allocations per cycle.
     Controller {
         #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
         vessel: PathBuf,
+        /// Plant file naming the BEM database (the estimators' M = M_RB + A(0)).
+        #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
+        plant_config: PathBuf,
         #[arg(long, default_value_t = 20_000)]
         cycles: u64,
     },
@@ -102,8 +106,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             let r = ipc_latency::measure(rounds, pin)?;
             emit(&args.json, ipc_latency::table(&r), &r)
         }
-        BenchCmd::Controller { vessel, cycles } => {
-            let r = controller_cost::measure(&vessel, cycles)?;
+        BenchCmd::Controller {
+            vessel,
+            plant_config,
+            cycles,
+        } => {
+            let r = controller_cost::measure(&vessel, &plant_config, cycles)?;
             emit(&args.json, controller_cost::table(&r), &r)
         }
         BenchCmd::Plant {

@@ -1,12 +1,14 @@
-//! `bench controller`: the controller's cycle compute time (reference filter + PID + allocation)
-//! per allocator, in closed loop with the plant library's simple 3-DOF model under a slowly
-//! rotating environment force, and the heap allocations per cycle.
+//! `bench controller`: the controller's cycle compute time (estimator + reference filter + PID +
+//! allocation) per allocator, in closed loop with the plant library's simple 3-DOF model under a
+//! slowly rotating environment force, the cost of each estimator's update alone, and the heap
+//! allocations per cycle.
 
 use std::path::Path;
 use std::time::Instant;
 
 use controller::allocation::{AllocatorKind, ThrusterGeometry};
 use controller::dp::DpController;
+use controller::observer::{EstimatorKind, ObserverSettings, StateEstimator};
 use controller::params::{ControllerParams, ParamInput};
 use hdrhistogram::Histogram;
 use plant_sim::lowfreq::LowFrequencyModel;
@@ -21,6 +23,7 @@ use crate::report::Distribution;
 
 #[derive(Debug, Serialize)]
 pub struct ControllerCost {
+    /// The allocator, or `estimator <name>` for an estimator's update alone.
     pub allocator: String,
     pub cycles: u64,
     pub compute_us: Distribution,
@@ -31,19 +34,24 @@ pub struct ControllerCost {
     pub allocation_counting: bool,
 }
 
-pub fn measure(vessel_file: &Path, cycles: u64) -> anyhow::Result<Vec<ControllerCost>> {
+pub fn measure(
+    vessel_file: &Path,
+    plant_file: &Path,
+    cycles: u64,
+) -> anyhow::Result<Vec<ControllerCost>> {
     let vessel = VesselConfig::load(vessel_file)?;
     let geometry = ThrusterGeometry::from_vessel(&vessel)?;
+    let model = controller::process::observer_model(&vessel, plant_file)?;
     let counting = alloc_counter::installed();
     let mut results = Vec::new();
+    for kind in EstimatorKind::ALL {
+        results.push(estimator_cost(kind, model, cycles, counting)?);
+    }
     for kind in AllocatorKind::ALL {
         let h = 0.1;
-        let mut dp = DpController::new(
-            geometry.clone(),
-            ControllerParams::defaults(&geometry),
-            h,
-            true,
-        )?;
+        let mut params = ControllerParams::defaults(&geometry);
+        params.estimator = EstimatorKind::Passive;
+        let mut dp = DpController::new(geometry.clone(), params, h, true, model)?;
         dp.set_param("algorithm.allocator", ParamInput::Text(kind.name()))
             .map_err(|e| anyhow::anyhow!("{e}"))?;
         let mut model = LowFrequencyModel::new(&vessel);
@@ -97,9 +105,58 @@ pub fn measure(vessel_file: &Path, cycles: u64) -> anyhow::Result<Vec<Controller
     Ok(results)
 }
 
+/// One estimator's update alone, on a pose with wave-frequency motion and a slow drift.
+fn estimator_cost(
+    kind: EstimatorKind,
+    model: controller::observer::ObserverModel,
+    cycles: u64,
+    counting: bool,
+) -> anyhow::Result<ControllerCost> {
+    let settings = ObserverSettings::defaults();
+    let mut est = StateEstimator::new(model, &settings);
+    let mut hist = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3)?;
+    let (mut allocs, mut bytes, mut max_allocs) = (0u64, 0u64, 0u64);
+    let warmup = 200;
+    let h = 0.1;
+    let mut sink = 0.0;
+    for k in 0..(cycles + warmup) {
+        let t = k as f64 * h;
+        let y = [
+            0.3 * (0.78 * t).sin() + 1e-3 * t,
+            0.2 * (0.8 * t + 1.0).cos(),
+            0.01 * (0.75 * t).sin(),
+        ];
+        let (a0, b0) = alloc_counter::counts();
+        let start = Instant::now();
+        let e = est.update(kind, h, Some(&y), [1e4, -2e4, 1e5], &settings);
+        let ns = start.elapsed().as_nanos() as u64;
+        let (a1, b1) = alloc_counter::counts();
+        sink += e.eta[0];
+        if k >= warmup {
+            hist.saturating_record(ns.max(1));
+            allocs += a1 - a0;
+            bytes += b1 - b0;
+            max_allocs = max_allocs.max(a1 - a0);
+        }
+    }
+    std::hint::black_box(sink);
+    let n = cycles.max(1) as f64;
+    Ok(ControllerCost {
+        allocator: format!("estimator {}", kind.name()),
+        cycles,
+        compute_us: Distribution::from_ns(&hist),
+        mean_qp_iterations: 0.0,
+        allocations_per_cycle_mean: allocs as f64 / n,
+        allocations_per_cycle_max: max_allocs,
+        bytes_per_cycle_mean: bytes as f64 / n,
+        allocation_counting: counting,
+    })
+}
+
 pub fn table(results: &[ControllerCost]) -> String {
-    let mut s =
-        String::from("controller cycle (reference filter + PID + allocation), closed loop, µs\n");
+    let mut s = String::from(
+        "controller cycle (passive estimator + reference filter + PID + allocation), closed loop, and each estimator's update alone, µs\n",
+    );
     s += &format!(
         "{:<16} {:>8} {:>8} {:>8} {:>8} {:>9} {:>12} {:>12}\n",
         "allocator", "p50", "p99", "p99.9", "max", "QP iter", "allocs/cyc", "max allocs"

@@ -10,7 +10,8 @@ use std::path::Path;
 use anyhow::{bail, Context};
 use shared_types::ipc::Stamped;
 use shared_types::{
-    ControllerTelemetry, EnvironmentTruth, Setpoint, ThrustCommand, ThrusterFeedback, VesselState,
+    ControllerTelemetry, EnvironmentTruth, Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback,
+    VesselState,
 };
 
 /// A message type that can be recorded: plain numbers only, no padding (checked in tests), so
@@ -34,6 +35,7 @@ recordable!(
     ThrusterFeedback => "thruster_feedback",
     Setpoint => "setpoint",
     ControllerTelemetry => "controller_telemetry",
+    StateEstimate => "state_estimate",
     EnvironmentTruth => "environment_truth"
 );
 
@@ -116,6 +118,7 @@ pub struct Recording {
     pub feedback: Vec<ThrusterFeedback>,
     pub setpoints: Vec<Setpoint>,
     pub telemetry: Vec<ControllerTelemetry>,
+    pub estimates: Vec<StateEstimate>,
     pub environment: Vec<EnvironmentTruth>,
     /// Missing sequence numbers, by topic (message headers' own numbering).
     pub sequence_gaps: BTreeMap<String, u64>,
@@ -154,6 +157,7 @@ impl Recording {
                 "thruster_feedback" => push(&mut r.feedback, &m.data, topic)?,
                 "setpoint" => push(&mut r.setpoints, &m.data, topic)?,
                 "controller_telemetry" => push(&mut r.telemetry, &m.data, topic)?,
+                "state_estimate" => push(&mut r.estimates, &m.data, topic)?,
                 "environment_truth" => push(&mut r.environment, &m.data, topic)?,
                 other => bail!("{}: unknown topic `{other}`", path.display()),
             }
@@ -166,6 +170,10 @@ impl Recording {
             .insert("controller_telemetry".into(), gaps(&r.telemetry));
         r.sequence_gaps
             .insert("thruster_feedback".into(), gaps(&r.feedback));
+        if !r.estimates.is_empty() {
+            r.sequence_gaps
+                .insert("state_estimate".into(), gaps(&r.estimates));
+        }
         r.sequence_gaps
             .insert("environment_truth".into(), gaps(&r.environment));
         Ok(r)
@@ -190,7 +198,11 @@ mod tests {
         assert_eq!(std::mem::size_of::<EnvironmentTruth>(), 24 + 7 * 8 + 4 * 48);
         assert_eq!(
             std::mem::size_of::<ControllerTelemetry>(),
-            24 + 8 + 5 * 24 + 8 + 3 * 8 + 16 + 8 + 24 + 8 + 8
+            24 + 8 + 5 * 24 + 8 + 3 * 8 + 16 + 8 + 24 + 8 + 8 + 8
+        );
+        assert_eq!(
+            std::mem::size_of::<StateEstimate>(),
+            24 + 8 + 5 * 24 + 8 + 24 + 8
         );
     }
 

@@ -8,6 +8,7 @@ use std::path::Path;
 use anyhow::Context;
 use controller::allocation::ThrusterGeometry;
 use controller::dp::DpController;
+use controller::observer::ObserverModel;
 use controller::params::{ControllerParams, ParamInput, ParamTable};
 use plant_sim::config::PlantConfig;
 use plant_sim::hydro::HydroDatabase;
@@ -23,6 +24,7 @@ pub struct Models {
     pub plant: PlantConfig,
     pub hydro: HydroDatabase,
     pub params: ControllerParams,
+    pub observer: ObserverModel,
 }
 
 impl Models {
@@ -39,11 +41,13 @@ impl Models {
         if let Some(f) = controller_params {
             ParamTable::new(&g).load_file(&mut params, f)?;
         }
+        let observer = ObserverModel::from_database(&vessel, &hydro).map_err(anyhow::Error::msg)?;
         Ok(Self {
             vessel,
             plant,
             hydro,
             params,
+            observer,
         })
     }
 }
@@ -55,7 +59,7 @@ pub const PLANT_STEP_S: f64 = 0.05;
 /// Stamps like a publisher: sequence per topic and a host time (here: vessel time, so a
 /// recording is reproducible).
 struct Stamp {
-    seq: [u64; 6],
+    seq: [u64; 7],
 }
 
 impl Stamp {
@@ -71,7 +75,13 @@ impl Stamp {
 /// Runs `scenario`, recording into `recording`. Returns the number of controller cycles.
 pub fn run(models: &Models, scenario: &Scenario, recording: &Path) -> anyhow::Result<u64> {
     let g = ThrusterGeometry::from_vessel(&models.vessel)?;
-    let mut dp = DpController::new(g, models.params.clone(), CONTROLLER_STEP_S, true)?;
+    let mut dp = DpController::new(
+        g,
+        models.params.clone(),
+        CONTROLLER_STEP_S,
+        true,
+        models.observer,
+    )?;
     for (name, value) in &scenario.controller {
         let input = match value {
             toml::Value::Float(f) => ParamInput::Number(*f),
@@ -94,7 +104,7 @@ pub fn run(models: &Models, scenario: &Scenario, recording: &Path) -> anyhow::Re
         PLANT_STEP_S,
     )?;
     let mut rec = Recorder::create(recording)?;
-    let mut stamp = Stamp { seq: [0; 6] };
+    let mut stamp = Stamp { seq: [0; 7] };
     let substeps = (CONTROLLER_STEP_S / PLANT_STEP_S).round() as usize;
     let cycles = (scenario.duration_s / CONTROLLER_STEP_S).round() as u64;
     let mut current_setpoint: Option<usize> = None;
@@ -117,8 +127,10 @@ pub fn run(models: &Models, scenario: &Scenario, recording: &Path) -> anyhow::Re
         let mut out = dp.step(Some(&state), state.header.host_time_ns);
         stamp.apply(1, &mut out.command, t);
         stamp.apply(4, &mut out.telemetry, t);
+        stamp.apply(6, &mut out.estimate, t);
         rec.record(&out.command)?;
         rec.record(&out.telemetry)?;
+        rec.record(&out.estimate)?;
         plant.command(&out.command);
         for _ in 0..substeps {
             plant.step();
@@ -126,6 +138,7 @@ pub fn run(models: &Models, scenario: &Scenario, recording: &Path) -> anyhow::Re
         let mut fb = plant.feedback();
         stamp.apply(2, &mut fb, plant.vessel_time_s());
         rec.record(&fb)?;
+        dp.apply_feedback(&fb);
         let mut env = plant.truth();
         stamp.apply(5, &mut env, plant.vessel_time_s());
         rec.record(&env)?;

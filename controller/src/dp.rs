@@ -1,28 +1,35 @@
-//! The DP pipeline of one controller cycle: reference filter → motion controller → thrust
-//! allocation, with the stale-input policy around it. No I/O: the process feeds it the newest
-//! state and setpoint and publishes what it returns, and test campaigns call it in-process,
-//! so there is exactly one copy of the algorithm.
+//! The DP pipeline of one controller cycle: state estimator → reference filter → motion
+//! controller → thrust allocation, with the stale-input policy around it. No I/O: the process
+//! feeds it the newest state, setpoint and thruster feedback and publishes what it returns, and
+//! test campaigns call it in-process, so there is exactly one copy of the algorithm.
+//!
+//! Estimation ([`crate::observer`]): with an estimator, P acts on the LF pose η̂, D on ν̂ minus
+//! the reference velocity, and the estimated bias is fed forward as the integral action; with
+//! `none`, the PID sees the measurement (the seed paper's loop).
 //!
 //! Stale input (design §4): a state older than `stale.after_s` (by its host timestamp), flagged
-//! stale, invalid, or with a non-finite pose is not used. The last command is then held for
-//! `stale.hold_s`, thrust ramps to zero over `stale.ramp_down_s`, and the latched alarm
-//! [`alarm::POSITION_REFERENCE_LOST`] is raised. When good states return, the reference filter
-//! restarts from the measured pose and the integrator from zero.
+//! stale, invalid, or with a non-finite pose is not used. With an estimator the controller then
+//! regulates on its prediction for `stale.dead_reckoning_s` (dead reckoning); then the last
+//! command is held for `stale.hold_s`, thrust ramps to zero over `stale.ramp_down_s`, and the
+//! latched alarm [`alarm::POSITION_REFERENCE_LOST`] is raised. A dropout that ends during dead
+//! reckoning or the hold keeps the integrator, the reference and the estimate; after a ramp the
+//! reference and the estimator restart from the measured pose and the integrator from zero.
 
-use shared_types::frames::wrap_to_pi;
+use shared_types::frames::{ned_to_body_planar, wrap_to_pi};
 use shared_types::time::age_s;
 use shared_types::{
-    command_flags, validity, ControllerTelemetry, Setpoint, SetpointMode, ThrustCommand,
-    VesselState,
+    command_flags, validity, ControllerTelemetry, InputState, Setpoint, SetpointMode,
+    StateEstimate, ThrustCommand, ThrusterFeedback, VesselState,
 };
 
 use crate::allocation::{
     Actuation, AllocationOutcome, AllocationSetupError, AllocationStatus, Allocator,
     ThrusterGeometry,
 };
+use crate::observer::{Estimate, EstimatorKind, ObserverModel, StateEstimator};
 use crate::params::{ControllerParams, ParamInput, ParamTable, Reason, ReferenceFilterKind};
 use crate::pid::{body_error, Pid};
-use crate::reference::ReferenceFilter;
+use crate::reference::{ReferenceDof, ReferenceFilter};
 
 /// Latched alarm bits in [`ControllerTelemetry::alarms`].
 pub mod alarm {
@@ -34,12 +41,20 @@ pub mod alarm {
     pub const BAD_SETPOINT: u32 = 1 << 2;
 }
 
+/// Fraction of the thrust capacity in a DOF that the reference filter may ask for to
+/// accelerate the vessel; the rest is left for the environment and for correcting errors.
+pub const REFERENCE_THRUST_FRACTION: f64 = 0.5;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Input {
     /// No usable state yet since start-up.
     NeverHad,
     Fresh,
-    /// Stale for `cycles`; holding the last command.
+    /// Stale for `cycles`; regulating on the estimator's prediction.
+    DeadReckoning {
+        cycles: u64,
+    },
+    /// Stale for `cycles` of the hold; holding the last command.
     Holding {
         cycles: u64,
     },
@@ -57,6 +72,7 @@ enum Input {
 pub struct CycleOutput {
     pub command: ThrustCommand,
     pub telemetry: ControllerTelemetry,
+    pub estimate: StateEstimate,
 }
 
 pub struct DpController {
@@ -80,6 +96,15 @@ pub struct DpController {
     rejected_setpoints: u64,
     /// Start the reference filter from the measured pose at the next fresh state.
     restart_reference: bool,
+    estimator: StateEstimator,
+    estimate: Estimate,
+    /// Thrust the thrusters deliver by the lag model ({b} force computed from it), and the
+    /// newest thruster feedback with its host time.
+    delivered: Actuation,
+    feedback: Option<(Actuation, u64)>,
+    force_input: [f64; 3],
+    /// Thrust capacity per DOF (N, N, N·m) in pure X, Y and N, from the allocator.
+    capacity: [f64; 3],
 }
 
 /// Flags a state must have to be used.
@@ -89,15 +114,20 @@ impl DpController {
     /// A controller stepping `h_s` of vessel time per cycle. With `hold_position_on_start`, the
     /// first measured pose becomes the setpoint until the operator gives one; otherwise the
     /// controller starts in standby.
+    /// `model` is the vessel's low-frequency model for the estimators and for checking the
+    /// reference filter's limits against the thrust capacity.
     pub fn new(
         thrusters: Vec<ThrusterGeometry>,
         params: ControllerParams,
         h_s: f64,
         hold_position_on_start: bool,
+        model: ObserverModel,
     ) -> Result<Self, AllocationSetupError> {
         let table = ParamTable::new(&thrusters);
+        let capacity = Allocator::new(thrusters.clone())?.capacity(&params.allocation);
         let allocator = Allocator::new(thrusters)?;
         let command = *allocator.actuation();
+        let estimator = StateEstimator::new(model, &params.observer);
         Ok(Self {
             h_s,
             table,
@@ -121,7 +151,72 @@ impl DpController {
             cycle: 0,
             rejected_setpoints: 0,
             restart_reference: true,
+            estimator,
+            estimate: Estimate::default(),
+            delivered: command,
+            feedback: None,
+            force_input: [0.0; 3],
+            capacity,
         })
+    }
+
+    /// Thrust capacity per DOF in pure X (N), Y (N) and N (N·m), as the allocator finds it.
+    pub fn capacity(&self) -> [f64; 3] {
+        self.capacity
+    }
+
+    /// The newest thruster feedback (what the thrusters really deliver). While it is fresh
+    /// and `observer.force_input` is `feedback`, it is the estimator's force input.
+    pub fn apply_feedback(&mut self, fb: &ThrusterFeedback) {
+        let n = (fb.thruster_count as usize).min(self.delivered.count);
+        let mut a = self.delivered;
+        for i in 0..n {
+            a.thrust_n[i] = fb.thrust_n[i];
+            a.azimuth_rad[i] = fb.azimuth_rad[i];
+        }
+        if n == self.delivered.count && a.is_finite() {
+            self.feedback = Some((a, fb.header.host_time_ns));
+        }
+    }
+
+    /// The reference filter's limits with the acceleration capped so that M·a stays within
+    /// [`REFERENCE_THRUST_FRACTION`] of the thrust capacity (x and y share the weaker of surge
+    /// and sway, since the filter works in {n} and the heading can be anything).
+    fn reference_limits(&self) -> [ReferenceDof; 3] {
+        let m = self.estimator.model().inertia;
+        let c = self.capacity;
+        let planar = (REFERENCE_THRUST_FRACTION * c[0] / m[0]).min(REFERENCE_THRUST_FRACTION * c[1] / m[1]);
+        let yaw = REFERENCE_THRUST_FRACTION * c[2] / m[2];
+        let mut r = self.params.reference;
+        for (k, cap) in [planar, planar, yaw].into_iter().enumerate() {
+            r[k].max_acceleration = r[k].max_acceleration.min(cap);
+        }
+        r
+    }
+
+    /// Advances the thrust lag model by one cycle and returns the {b} force the estimator
+    /// should use: the fresh feedback, or the command through the lag.
+    fn force_input(&mut self, now_ns: u64) -> [f64; 3] {
+        let h = self.h_s;
+        let thrusters = self.allocator.thrusters();
+        for (i, t) in thrusters.iter().enumerate() {
+            let a = if t.time_constant_s > 0.0 {
+                (h / t.time_constant_s).min(1.0)
+            } else {
+                1.0
+            };
+            self.delivered.thrust_n[i] += a * (self.command.thrust_n[i] - self.delivered.thrust_n[i]);
+            self.delivered.azimuth_rad[i] = self.command.azimuth_rad[i];
+        }
+        let use_feedback = self.params.control.feedback_force_input
+            && self
+                .feedback
+                .is_some_and(|(_, t)| age_s(t, now_ns) <= self.params.stale.stale_after_s);
+        let source = match (&self.feedback, use_feedback) {
+            (Some((a, _)), true) => *a,
+            _ => self.delivered,
+        };
+        source.force(thrusters)
     }
 
     pub fn params(&self) -> &ControllerParams {
@@ -198,61 +293,58 @@ impl DpController {
             s.is_usable(NEEDED)
                 && age_s(s.header.host_time_ns, now_ns) <= self.params.stale.stale_after_s
         });
+        let kind = self.params.estimator;
+        let tau_in = self.force_input(now_ns);
+        self.force_input = tau_in;
         let mut flags = 0;
         let mut outcome = None;
         match fresh {
             Some(s) => {
                 let eta = [s.eta[0], s.eta[1], s.eta[5]];
-                if self.input != Input::Fresh {
-                    // Start-up or reference regained: continue from the command in force.
+                // A long loss (past the hold) restarts everything at the measurement; a short
+                // one keeps the integral, the reference and the estimate.
+                let long_loss = matches!(
+                    self.input,
+                    Input::NeverHad | Input::Ramping { .. } | Input::Stopped
+                );
+                if long_loss {
                     self.restart_reference = true;
                     self.pid.reset();
                     self.allocator.set_actuation(self.command);
+                    self.estimator.reset(&eta, &self.params.observer);
                     if self.input == Input::NeverHad
                         && self.hold_position_on_start
                         && !self.setpoint_given
                     {
                         self.setpoint = eta;
                     }
+                } else if self.input != Input::Fresh {
+                    self.pid.restart_derivative();
+                    self.allocator.set_actuation(self.command);
                 }
                 self.input = Input::Fresh;
+                self.estimate =
+                    self.estimator
+                        .update(kind, h, Some(&eta), tau_in, &self.params.observer);
                 if self.restart_reference {
                     self.reference.reset(eta);
                     self.restart_reference = false;
                 }
-                match self.mode {
-                    SetpointMode::Standby => {
-                        self.reference.reset(eta);
-                        self.pid.reset();
-                        self.command.thrust_n = [0.0; shared_types::MAX_THRUSTERS];
-                        self.allocator.set_actuation(self.command);
-                    }
-                    SetpointMode::PositionHold => {
-                        match self.params.reference_filter {
-                            ReferenceFilterKind::ThirdOrder => {
-                                self.reference
-                                    .step(h, self.setpoint, &self.params.reference)
-                            }
-                            ReferenceFilterKind::Off => self.reference.reset(self.setpoint),
-                        }
-                        let error = body_error(eta, self.reference.position);
-                        let saturated = self.saturated_dofs();
-                        let tau = self.pid.step(h, error, &self.params.pid, saturated);
-                        let o = self.allocator.allocate(
-                            self.params.allocator,
-                            tau,
-                            h,
-                            &self.params.allocation,
-                        );
-                        self.command = *self.allocator.actuation();
-                        outcome = Some((tau, o));
-                    }
-                }
+                outcome = self.regulate(eta);
             }
             None => {
+                let dr_cycles = (self.params.stale.dead_reckoning_s / h).round() as u64;
+                let can_reckon = kind != EstimatorKind::None && self.estimator.is_initialised();
                 self.input = match self.input {
                     Input::NeverHad => Input::NeverHad,
+                    Input::Fresh if can_reckon && dr_cycles > 0 => {
+                        Input::DeadReckoning { cycles: 1 }
+                    }
                     Input::Fresh => Input::Holding { cycles: 1 },
+                    Input::DeadReckoning { cycles } if cycles < dr_cycles && can_reckon => {
+                        Input::DeadReckoning { cycles: cycles + 1 }
+                    }
+                    Input::DeadReckoning { .. } => Input::Holding { cycles: 1 },
                     Input::Holding { cycles } if (cycles as f64) * h < self.params.stale.hold_s => {
                         Input::Holding { cycles: cycles + 1 }
                     }
@@ -269,7 +361,17 @@ impl DpController {
                     },
                     Input::Stopped => Input::Stopped,
                 };
+                if self.input != Input::NeverHad && self.estimator.is_initialised() {
+                    // Keep predicting, so a short dropout resumes from a current estimate.
+                    self.estimate =
+                        self.estimator
+                            .update(kind, h, None, tau_in, &self.params.observer);
+                }
                 match self.input {
+                    Input::DeadReckoning { .. } => {
+                        flags |= command_flags::DEAD_RECKONING;
+                        outcome = self.regulate(self.estimate.eta);
+                    }
                     Input::Holding { .. } => flags |= command_flags::HOLDING,
                     Input::Ramping { cycles, from } => {
                         let ramp = self.params.stale.ramp_down_s;
@@ -304,6 +406,63 @@ impl DpController {
         }
         self.last_outcome = outcome.map(|(_, o)| o);
         self.output(state, fresh.is_some(), flags, outcome, now_ns)
+    }
+
+    /// Reference, motion control and allocation for one cycle at the pose `measured`
+    /// (the measurement, or the prediction while dead reckoning).
+    fn regulate(&mut self, measured: [f64; 3]) -> Option<([f64; 3], AllocationOutcome)> {
+        let h = self.h_s;
+        match self.mode {
+            SetpointMode::Standby => {
+                self.reference.reset(measured);
+                self.pid.reset();
+                self.command.thrust_n = [0.0; shared_types::MAX_THRUSTERS];
+                self.allocator.set_actuation(self.command);
+                None
+            }
+            SetpointMode::PositionHold => {
+                match self.params.reference_filter {
+                    ReferenceFilterKind::ThirdOrder => {
+                        let limits = self.reference_limits();
+                        self.reference.step(h, self.setpoint, &limits)
+                    }
+                    ReferenceFilterKind::Off => self.reference.reset(self.setpoint),
+                }
+                let saturated = self.saturated_dofs();
+                let mut tau = if self.params.estimator == EstimatorKind::None {
+                    let error = body_error(measured, self.reference.position);
+                    self.pid.step(h, error, None, &self.params.pid, saturated)
+                } else {
+                    let e = &self.estimate;
+                    let psi = e.eta[2];
+                    let error = body_error(e.eta, self.reference.position);
+                    let v = self.reference.velocity;
+                    let (ur, vr) = ned_to_body_planar(psi, v[0], v[1]);
+                    let rate = [e.nu[0] - ur, e.nu[1] - vr, e.nu[2] - v[2]];
+                    let mut tau = self.pid.step(h, error, Some(rate), &self.params.pid, saturated);
+                    let (bx, by) = ned_to_body_planar(psi, e.bias[0], e.bias[1]);
+                    let ff = self.params.control.bias_feedforward;
+                    tau[0] -= ff * bx;
+                    tau[1] -= ff * by;
+                    tau[2] -= ff * e.bias[2];
+                    tau
+                };
+                for t in tau.iter_mut() {
+                    if !t.is_finite() {
+                        *t = f64::NAN; // the allocator counts it and holds
+                    }
+                }
+                let o = self.allocator.allocate(
+                    self.params.allocator,
+                    tau,
+                    h,
+                    &self.params.allocation,
+                );
+                tau = if tau.iter().all(|t| t.is_finite()) { tau } else { o.achieved };
+                self.command = *self.allocator.actuation();
+                Some((tau, o))
+            }
+        }
     }
 
     /// DOFs where the allocator could not deliver last cycle's demand (anti-windup).
@@ -361,6 +520,8 @@ impl DpController {
                 .map(|s| age_s(s.header.host_time_ns, now_ns))
                 .unwrap_or(f64::INFINITY),
             state_fresh: fresh as u32,
+            estimator: self.params.estimator as u32,
+            input_state: self.input_state() as u32,
             ..Default::default()
         };
         t.header.vessel_time_s = vessel_time_s;
@@ -376,9 +537,37 @@ impl DpController {
                 t.allocation_status = AllocationStatus::Held as u32;
             }
         }
+        let e = &self.estimate;
+        let mut estimate = StateEstimate {
+            cycle: self.cycle,
+            eta: e.eta,
+            nu: e.nu,
+            bias: e.bias,
+            wave: e.wave,
+            innovation: e.innovation,
+            wave_omega_rad_s: e.wave_omega_rad_s,
+            force_input: self.force_input,
+            estimator: self.params.estimator as u32,
+            input_state: self.input_state() as u32,
+            ..Default::default()
+        };
+        estimate.header.vessel_time_s = vessel_time_s;
         CycleOutput {
             command,
             telemetry: t,
+            estimate,
+        }
+    }
+
+    /// What this cycle regulated on, for telemetry.
+    pub fn input_state(&self) -> InputState {
+        match self.input {
+            Input::NeverHad => InputState::NoState,
+            Input::Fresh => InputState::Measured,
+            Input::DeadReckoning { .. } => InputState::DeadReckoning,
+            Input::Holding { .. } => InputState::Holding,
+            Input::Ramping { .. } => InputState::RampingDown,
+            Input::Stopped => InputState::Stopped,
         }
     }
 }

@@ -13,6 +13,7 @@ use std::path::Path;
 use shared_types::config::ConfigError;
 
 use crate::allocation::{AllocationSettings, AllocatorKind, ThrusterGeometry};
+use crate::observer::{EstimatorKind, ObserverSettings};
 use crate::pid::PidGains;
 use crate::reference::ReferenceDof;
 
@@ -40,6 +41,19 @@ pub struct StaleSettings {
     pub hold_s: f64,
     /// Vessel seconds over which thrust then ramps to zero.
     pub ramp_down_s: f64,
+    /// Vessel seconds the controller regulates on the estimator's prediction once the state is
+    /// stale, before the hold (needs an estimator other than `none`).
+    pub dead_reckoning_s: f64,
+}
+
+/// How the motion controller uses the estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlSettings {
+    /// Fraction of the estimated bias fed forward as the integral action (0 = off).
+    pub bias_feedforward: f64,
+    /// The estimator's force input is the thrusters' feedback while it is fresh (else the
+    /// command through the thrusters' lag).
+    pub feedback_force_input: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -48,6 +62,9 @@ pub struct ControllerParams {
     pub pid: [PidGains; 3],
     pub allocation: AllocationSettings,
     pub stale: StaleSettings,
+    pub observer: ObserverSettings,
+    pub control: ControlSettings,
+    pub estimator: EstimatorKind,
     pub reference_filter: ReferenceFilterKind,
     pub motion_controller: MotionControllerKind,
     pub allocator: AllocatorKind,
@@ -96,7 +113,14 @@ impl ControllerParams {
                 stale_after_s: 0.5,
                 hold_s: 2.0,
                 ramp_down_s: 10.0,
+                dead_reckoning_s: 0.0,
             },
+            observer: ObserverSettings::defaults(),
+            control: ControlSettings {
+                bias_feedforward: 0.0,
+                feedback_force_input: false,
+            },
+            estimator: EstimatorKind::None,
             reference_filter: ReferenceFilterKind::ThirdOrder,
             motion_controller: MotionControllerKind::Pid,
             allocator: AllocatorKind::TaylorQp,
@@ -124,7 +148,8 @@ pub enum ParamId {
     Ki(usize),
     Kd(usize),
     IntegralLimit(usize),
-    SlackWeight,
+    SlackWeight(usize),
+    ThrustChangeWeight,
     AzimuthChangeWeight,
     SingularityWeight,
     SingularityEpsilon,
@@ -133,6 +158,25 @@ pub enum ParamId {
     StaleAfter,
     Hold,
     RampDown,
+    DeadReckoning,
+    WaveOmega,
+    AdaptiveWaveOmega,
+    WaveDamping,
+    NotchZeta,
+    CutoffRatio,
+    K4(usize),
+    K3Ratio,
+    BiasTimeConstant,
+    ObserverDamping(usize),
+    KalmanPositionNoise,
+    KalmanHeadingNoise,
+    KalmanWaveNoise,
+    KalmanBiasNoise,
+    KalmanVelocityNoise,
+    Substeps,
+    BiasFeedforward,
+    ForceInput,
+    Estimator,
     ReferenceFilter,
     MotionController,
     Allocator,
@@ -176,6 +220,26 @@ const DOF: [&str; 3] = ["x", "y", "psi"];
 const REFERENCE_FILTERS: &[&str] = &["third-order", "off"];
 const MOTION_CONTROLLERS: &[&str] = &["pid"];
 const ALLOCATORS: &[&str] = &["qp", "power-cone", "pseudo-inverse"];
+const ESTIMATORS: &[&str] = &["none", "passive", "kalman"];
+const ON_OFF: &[&str] = &["off", "on"];
+const FORCE_INPUTS: &[&str] = &["commanded", "feedback"];
+
+fn choice(
+    id: ParamId,
+    name: &str,
+    choices: &'static [&'static str],
+    description: &str,
+) -> ParamSpec {
+    ParamSpec {
+        id,
+        name: name.into(),
+        unit: "",
+        min: f64::NAN,
+        max: f64::NAN,
+        choices,
+        description: description.into(),
+    }
+}
 
 pub struct ParamTable {
     specs: Vec<ParamSpec>,
@@ -281,13 +345,23 @@ impl ParamTable {
                 format!("largest integral term, {d}"),
             ));
         }
+        for (k, d) in DOF.iter().enumerate() {
+            s.push(number(
+                ParamId::SlackWeight(k),
+                format!("allocation.slack_weight_{d}"),
+                "1/kN²",
+                1.0,
+                1e5,
+                format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the moment row is in kN after dividing by the largest lever arm)"),
+            ));
+        }
         s.push(number(
-            ParamId::SlackWeight,
-            "allocation.slack_weight".into(),
+            ParamId::ThrustChangeWeight,
+            "allocation.thrust_change_weight".into(),
             "1/kN²",
-            1.0,
+            0.0,
             1e4,
-            "Q, weight of the squared slack".into(),
+            "weight of the squared thrust change per cycle (damps dither)".into(),
         ));
         s.push(number(
             ParamId::AzimuthChangeWeight,
@@ -355,33 +429,95 @@ impl ParamTable {
             600.0,
             "ramp to zero thrust after the hold".into(),
         ));
-        s.push(ParamSpec {
-            id: ParamId::ReferenceFilter,
-            name: "algorithm.reference_filter".into(),
-            unit: "",
-            min: f64::NAN,
-            max: f64::NAN,
-            choices: REFERENCE_FILTERS,
-            description: "reference filter".into(),
-        });
-        s.push(ParamSpec {
-            id: ParamId::MotionController,
-            name: "algorithm.motion_controller".into(),
-            unit: "",
-            min: f64::NAN,
-            max: f64::NAN,
-            choices: MOTION_CONTROLLERS,
-            description: "motion controller".into(),
-        });
-        s.push(ParamSpec {
-            id: ParamId::Allocator,
-            name: "algorithm.allocator".into(),
-            unit: "",
-            min: f64::NAN,
-            max: f64::NAN,
-            choices: ALLOCATORS,
-            description: "thrust allocator".into(),
-        });
+        s.push(number(
+            ParamId::DeadReckoning,
+            "stale.dead_reckoning_s".into(),
+            "s",
+            0.0,
+            600.0,
+            "regulate on the estimator's prediction this long before the hold (estimator ≠ none)".into(),
+        ));
+        let obs: [(ParamId, &str, &str, f64, f64, &str); 14] = [
+            (ParamId::WaveOmega, "observer.wave_omega_rad_s", "rad/s", 0.1, 3.0, "ω₀, wave-model peak frequency (2π/Tp)"),
+            (ParamId::WaveDamping, "observer.wave_damping", "-", 0.01, 1.0, "λ, wave-model relative damping"),
+            (ParamId::NotchZeta, "observer.notch_zeta", "-", 0.1, 5.0, "ζₙ, notch relative damping (passive)"),
+            (ParamId::CutoffRatio, "observer.cutoff_ratio", "-", 0.1, 10.0, "ω_c / ω₀, kinematic cut-off (passive)"),
+            (ParamId::K4(0), "observer.k4_x", "-", 0.0, 10.0, "K₄ surge, × m·g/L (passive)"),
+            (ParamId::K4(1), "observer.k4_y", "-", 0.0, 10.0, "K₄ sway, × m·g/L (passive)"),
+            (ParamId::K4(2), "observer.k4_psi", "-", 0.0, 10.0, "K₄ yaw, × m·g·L (passive)"),
+            (ParamId::K3Ratio, "observer.k3_ratio", "-", 0.0, 10.0, "K₃ = ratio · K₄ / √(L/g), bias gain (passive)"),
+            (ParamId::BiasTimeConstant, "observer.bias_time_constant_s", "s", 10.0, 1e9, "T_b, bias time constant"),
+            (ParamId::KalmanPositionNoise, "observer.kalman_position_noise_m", "m", 1e-4, 10.0, "measurement noise, position (Kalman)"),
+            (ParamId::KalmanHeadingNoise, "observer.kalman_heading_noise_rad", "rad", 1e-5, 1.0, "measurement noise, heading (Kalman)"),
+            (ParamId::KalmanWaveNoise, "observer.kalman_wave_noise", "m/s^1.5", 1e-4, 100.0, "process noise of the wave model (Kalman; heading ÷ L)"),
+            (ParamId::KalmanBiasNoise, "observer.kalman_bias_noise", "N/s^0.5", 0.0, 1e7, "process noise of the bias (Kalman; yaw × L)"),
+            (ParamId::KalmanVelocityNoise, "observer.kalman_velocity_noise", "m/s^1.5", 1e-8, 1.0, "process noise of the LF velocity (Kalman; yaw ÷ L)"),
+        ];
+        for (id, name, unit, min, max, d) in obs {
+            s.push(number(id, name.into(), unit, min, max, d.into()));
+        }
+        for (k, d) in DOF.iter().enumerate() {
+            s.push(number(
+                ParamId::ObserverDamping(k),
+                format!("observer.damping_time_constant_{d}"),
+                "s",
+                1.0,
+                1e5,
+                format!("T of the observer's linear damping D = M / T, {d}"),
+            ));
+        }
+        s.push(number(
+            ParamId::Substeps,
+            "observer.substeps".into(),
+            "-",
+            1.0,
+            50.0,
+            "integration sub-steps per cycle (whole number)".into(),
+        ));
+        s.push(number(
+            ParamId::BiasFeedforward,
+            "control.bias_feedforward".into(),
+            "-",
+            0.0,
+            1.0,
+            "fraction of the estimated bias fed forward as integral action".into(),
+        ));
+        s.push(choice(
+            ParamId::AdaptiveWaveOmega,
+            "observer.adaptive_wave_omega",
+            ON_OFF,
+            "track ω₀ from the measured wave-frequency motion",
+        ));
+        s.push(choice(
+            ParamId::ForceInput,
+            "observer.force_input",
+            FORCE_INPUTS,
+            "estimator force input: the command through the thrusters' lag, or the thrusters' fresh feedback",
+        ));
+        s.push(choice(
+            ParamId::Estimator,
+            "algorithm.estimator",
+            ESTIMATORS,
+            "state estimator between the measurement and the motion controller",
+        ));
+        s.push(choice(
+            ParamId::ReferenceFilter,
+            "algorithm.reference_filter",
+            REFERENCE_FILTERS,
+            "reference filter",
+        ));
+        s.push(choice(
+            ParamId::MotionController,
+            "algorithm.motion_controller",
+            MOTION_CONTROLLERS,
+            "motion controller",
+        ));
+        s.push(choice(
+            ParamId::Allocator,
+            "algorithm.allocator",
+            ALLOCATORS,
+            "thrust allocator",
+        ));
         Self { specs: s }
     }
 
@@ -404,7 +540,8 @@ impl ParamTable {
             Ki(k) => p.pid[k].ki,
             Kd(k) => p.pid[k].kd,
             IntegralLimit(k) => p.pid[k].integral_limit,
-            SlackWeight => p.allocation.slack_weight,
+            SlackWeight(k) => p.allocation.slack_weight[k],
+            ThrustChangeWeight => p.allocation.thrust_change_weight,
             AzimuthChangeWeight => p.allocation.azimuth_change_weight,
             SingularityWeight => p.allocation.singularity_weight,
             SingularityEpsilon => p.allocation.singularity_epsilon,
@@ -413,6 +550,29 @@ impl ParamTable {
             StaleAfter => p.stale.stale_after_s,
             Hold => p.stale.hold_s,
             RampDown => p.stale.ramp_down_s,
+            DeadReckoning => p.stale.dead_reckoning_s,
+            WaveOmega => p.observer.wave_omega_rad_s,
+            WaveDamping => p.observer.wave_damping,
+            NotchZeta => p.observer.notch_zeta,
+            CutoffRatio => p.observer.cutoff_ratio,
+            K4(k) => p.observer.k4[k],
+            K3Ratio => p.observer.k3_ratio,
+            BiasTimeConstant => p.observer.bias_time_constant_s,
+            ObserverDamping(k) => p.observer.damping_time_constants_s[k],
+            KalmanPositionNoise => p.observer.kalman_position_noise_m,
+            KalmanHeadingNoise => p.observer.kalman_heading_noise_rad,
+            KalmanWaveNoise => p.observer.kalman_wave_noise,
+            KalmanBiasNoise => p.observer.kalman_bias_noise,
+            KalmanVelocityNoise => p.observer.kalman_velocity_noise,
+            Substeps => p.observer.substeps as f64,
+            BiasFeedforward => p.control.bias_feedforward,
+            AdaptiveWaveOmega => {
+                return ParamValue::Choice(ON_OFF[p.observer.adaptive_wave_omega as usize])
+            }
+            Estimator => return ParamValue::Choice(p.estimator.name()),
+            ForceInput => {
+                return ParamValue::Choice(FORCE_INPUTS[p.control.feedback_force_input as usize])
+            }
             ReferenceFilter => {
                 return ParamValue::Choice(REFERENCE_FILTERS[p.reference_filter as usize])
             }
@@ -462,6 +622,9 @@ impl ParamTable {
                 }
                 MotionController => p.motion_controller = MotionControllerKind::Pid,
                 Allocator => p.allocator = AllocatorKind::ALL[pos],
+                Estimator => p.estimator = EstimatorKind::ALL[pos],
+                AdaptiveWaveOmega => p.observer.adaptive_wave_omega = pos == 1,
+                ForceInput => p.control.feedback_force_input = pos == 1,
                 _ => unreachable!("only choice ids have choices"),
             }
             return Ok(());
@@ -475,6 +638,9 @@ impl ParamTable {
                 spec.min, spec.max, spec.unit
             )));
         }
+        if spec.id == Substeps && v.fract() != 0.0 {
+            return Err(reason(format_args!("`{name}` must be a whole number, got {v}")));
+        }
         match spec.id {
             Zeta(k) => p.reference[k].zeta = v,
             Omega(k) => p.reference[k].omega_rad_s = v,
@@ -484,7 +650,8 @@ impl ParamTable {
             Ki(k) => p.pid[k].ki = v,
             Kd(k) => p.pid[k].kd = v,
             IntegralLimit(k) => p.pid[k].integral_limit = v,
-            SlackWeight => p.allocation.slack_weight = v,
+            SlackWeight(k) => p.allocation.slack_weight[k] = v,
+            ThrustChangeWeight => p.allocation.thrust_change_weight = v,
             AzimuthChangeWeight => p.allocation.azimuth_change_weight = v,
             SingularityWeight => p.allocation.singularity_weight = v,
             SingularityEpsilon => p.allocation.singularity_epsilon = v,
@@ -493,7 +660,23 @@ impl ParamTable {
             StaleAfter => p.stale.stale_after_s = v,
             Hold => p.stale.hold_s = v,
             RampDown => p.stale.ramp_down_s = v,
-            ReferenceFilter | MotionController | Allocator => {
+            DeadReckoning => p.stale.dead_reckoning_s = v,
+            WaveOmega => p.observer.wave_omega_rad_s = v,
+            WaveDamping => p.observer.wave_damping = v,
+            NotchZeta => p.observer.notch_zeta = v,
+            CutoffRatio => p.observer.cutoff_ratio = v,
+            K4(k) => p.observer.k4[k] = v,
+            K3Ratio => p.observer.k3_ratio = v,
+            BiasTimeConstant => p.observer.bias_time_constant_s = v,
+            ObserverDamping(k) => p.observer.damping_time_constants_s[k] = v,
+            KalmanPositionNoise => p.observer.kalman_position_noise_m = v,
+            KalmanHeadingNoise => p.observer.kalman_heading_noise_rad = v,
+            KalmanWaveNoise => p.observer.kalman_wave_noise = v,
+            KalmanBiasNoise => p.observer.kalman_bias_noise = v,
+            KalmanVelocityNoise => p.observer.kalman_velocity_noise = v,
+            Substeps => p.observer.substeps = v as u32,
+            BiasFeedforward => p.control.bias_feedforward = v,
+            Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController | Allocator => {
                 unreachable!("choices are handled above")
             }
         }

@@ -1,7 +1,7 @@
 //! The controller process: the DP pipeline ([`crate::dp`]) in a deadline-monitored loop.
 //!
-//! Subscribes: `VESSEL_STATE`, `SETPOINT`. Publishes: `THRUST_COMMAND`,
-//! `CONTROLLER_TELEMETRY`, `LOOP_HEALTH`. Serves: `CONTROLLER_PARAMETERS` (list, get, set,
+//! Subscribes: `VESSEL_STATE`, `SETPOINT`, `THRUSTER_FEEDBACK`. Publishes: `THRUST_COMMAND`,
+//! `CONTROLLER_TELEMETRY`, `STATE_ESTIMATE`, `LOOP_HEALTH`. Serves: `CONTROLLER_PARAMETERS` (list, get, set,
 //! reset alarms), applied at the start of a cycle and answered in it.
 //!
 //! Fixed-rate mode runs one cycle per period of the wall clock (the set file's rate is
@@ -19,16 +19,18 @@ use fixed_rate::{signals, FixedRateLoop, LoopArgs, LoopStats};
 use shared_types::config::VesselConfig;
 use shared_types::ipc::{
     self, RpcServer, TopicPublisher, TopicSubscriber, CONTROLLER_PARAMETERS, CONTROLLER_TELEMETRY,
-    LOOP_HEALTH, SETPOINT, THRUST_COMMAND, VESSEL_STATE,
+    LOOP_HEALTH, SETPOINT, STATE_ESTIMATE, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
 };
 use shared_types::time::monotonic_ns;
 use shared_types::{
     param_kind, param_op, param_status, read_fixed_str, write_fixed_str, ControllerTelemetry,
-    ParamRequest, ParamResponse, Setpoint, ThrustCommand, VesselState,
+    ParamRequest, ParamResponse, Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback,
+    VesselState,
 };
 
 use crate::allocation::ThrusterGeometry;
 use crate::dp::DpController;
+use crate::observer::ObserverModel;
 use crate::params::{ControllerParams, ParamInput, ParamValue};
 
 /// Default wall rate (Hz) for the default step: the sim's 1 / h.
@@ -44,6 +46,10 @@ pub struct ControllerArgs {
     /// Parameter file applied at start (the format `holdfast param save` writes).
     #[arg(long)]
     pub params: Option<PathBuf>,
+    /// Plant file naming the vessel's BEM database: the estimator's low-frequency inertia
+    /// M_RB + A(0) is read from it (the same file the plant simulator uses).
+    #[arg(long)]
+    pub plant_config: PathBuf,
     /// Controller step h in full-scale vessel time (s).
     #[arg(long, default_value_t = 0.1)]
     pub step_s: f64,
@@ -60,8 +66,10 @@ pub struct ControllerModule {
     dp: DpController,
     states: TopicSubscriber<VesselState>,
     setpoints: TopicSubscriber<Setpoint>,
+    feedback: TopicSubscriber<ThrusterFeedback>,
     commands: TopicPublisher<ThrustCommand>,
     telemetry: TopicPublisher<ControllerTelemetry>,
+    estimates: TopicPublisher<StateEstimate>,
     parameters: RpcServer<ParamRequest, ParamResponse>,
     latest_state: Option<VesselState>,
 }
@@ -80,11 +88,15 @@ impl ControllerModule {
         if let Some(sp) = self.setpoints.latest()? {
             self.dp.apply_setpoint(&sp);
         }
+        if let Some(fb) = self.feedback.latest()? {
+            self.dp.apply_feedback(&fb);
+        }
         if let Some(s) = self.states.latest()? {
             self.latest_state = Some(s);
         }
         let mut out = self.dp.step(self.latest_state.as_ref(), monotonic_ns());
         self.commands.publish(out.command)?;
+        self.estimates.publish(out.estimate)?;
         out.telemetry.wake_lateness_ns = lateness_ns;
         out.telemetry.deadline_misses = deadline_misses;
         out.telemetry.compute_time_ns = monotonic_ns().saturating_sub(woke_ns);
@@ -106,12 +118,25 @@ pub fn build_controller(args: &ControllerArgs) -> anyhow::Result<DpController> {
     if let Some(file) = &args.params {
         table.load_file(&mut params, file)?;
     }
+    let model = observer_model(&vessel, &args.plant_config)?;
     Ok(DpController::new(
         geometry,
         params,
         args.step_s,
         !args.standby,
+        model,
     )?)
+}
+
+/// The estimator's model of `vessel`: M_RB + A(0) from the BEM database named in `plant`.
+pub fn observer_model(
+    vessel: &VesselConfig,
+    plant: &std::path::Path,
+) -> anyhow::Result<ObserverModel> {
+    let config = plant_sim::config::PlantConfig::load(plant)?;
+    let db = plant_sim::hydro::HydroDatabase::load(&config.hydrodynamics, config.base())
+        .with_context(|| format!("{}: hydrodynamic database", plant.display()))?;
+    ObserverModel::from_database(vessel, &db).map_err(anyhow::Error::msg)
 }
 
 pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
@@ -126,17 +151,20 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         dp,
         states: VESSEL_STATE.subscriber(&node)?,
         setpoints: SETPOINT.subscriber(&node)?,
+        feedback: THRUSTER_FEEDBACK.subscriber(&node)?,
         commands: THRUST_COMMAND.publisher(&node)?,
         telemetry: CONTROLLER_TELEMETRY.publisher(&node)?,
+        estimates: STATE_ESTIMATE.publisher(&node)?,
         parameters: CONTROLLER_PARAMETERS.server(&node)?,
         latest_state: None,
     };
     let mut health_publisher = LOOP_HEALTH.publisher(&node)?;
     println!(
-        "[{}] step h = {} s (vessel time), {} thrusters, allocator {}{}",
+        "[{}] step h = {} s (vessel time), {} thrusters, estimator {}, allocator {}{}",
         options.name,
         module.dp.step_s(),
         module.dp.allocator().thrusters().len(),
+        module.dp.params().estimator.name(),
         module.dp.params().allocator.name(),
         if args.lock_step { ", lock-step" } else { "" }
     );

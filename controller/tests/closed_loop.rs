@@ -7,6 +7,8 @@
 //! ‖(X, Y)‖ and |e_N| ≤ 10 % of |N|, each demand floored (10 kN, 500 kN·m) so a near-zero
 //! demand does not turn rounding into a failure.
 
+mod common;
+
 use std::path::Path;
 
 use controller::allocation::ThrusterGeometry;
@@ -89,6 +91,7 @@ fn run(direction_deg: f64, allocator: &str, duration_s: f64) -> Run {
         ControllerParams::defaults(&geometry),
         H,
         true,
+        common::observer_model(&v),
     )
     .unwrap();
     dp.set_param("algorithm.allocator", ParamInput::Text(allocator))

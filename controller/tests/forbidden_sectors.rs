@@ -3,6 +3,8 @@
 //! least 90 % of the samples (a one-step QP alone drops far below that: see
 //! shared/reference/thrust-allocation.md).
 
+mod common;
+
 use std::path::Path;
 
 use controller::allocation::{AllocatorKind, ThrusterGeometry};
@@ -42,7 +44,9 @@ fn sectors_are_respected_and_the_criterion_still_holds() {
     let g = ThrusterGeometry::from_vessel(&v).unwrap();
     assert!(g[1].has_forbidden_sector && g[2].has_forbidden_sector);
     let positions: Vec<[f64; 2]> = v.thrusters.iter().map(|t| [t.x_m, t.y_m]).collect();
-    let mut dp = DpController::new(g.clone(), ControllerParams::defaults(&g), H, true).unwrap();
+    let model = common::observer_model(&v);
+    let mut dp =
+        DpController::new(g.clone(), ControllerParams::defaults(&g), H, true, model).unwrap();
     dp.set_param(
         "algorithm.allocator",
         ParamInput::Text(AllocatorKind::TaylorQp.name()),

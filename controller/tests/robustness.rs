@@ -2,6 +2,8 @@
 //! non-finite or out-of-bounds command; a stale state is held, then thrust ramps to zero with a
 //! latched alarm; good states bring control back.
 
+mod common;
+
 use std::path::Path;
 
 use controller::allocation::ThrusterGeometry;
@@ -20,7 +22,14 @@ fn setup() -> (DpController, VesselConfig) {
     .unwrap();
     let g = ThrusterGeometry::from_vessel(&v).unwrap();
     (
-        DpController::new(g.clone(), ControllerParams::defaults(&g), H, true).unwrap(),
+        DpController::new(
+            g.clone(),
+            ControllerParams::defaults(&g),
+            H,
+            true,
+            common::observer_model(&v),
+        )
+        .unwrap(),
         v,
     )
 }

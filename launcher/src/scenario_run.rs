@@ -11,7 +11,7 @@ use anyhow::{bail, Context};
 use campaign::recording::Recorder;
 use campaign::scenario::Scenario;
 use shared_types::ipc::{
-    self, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, SETPOINT, THRUSTER_FEEDBACK, THRUST_COMMAND,
+    self, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, STATE_ESTIMATE, SETPOINT, THRUSTER_FEEDBACK, THRUST_COMMAND,
     VESSEL_STATE,
 };
 
@@ -62,6 +62,7 @@ pub fn run(scenario_file: &Path, out: &Path, prefix: &str) -> anyhow::Result<()>
     let mut commands = THRUST_COMMAND.subscriber(&node)?;
     let mut feedback = THRUSTER_FEEDBACK.subscriber(&node)?;
     let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node)?;
+    let mut estimates = STATE_ESTIMATE.subscriber(&node)?;
     let mut truth = ENVIRONMENT_TRUTH.subscriber(&node)?;
     let mut setpoints = SETPOINT.publisher(&node)?;
     let direction = scenario
@@ -100,6 +101,9 @@ pub fn run(scenario_file: &Path, out: &Path, prefix: &str) -> anyhow::Result<()>
                 let _ = rec.record(m);
             }),
             telemetry.drain(|m| {
+                let _ = rec.record(m);
+            }),
+            estimates.drain(|m| {
                 let _ = rec.record(m);
             }),
             truth.drain(|m| {

@@ -99,6 +99,9 @@ fn spawn(
     if let (Program::Controller, Some(params)) = (p.program, &set.controller_params) {
         cmd.arg("--params").arg(params);
     }
+    if let (Program::Controller, Some(plant)) = (p.program, &set.plant_config) {
+        cmd.arg("--plant-config").arg(plant);
+    }
     if p.program == Program::HwGateway {
         if let Some(g) = &set.gateway_config {
             cmd.arg("--gateway-config").arg(g);

@@ -62,6 +62,17 @@ pub fn rigid_body_mass(vessel: &VesselConfig) -> Matrix6<f64> {
     mrb
 }
 
+/// Low-frequency inertia of the horizontal DOFs: diag(M_RB + A(0)) for surge, sway and yaw
+/// (kg, kg, kg·m²), A(0) from the database's ω = 0 entry (else its lowest frequency). This is
+/// what a DP estimator or controller needs as "M" for slow motion.
+pub fn low_frequency_inertia(vessel: &VesselConfig, db: &HydroDatabase) -> [f64; 3] {
+    let mrb = rigid_body_mass(vessel);
+    let a0 = db
+        .added_mass_zero
+        .unwrap_or_else(|| db.added_mass_at(db.omegas[0]));
+    [0usize, 1, 5].map(|k| mrb[(k, k)] + a0[(k, k)])
+}
+
 /// The natural frequency of DOF `k` alone from C_kk = ω²(M_kk + A_kk(ω)), by fixed-point
 /// iteration on the data's A(ω).
 pub fn natural_frequency(db: &HydroDatabase, mrb: &Matrix6<f64>, k: usize) -> f64 {
@@ -122,11 +133,9 @@ impl CumminsModel {
         let w_roll = natural_frequency(db, &mrb, 3);
         let i44 = mrb[(3, 3)] + db.added_mass_at(w_roll)[(3, 3)];
         d[(3, 3)] = damping.roll_viscous_fraction * 2.0 * (db.restoring[(3, 3)] * i44).sqrt();
-        let a0 = db
-            .added_mass_zero
-            .unwrap_or_else(|| db.added_mass_at(db.omegas[0]));
+        let lf = low_frequency_inertia(vessel, db);
         for (slot, k) in [0usize, 1, 5].into_iter().enumerate() {
-            d[(k, k)] = (mrb[(k, k)] + a0[(k, k)]) / damping.low_frequency_time_constants_s[slot];
+            d[(k, k)] = lf[slot] / damping.low_frequency_time_constants_s[slot];
         }
         let damping_total = d + memory.instantaneous_damping();
         let mass_inv = mass.try_inverse().ok_or(

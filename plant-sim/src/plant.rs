@@ -18,8 +18,17 @@ use crate::environment::{CurrentConditions, EnvironmentConfig, WindConditions};
 use crate::hydro::HydroDatabase;
 use crate::thrusters::ThrusterBank;
 
+/// Time constant (s) of the low-pass that gives the position at which the first-order wave
+/// phase is taken. At the instantaneous position, the product of the first-order force and the
+/// vessel's own first-order motion has a non-zero mean — a second-order force the far-field
+/// drift already contains (≈ 45 kN spurious beam force in Env.1). 30 s passes slow motion and
+/// leaves 4 % of the motion at 0.8 rad/s.
+pub const WAVE_PHASE_POSITION_FILTER_S: f64 = 30.0;
+
 pub struct Plant {
     model: CumminsModel,
+    /// Low-frequency (N, E) position for the wave phase.
+    lf_position: [f64; 2],
     thrusters: ThrusterBank,
     waves: Option<WaveField>,
     wind_model: WindModel,
@@ -71,6 +80,7 @@ impl Plant {
         Ok(Self {
             model: CumminsModel::new(vessel, db, &config.radiation, &config.damping, dt_s)
                 .map_err(PlantError::Model)?,
+            lf_position: [0.0; 2],
             thrusters: ThrusterBank::new(vessel),
             waves: env
                 .waves
@@ -123,8 +133,14 @@ impl Plant {
         let mut tau = [0.0; 6];
         let (mut first, mut drift, mut wind) = ([0.0; 6], [0.0; 6], [0.0; 6]);
         if let Some(w) = &self.waves {
-            // Wave loads at mid-step: second-order in time for the forcing.
-            let l = w.loads(self.vessel_time_s + 0.5 * dt, eta[0], eta[1], psi);
+            // Wave loads at mid-step: second-order in time for the forcing; phase at the
+            // low-frequency position.
+            let a = (dt / WAVE_PHASE_POSITION_FILTER_S).min(1.0);
+            for k in 0..2 {
+                self.lf_position[k] += a * (eta[k] - self.lf_position[k]);
+            }
+            let [x, y] = self.lf_position;
+            let l = w.loads(self.vessel_time_s + 0.5 * dt, x, y, psi);
             first = l.first_order;
             drift = [l.drift[0], l.drift[1], 0.0, 0.0, 0.0, l.drift[2]];
         }
@@ -199,6 +215,7 @@ impl Plant {
 
     /// Puts the vessel at `eta` at rest (scenario start).
     pub fn place(&mut self, eta: [f64; 6]) {
+        self.lf_position = [eta[0], eta[1]];
         self.model.eta = eta;
         self.model.nu = [0.0; 6];
     }

@@ -132,6 +132,7 @@ stamped!(
     ThrusterFeedback,
     Setpoint,
     ControllerTelemetry,
+    StateEstimate,
     EnvironmentTruth,
     LoopHealth
 );
@@ -164,6 +165,7 @@ pub const THRUSTER_FEEDBACK: Topic<ThrusterFeedback> =
 pub const SETPOINT: Topic<Setpoint> = Topic::new("holdfast/setpoint", 1, 16);
 pub const CONTROLLER_TELEMETRY: Topic<ControllerTelemetry> =
     Topic::new("holdfast/controller_telemetry", 1, 64);
+pub const STATE_ESTIMATE: Topic<StateEstimate> = Topic::new("holdfast/state_estimate", 1, 64);
 pub const ENVIRONMENT_TRUTH: Topic<EnvironmentTruth> =
     Topic::new("holdfast/environment_truth", 1, 64);
 pub const LOOP_HEALTH: Topic<LoopHealth> = Topic::new("holdfast/loop_health", 4, 16);

@@ -115,6 +115,8 @@ pub mod command_flags {
     pub const RAMPING_DOWN: u32 = 1 << 1;
     /// A latched alarm is raised in the controller (see telemetry).
     pub const ALARM: u32 = 1 << 2;
+    /// The state is stale; the command regulates on the estimator's prediction.
+    pub const DEAD_RECKONING: u32 = 1 << 3;
 }
 
 /// What the thrusters actually do, full scale. Published by plant-sim or hw-gateway.
@@ -215,6 +217,79 @@ pub struct ControllerTelemetry {
     pub state_fresh: u32,
     /// Age of the newest state at this cycle (wall s; infinite before the first).
     pub state_age_s: f64,
+    /// Raw estimator id (none 0, passive 1, kalman 2) and raw [`InputState`].
+    pub estimator: u32,
+    pub input_state: u32,
+}
+
+/// What the controller regulates on this cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum InputState {
+    /// No usable state since start-up.
+    NoState = 0,
+    /// A fresh measured state.
+    Measured = 1,
+    /// The state is stale: regulating on the estimator's prediction.
+    DeadReckoning = 2,
+    /// The state is stale: holding the last command.
+    Holding = 3,
+    /// Ramping thrust to zero (position reference lost).
+    RampingDown = 4,
+    /// Ramp finished: zero thrust until the state returns.
+    Stopped = 5,
+}
+
+impl InputState {
+    pub fn from_raw(raw: u32) -> Option<Self> {
+        [
+            Self::NoState,
+            Self::Measured,
+            Self::DeadReckoning,
+            Self::Holding,
+            Self::RampingDown,
+            Self::Stopped,
+        ]
+        .into_iter()
+        .find(|s| *s as u32 == raw)
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::NoState => "no state",
+            Self::Measured => "measured",
+            Self::DeadReckoning => "dead reckoning",
+            Self::Holding => "holding",
+            Self::RampingDown => "ramping down",
+            Self::Stopped => "stopped",
+        }
+    }
+}
+
+/// The controller's state estimate of one cycle (low-frequency pose and velocity, bias,
+/// wave-frequency motion), for the recorder, the console and the report.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct StateEstimate {
+    pub header: MessageHeader,
+    pub cycle: u64,
+    /// LF pose η̂ = [x, y, ψ] in {n} (m, rad).
+    pub eta: [f64; 3],
+    /// LF velocity ν̂ = [u, v, r] in {b} (m/s, rad/s).
+    pub nu: [f64; 3],
+    /// Bias b̂ = [N (N), E (N), N (N·m)] in {n}.
+    pub bias: [f64; 3],
+    /// WF motion ξ̂ = [x, y, ψ] (m, rad).
+    pub wave: [f64; 3],
+    /// Innovation y − ŷ (m, rad); zero while predicting.
+    pub innovation: [f64; 3],
+    /// Wave-model frequency ω₀ in use (rad/s).
+    pub wave_omega_rad_s: f64,
+    /// Force input τ the estimator used [X (N), Y (N), N (N·m)] in {b}.
+    pub force_input: [f64; 3],
+    /// Raw estimator id and raw [`InputState`].
+    pub estimator: u32,
+    pub input_state: u32,
 }
 
 /// Ground truth of the simulated environment (plant-sim only).

@@ -111,6 +111,8 @@ pub struct ThrusterGeometry {
     pub max_astern_thrust_n: f64,
     pub thrust_rate_n_per_s: f64,
     pub slew_rate_rad_per_s: f64,
+    /// First-order lag of the delivered thrust behind the command (s).
+    pub time_constant_s: f64,
     pub fixed_azimuth_rad: f64,
     /// Allowed azimuth interval [lo, hi] (hi − lo < 2π) in which the azimuth is kept
     /// unwrapped; None = the full circle (kept wrapped to (−π, π]).
@@ -157,6 +159,7 @@ impl ThrusterGeometry {
                     max_astern_thrust_n: t.max_astern_thrust_n,
                     thrust_rate_n_per_s: t.thrust_rate_n_per_s,
                     slew_rate_rad_per_s: t.slew_rate_rad_per_s,
+                    time_constant_s: t.time_constant_s,
                     fixed_azimuth_rad: t.fixed_azimuth_rad,
                     azimuth_interval: interval,
                     has_forbidden_sector: sector,
@@ -191,8 +194,13 @@ impl ThrusterGeometry {
 /// Tunable settings of the allocators (validated by the parameter table).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AllocationSettings {
-    /// Q: weight of the squared slack (per kN²). 1e2–1e3 is robust; ≥ 1e4 upsets the solver.
-    pub slack_weight: f64,
+    /// Q: weight of the squared slack per row [X, Y, N] (per kN², the moment row in kN after
+    /// dividing by the largest lever arm). A higher weight gives that row priority when the
+    /// demand cannot be met.
+    pub slack_weight: [f64; 3],
+    /// Weight of the squared thrust change per cycle (per kN²): penalises dither between
+    /// cycles (Johansen et al. 2004).
+    pub thrust_change_weight: f64,
     /// Ω: weight of the squared azimuth change per cycle (per rad²).
     pub azimuth_change_weight: f64,
     /// ρ and ε of the singularity-avoidance term ρ / (ε + det(B Bᵀ)).
@@ -211,7 +219,8 @@ impl AllocationSettings {
             *m = t.max_thrust_n;
         }
         Self {
-            slack_weight: 500.0,
+            slack_weight: [500.0; 3],
+            thrust_change_weight: 0.0,
             azimuth_change_weight: 1000.0,
             singularity_weight: 10.0,
             singularity_epsilon: 1.0,
@@ -469,6 +478,33 @@ impl Allocator {
         self.supervisor
             .observe(&self.thrusters, &self.current, &outcome.error, settings);
         outcome
+    }
+
+    /// The thrust capacity in pure X (N), Y (N) and N (N·m): what this allocator reaches when
+    /// asked for all it has in one DOF with the other two held at zero (their slack weighted
+    /// 10⁴ × higher), from idle, in static steps (rates are no limit here). Forbidden sectors and
+    /// the thrusters' layout count, unlike in [`Self::envelope`]. Consumes the allocator: it is
+    /// meant for a spare one at start-up (≈ 600 solves).
+    pub fn capacity(mut self, settings: &AllocationSettings) -> [f64; 3] {
+        let mut s = settings.clone();
+        s.thrust_change_weight = 0.0;
+        s.azimuth_change_weight = 0.0;
+        let envelope = self.envelope(&s);
+        let mut cap = [0.0; 3];
+        for k in 0..3 {
+            s.slack_weight = [1e5; 3];
+            s.slack_weight[k] = 10.0;
+            self.current = Actuation::idle(&self.thrusters);
+            let mut demand = [0.0; 3];
+            demand[k] = envelope[k];
+            let mut best: f64 = 0.0;
+            for _ in 0..200 {
+                let o = self.allocate(AllocatorKind::TaylorQp, demand, 1.0, &s);
+                best = best.max(o.achieved[k].abs());
+            }
+            cap[k] = best;
+        }
+        cap
     }
 
     /// Largest |X|, |Y|, |N| the thrusters could give together, whatever their angles.

@@ -35,9 +35,10 @@ pub enum Formulation {
 const THRUST_FLOOR_FRACTION: f64 = 0.01;
 /// Constraint violation (scaled units: kN, rad) up to which an early-stopped solution is used.
 const ACCEPT_TOLERANCE: f64 = 1e-3;
-/// Iteration and time budget of one solve.
+/// Iteration budget of one solve. There is deliberately no wall-clock limit: a solve's result
+/// must not depend on how busy the machine is (campaigns replay bit for bit); in the real-time
+/// loop an overrun shows as a counted deadline miss instead.
 const MAX_ITERATIONS: u32 = 50;
-const TIME_LIMIT_S: f64 = 0.02;
 
 pub enum QpResult {
     Solved {
@@ -282,8 +283,9 @@ impl QpData {
             let u0 = prev.thrust_n[i] / f;
             let floor = (THRUST_FLOOR_FRACTION * t.max_thrust_n / f).max(1e-6);
             let w = s.power_weight[i];
+            let change = 2.0 * s.thrust_change_weight;
             if cone {
-                self.p[i] = 0.0;
+                self.p[i] = change;
                 self.q[i] = 0.0;
                 let r = cone_base + 3 * i;
                 self.b[r] = 0.0;
@@ -292,7 +294,7 @@ impl QpData {
                 self.p[m + na + 3 + i] = 0.0;
                 self.q[m + na + 3 + i] = w;
             } else {
-                self.p[i] = w * 0.75 / u0.abs().max(floor).sqrt();
+                self.p[i] = w * 0.75 / u0.abs().max(floor).sqrt() + change;
                 self.q[i] = w * 1.5 * u0.signum() * u0.abs().sqrt();
             }
         }
@@ -331,7 +333,7 @@ impl QpData {
         }
         for k in 0..3 {
             push(&mut self.a, 1.0);
-            self.p[m + na + k] = 2.0 * s.slack_weight;
+            self.p[m + na + k] = 2.0 * s.slack_weight[k];
             self.q[m + na + k] = 0.0;
         }
         if cone {
@@ -396,7 +398,6 @@ fn solver_settings() -> DefaultSettings<f64> {
         .verbose(false)
         .presolve_enable(false)
         .max_iter(MAX_ITERATIONS)
-        .time_limit(TIME_LIMIT_S)
         .tol_gap_abs(1e-7)
         .tol_gap_rel(1e-7)
         .tol_feas(1e-7)

@@ -88,6 +88,18 @@ impl ObserverModel {
         }
     }
 
+    /// The model of `vessel` with M = M_RB + A(0) from its BEM database.
+    pub fn from_database(
+        vessel: &shared_types::config::VesselConfig,
+        db: &plant_sim::hydro::HydroDatabase,
+    ) -> Result<Self, String> {
+        Self::new(
+            plant_sim::cummins::low_frequency_inertia(vessel, db),
+            vessel.mass.mass_kg,
+            vessel.main_dimensions.lpp_m,
+        )
+    }
+
     /// Linear damping D = M / T per DOF for the observer's time constants.
     pub fn damping(&self, time_constants_s: &[f64; 3]) -> [f64; 3] {
         [0, 1, 2].map(|k| self.inertia[k] / time_constants_s[k])

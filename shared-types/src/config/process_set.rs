@@ -69,7 +69,8 @@ struct ProcessSetFile {
     vessel: PathBuf,
     /// Controller parameter file, relative to the set file (given to controller processes).
     controller_params: Option<PathBuf>,
-    /// Plant file, relative to the set file (given to plant-sim processes).
+    /// Plant file, relative to the set file (given to plant-sim processes, and to controllers
+    /// for the BEM database their estimator reads M = M_RB + A(0) from).
     plant_config: Option<PathBuf>,
     /// Environment file, relative to the set file (given to plant-sim processes).
     environment: Option<PathBuf>,
@@ -153,6 +154,11 @@ impl ProcessSetConfig {
             && raw.processes.iter().any(|p| p.program == Program::PlantSim)
         {
             return Err(c.err("plant_config", "a set with a plant-sim process needs plant_config (e.g. \"../plant/shuttle_tanker.toml\")"));
+        }
+        if raw.plant_config.is_none()
+            && raw.processes.iter().any(|p| p.program == Program::Controller)
+        {
+            return Err(c.err("plant_config", "a set with a controller needs plant_config: its state estimator reads the vessel's low-frequency inertia from the BEM database named there (e.g. \"../plant/shuttle_tanker.toml\")"));
         }
         if raw.gateway_config.is_none()
             && raw
