@@ -104,10 +104,23 @@ fn ipc() {
 fn controller() {
     let v = run("controller", &["controller", "--cycles", "2000"]);
     let rows = v.as_array().unwrap();
-    assert_eq!(rows.len(), 3);
+    let names: Vec<&str> = rows.iter().map(|r| r["allocator"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        [
+            "estimator none",
+            "estimator passive",
+            "estimator kalman",
+            "qp",
+            "power-cone",
+            "pseudo-inverse"
+        ]
+    );
     assert!(rows.iter().all(|r| r["allocation_counting"] == true));
-    // The pseudo-inverse path allocates nothing per cycle.
-    assert_eq!(rows[2]["allocations_per_cycle_max"], 0);
+    // The estimators and the pseudo-inverse path (with the passive observer) allocate nothing.
+    for i in [0, 1, 2, 5] {
+        assert_eq!(rows[i]["allocations_per_cycle_max"], 0, "{}", names[i]);
+    }
 }
 
 #[test]

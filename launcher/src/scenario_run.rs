@@ -144,7 +144,7 @@ pub fn run(scenario_file: &Path, out: &Path, prefix: &str) -> anyhow::Result<()>
     rec.finish()?;
     // The set's launcher left the run's node counter to us, the last node of the prefix.
     drop((
-        states, commands, feedback, telemetry, truth, setpoints, node,
+        states, commands, feedback, telemetry, estimates, truth, setpoints, node,
     ));
     ipc::remove_run_leftovers(&config)?;
     result?;

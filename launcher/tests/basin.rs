@@ -478,12 +478,13 @@ fn basin_dry_run_rehearses_with_both_emulators() {
     std::fs::write(
         &set,
         format!(
-            "name = \"basin-dry\"\nvessel = \"{}\"\ncontroller_params = \"{}\"\ngateway_config = \"{}\"\n\
+            "name = \"basin-dry\"\nvessel = \"{}\"\ncontroller_params = \"{}\"\ngateway_config = \"{}\"\nplant_config = \"{}\"\n\
              [[process]]\nname = \"hw-gateway\"\nprogram = \"hw-gateway\"\nrate_hz = 20.0\nlock_memory = false\n\
              [[process]]\nname = \"controller\"\nprogram = \"controller\"\nrate_hz = 70.710678\nlock_memory = false\n",
             repo("config/vessels/shuttle_tanker.toml").display(),
             repo("config/controller/shuttle_tanker.toml").display(),
-            repo("config/gateway/basin.toml").display()
+            repo("config/gateway/basin.toml").display(),
+            repo("config/plant/shuttle_tanker.toml").display()
         ),
     )
     .unwrap();

@@ -21,6 +21,8 @@ fn start_controller(prefix: &str, extra: &[&str]) -> Watched {
         "--vessel",
     ])
     .arg(repo("config/vessels/shuttle_tanker.toml"))
+    .arg("--plant-config")
+    .arg(repo("config/plant/shuttle_tanker.toml"))
     .args(extra)
     .env(ipc::PREFIX_ENV, prefix);
     Watched::spawn(cmd)
