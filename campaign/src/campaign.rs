@@ -13,7 +13,8 @@ use shared_types::config::VesselConfig;
 use crate::metrics::{self, meets_allocation_criterion, RunMetrics};
 use crate::recording::Recording;
 use crate::runner::{self, Models};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Variant};
+use controller::params::ControllerParams;
 use crate::svg;
 
 /// Recording file of the run towards `direction_deg`.
@@ -30,22 +31,32 @@ fn direction_of(file: &Path) -> Option<f64> {
         .ok()
 }
 
-/// Runs `scenario` towards every direction on `threads` threads; recordings go to
-/// `out/recordings`. Prints progress. Returns the wall time.
+/// Runs `scenario` towards every direction for every variant on `threads` threads;
+/// recordings go to `out/recordings/<variant folder>/`. Prints progress. Returns the wall time.
 pub fn run_sweep(
     models: &Models,
+    variants: &[(Variant, ControllerParams)],
     scenario: &Scenario,
     directions: &[f64],
     out: &Path,
     threads: usize,
 ) -> anyhow::Result<f64> {
-    let dir = out.join("recordings");
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut tasks = Vec::new();
+    for (v, params) in variants {
+        let dir = out.join("recordings").join(&v.folder);
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        if !v.folder.is_empty() {
+            std::fs::write(dir.join(VARIANT_NAME_FILE), &v.name)?;
+        }
+        for d in directions {
+            tasks.push((v, params, *d, dir.join(recording_name(*d))));
+        }
+    }
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let errors = Mutex::new(Vec::new());
     let start = Instant::now();
-    let n = directions.len();
+    let n = tasks.len();
     std::thread::scope(|s| {
         for _ in 0..threads.max(1).min(n.max(1)) {
             s.spawn(|| loop {
@@ -53,13 +64,13 @@ pub fn run_sweep(
                 if k >= n {
                     break;
                 }
-                let d = directions[k];
-                let sc = scenario.towards(d);
-                if let Err(e) = runner::run(models, &sc, &dir.join(recording_name(d))) {
+                let (v, params, d, file) = &tasks[k];
+                let sc = scenario.towards(*d);
+                if let Err(e) = runner::run_with(models, params, &sc, file) {
                     errors
                         .lock()
                         .expect("errors")
-                        .push(format!("{}: {e:#}", sc.name));
+                        .push(format!("{} ({}): {e:#}", sc.name, v.name));
                 }
                 let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
                 let bar = "#".repeat(finished * 30 / n) + &"-".repeat(30 - finished * 30 / n);
@@ -77,37 +88,202 @@ pub fn run_sweep(
     Ok(start.elapsed().as_secs_f64())
 }
 
+/// File in a variant's recording folder that holds the variant's name.
+pub const VARIANT_NAME_FILE: &str = "variant.txt";
+
+/// CRC-32 (IEEE) of a file's bytes, as 8 hex digits: two runs are identical iff these match
+/// (to the odds of a collision).
+pub fn checksum(file: &Path) -> anyhow::Result<String> {
+    let bytes = std::fs::read(file).with_context(|| format!("reading {}", file.display()))?;
+    Ok(format!("{:08x}", crc32fast::hash(&bytes)))
+}
+
 /// One run's metrics with its direction.
 #[derive(Debug, serde::Serialize)]
 pub struct DirectionMetrics {
     pub direction_deg: f64,
+    /// CRC-32 of the recording.
+    pub checksum: String,
     #[serde(flatten)]
     pub metrics: RunMetrics,
 }
 
-/// Reads every `out/recordings/towards_*.mcap`, computes metrics, writes `report.md`,
-/// `metrics.json` and the SVG plots into `out`. Returns the metrics.
+/// One variant's results, as the report computed them from its recordings.
+#[derive(Debug, serde::Serialize)]
+pub struct VariantReport {
+    pub name: String,
+    /// Folder under `recordings/` (empty for a campaign without variants).
+    pub folder: String,
+    pub directions: Vec<DirectionMetrics>,
+    pub manoeuvre: Option<metrics::ManoeuvreMetrics>,
+}
+
+impl VariantReport {
+    /// Worst share of samples within the allocation criterion over the directions.
+    pub fn worst_within(&self) -> f64 {
+        self.directions
+            .iter()
+            .map(|r| r.metrics.allocation_within_criterion)
+            .fold(1.0, f64::min)
+    }
+
+    fn max_of(&self, f: impl Fn(&RunMetrics) -> f64) -> f64 {
+        self.directions
+            .iter()
+            .map(|r| f(&r.metrics))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The variant folders of `recordings` (name, folder), in campaign order; one unnamed variant
+/// when the recordings lie in `recordings` itself.
+fn variant_folders(recordings: &Path, title: &str) -> anyhow::Result<Vec<(String, String)>> {
+    let entries: Vec<PathBuf> = std::fs::read_dir(recordings)
+        .with_context(|| format!("reading {}", recordings.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    if entries.iter().any(|p| direction_of(p).is_some()) {
+        return Ok(vec![(title.to_string(), String::new())]);
+    }
+    let mut folders: Vec<(String, String)> = entries
+        .iter()
+        .filter(|p| p.is_dir())
+        .filter_map(|p| {
+            let folder = p.file_name()?.to_str()?.to_string();
+            let name = std::fs::read_to_string(p.join(VARIANT_NAME_FILE))
+                .map(|s| s.trim().to_string())
+                .unwrap_or_else(|_| folder.clone());
+            Some((name, folder))
+        })
+        .collect();
+    folders.sort_by(|a, b| a.1.cmp(&b.1));
+    Ok(folders)
+}
+
+/// Reads every `out/recordings/[variant/]towards_*.mcap`, computes metrics, writes `report.md`,
+/// `metrics.json` and the SVG plots into `out` (a variant's into `out/<variant>/`). Returns the
+/// metrics per variant.
 pub fn report(
     out: &Path,
     vessel_file: &Path,
     transient_s: f64,
     title: &str,
     wall_time_s: Option<f64>,
-) -> anyhow::Result<Vec<DirectionMetrics>> {
+) -> anyhow::Result<Vec<VariantReport>> {
     let vessel = VesselConfig::load(vessel_file)?;
+    let recordings = out.join("recordings");
+    let folders = variant_folders(&recordings, title)?;
+    if folders.is_empty() {
+        anyhow::bail!("no recordings towards_*.mcap in {}", recordings.display());
+    }
+    let several = folders.len() > 1 || !folders[0].1.is_empty();
+    let mut sections = Vec::new();
+    let mut variants = Vec::new();
+    for (name, folder) in &folders {
+        let plots = out.join(folder);
+        std::fs::create_dir_all(&plots)?;
+        let link = if folder.is_empty() {
+            String::new()
+        } else {
+            format!("{folder}/")
+        };
+        let (md, v) = variant_section(
+            &plots,
+            &recordings.join(folder),
+            &link,
+            &vessel,
+            transient_s,
+            name,
+            folder,
+            several,
+        )?;
+        sections.push(md);
+        variants.push(v);
+    }
+    std::fs::write(
+        out.join("metrics.json"),
+        serde_json::to_string_pretty(&variants)?,
+    )?;
+    let mut md = format!("# {title}\n\nGenerated by `holdfast report` from the MCAP recordings in `recordings/` alone.\n");
+    if let Some(w) = wall_time_s {
+        let runs: usize = variants.iter().map(|v| v.directions.len()).sum();
+        let _ = writeln!(md, "\nCampaign wall time: {w:.1} s for {runs} runs.");
+    }
+    if several {
+        md += "\n## Variants side by side\n\nWithin criterion: share of samples meeting the allocation criterion after the transient (worst / mean direction). Thrust change: mean |Δu|/h of the busiest thruster, worst direction. Power: mean Σ|u|^1.5 (kN^1.5), mean over directions.\n\n| variant | within criterion worst / mean | max offset (m) | p95 offset (m) | max heading (°) | thrust change (kN/s) | power Σ\\|u\\|^1.5 | box: travelling / switches / heading |\n|---|---|---|---|---|---|---|---|\n";
+        for v in &variants {
+            let n = v.directions.len().max(1) as f64;
+            let mean_within: f64 = v
+                .directions
+                .iter()
+                .map(|r| r.metrics.allocation_within_criterion)
+                .sum::<f64>()
+                / n;
+            let power: f64 = v
+                .directions
+                .iter()
+                .map(|r| r.metrics.mean_power_measure)
+                .sum::<f64>()
+                / n;
+            let change = v.max_of(|m| m.thrust_change_kn_per_s.iter().cloned().fold(0.0, f64::max));
+            let boxm = v
+                .manoeuvre
+                .as_ref()
+                .map(|b| {
+                    format!(
+                        "{:.2} m / {:.2} m / {:.2}°",
+                        b.max_error_while_travelling_m,
+                        b.max_error_at_switches_m,
+                        b.max_heading_error_deg
+                    )
+                })
+                .unwrap_or_else(|| "–".into());
+            let _ = writeln!(
+                md,
+                "| {} | {:.1} % / {:.1} % | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} | {} |",
+                v.name,
+                100.0 * v.worst_within(),
+                100.0 * mean_within,
+                v.max_of(|m| m.max_position_offset_m),
+                v.max_of(|m| m.p95_position_offset_m),
+                v.max_of(|m| m.max_heading_offset_deg),
+                change,
+                power,
+                boxm
+            );
+        }
+    }
+    for s in sections {
+        md += &s;
+    }
+    let _ = writeln!(md, "\nCriterion per sample: max(|e_X|, |e_Y|) ≤ 5 % of the demanded horizontal force, |e_N| ≤ 10 % of the demanded moment (floors 10 kN, 500 kN·m). Checksum: CRC-32 of the recording file — a rerun with the same inputs gives the same value.");
+    std::fs::write(out.join("report.md"), md)?;
+    Ok(variants)
+}
+
+/// One variant's Markdown section, plots (into `plot_dir`, linked as `link` + file) and metrics.
+#[allow(clippy::too_many_arguments)]
+fn variant_section(
+    plot_dir: &Path,
+    recordings: &Path,
+    link: &str,
+    vessel: &VesselConfig,
+    transient_s: f64,
+    name: &str,
+    folder: &str,
+    several: bool,
+) -> anyhow::Result<(String, VariantReport)> {
     let ratings: Vec<f64> = vessel.thrusters.iter().map(|t| t.max_thrust_n).collect();
-    let mut files: Vec<(f64, PathBuf)> = std::fs::read_dir(out.join("recordings"))
-        .with_context(|| format!("reading {}", out.join("recordings").display()))?
+    let mut files: Vec<(f64, PathBuf)> = std::fs::read_dir(recordings)
+        .with_context(|| format!("reading {}", recordings.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter_map(|p| direction_of(&p).map(|d| (d, p)))
         .collect();
     files.sort_by(|a, b| a.0.total_cmp(&b.0));
     if files.is_empty() {
-        anyhow::bail!(
-            "no recordings towards_*.mcap in {}",
-            out.join("recordings").display()
-        );
+        anyhow::bail!("no recordings towards_*.mcap in {}", recordings.display());
     }
+    let h2 = if several { "###" } else { "##" };
     let mut rows = Vec::new();
     let mut at45: Option<Recording> = None;
     let mut manoeuvre = None;
@@ -115,20 +291,17 @@ pub fn report(
     for (d, f) in &files {
         let r = Recording::read(f)?;
         if r.setpoints.len() >= 2 {
-            manoeuvre = Some(manoeuvre_section(out, *d, &r)?);
+            manoeuvre = Some(manoeuvre_section(plot_dir, link, h2, *d, &r)?);
         }
         rows.push(DirectionMetrics {
             direction_deg: *d,
+            checksum: checksum(f)?,
             metrics: metrics::compute(&r, transient_s, &ratings),
         });
         if (*d - 45.0).abs() < 1e-9 {
             at45 = Some(r);
         }
     }
-    std::fs::write(
-        out.join("metrics.json"),
-        serde_json::to_string_pretty(&rows)?,
-    )?;
     let dirs: Vec<f64> = rows.iter().map(|r| r.direction_deg).collect();
     let plots = [
         (
@@ -167,17 +340,14 @@ pub fn report(
         ),
     ];
     for (file, t, unit, v) in &plots {
-        std::fs::write(out.join(file), svg::polar_plot(t, unit, &dirs, v))?;
+        std::fs::write(plot_dir.join(file), svg::polar_plot(t, unit, &dirs, v))?;
     }
-    let mut md = format!("# {title}\n\nGenerated by `holdfast report` from the MCAP recordings in `recordings/` alone.\n");
-    if let Some(w) = wall_time_s {
-        let _ = writeln!(
-            md,
-            "\nCampaign wall time: {w:.1} s for {} runs.",
-            rows.len()
-        );
-    }
-    md += "\n## Per direction (environment going towards)\n\n| direction | max offset (m) | max heading (°) | mean X (kN) | mean Y (kN) | mean N (kN·m) | within allocation criterion | utilisation T1..Tn | sequence gaps |\n|---|---|---|---|---|---|---|---|---|\n";
+    let mut md = if several {
+        format!("\n## Variant: {name}\n\nRecordings in `recordings/{folder}/`.\n")
+    } else {
+        String::new()
+    };
+    let _ = write!(md, "\n{h2} Per direction (environment going towards)\n\n| direction | max offset (m) | p95 offset (m) | max heading (°) | mean X (kN) | mean Y (kN) | mean N (kN·m) | within allocation criterion | utilisation T1..Tn | thrust change T1..Tn (kN/s) | power Σ\\|u\\|^1.5 | sequence gaps | checksum |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &rows {
         let m = &r.metrics;
         let util: Vec<String> = m
@@ -185,21 +355,30 @@ pub fn report(
             .iter()
             .map(|u| format!("{:.0} %", 100.0 * u))
             .collect();
+        let change: Vec<String> = m
+            .thrust_change_kn_per_s
+            .iter()
+            .map(|u| format!("{u:.2}"))
+            .collect();
         let _ = writeln!(
             md,
-            "| {:.0}° | {:.2} | {:.2} | {:.1} | {:.1} | {:.0} | {:.1} % | {} | {} |",
+            "| {:.0}° | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} | {:.0} | {:.1} % | {} | {} | {:.0} | {} | `{}` |",
             r.direction_deg,
             m.max_position_offset_m,
+            m.p95_position_offset_m,
             m.max_heading_offset_deg,
             m.mean_thrust_x_kn,
             m.mean_thrust_y_kn,
             m.mean_moment_n_knm,
             100.0 * m.allocation_within_criterion,
             util.join(" / "),
-            m.sequence_gaps
+            change.join(" / "),
+            m.mean_power_measure,
+            m.sequence_gaps,
+            r.checksum
         );
     }
-    md += "\n## Capability plots\n\n![max offset](max_offset.svg) ![max heading](max_heading.svg)\n\n![mean X](mean_x.svg) ![mean Y](mean_y.svg) ![mean N](mean_n.svg)\n";
+    let _ = write!(md, "\n{h2} Capability plots\n\n![max offset]({link}max_offset.svg) ![max heading]({link}max_heading.svg)\n\n![mean X]({link}mean_x.svg) ![mean Y]({link}mean_y.svg) ![mean N]({link}mean_n.svg)\n");
     if let Some(r) = &at45 {
         let pct = |k: usize| -> Vec<(f64, f64)> {
             r.telemetry
@@ -215,7 +394,7 @@ pub fn report(
                 .collect()
         };
         std::fs::write(
-            out.join("allocation_error_45.svg"),
+            plot_dir.join("allocation_error_45.svg"),
             svg::line_plot(
                 "Allocation error, towards 45°",
                 "vessel time (s)",
@@ -239,7 +418,7 @@ pub fn report(
             })
             .collect();
         std::fs::write(
-            out.join("thrust_45.svg"),
+            plot_dir.join("thrust_45.svg"),
             svg::line_plot("Thrust, towards 45°", "vessel time (s)", "kN", &thrust),
         )?;
         let az: Vec<(String, Vec<(f64, f64)>)> = (0..ratings.len())
@@ -255,7 +434,7 @@ pub fn report(
             })
             .collect();
         std::fs::write(
-            out.join("azimuth_45.svg"),
+            plot_dir.join("azimuth_45.svg"),
             svg::line_plot("Azimuth, towards 45°", "vessel time (s)", "deg", &az),
         )?;
         let within = r
@@ -272,7 +451,7 @@ pub fn report(
             .filter(|t| t.header.vessel_time_s >= transient_s)
             .count()
             .max(1);
-        let _ = writeln!(md, "\n## Time histories towards 45°\n\n![allocation error](allocation_error_45.svg)\n\n![thrust](thrust_45.svg)\n\n![azimuth](azimuth_45.svg)\n\nWithin the allocation criterion after the transient: {:.1} % of samples.", 100.0 * within as f64 / total as f64);
+        let _ = writeln!(md, "\n{h2} Time histories towards 45°\n\n![allocation error]({link}allocation_error_45.svg)\n\n![thrust]({link}thrust_45.svg)\n\n![azimuth]({link}azimuth_45.svg)\n\nWithin the allocation criterion after the transient: {:.1} % of samples.", 100.0 * within as f64 / total as f64);
     }
     let manoeuvre_row = manoeuvre.as_ref().map(|(_, m)| m);
     if let Some((section, _)) = &manoeuvre {
@@ -284,7 +463,7 @@ pub fn report(
         .fold(1.0f64, f64::min);
     let _ = writeln!(
         md,
-        "\n## Beside the paper\n\n| result | Hu et al. | Holdfast |\n|---|---|---|\n| thrust allocation error | within 5 % (X, Y), 10 % (N) at 45° | {:.1} % of samples within that, worst direction |\n| largest position offset | lateral environment worst | {:.2} m (worst direction {:.0}°) |\n| largest heading offset | oblique environment worst | {:.2}° (worst direction {:.0}°) |",
+        "\n{h2} Beside the paper\n\n| result | Hu et al. | Holdfast |\n|---|---|---|\n| thrust allocation error | within 5 % (X, Y), 10 % (N) at 45° | {:.1} % of samples within that, worst direction |\n| largest position offset | lateral environment worst | {:.2} m (worst direction {:.0}°) |\n| largest heading offset | oblique environment worst | {:.2}° (worst direction {:.0}°) |",
         100.0 * worst,
         rows.iter().map(|r| r.metrics.max_position_offset_m).fold(0.0, f64::max),
         rows.iter().max_by(|a, b| a.metrics.max_position_offset_m.total_cmp(&b.metrics.max_position_offset_m)).map(|r| r.direction_deg).unwrap_or(0.0),
@@ -294,14 +473,23 @@ pub fn report(
     if let Some(m) = manoeuvre_row {
         let _ = writeln!(md, "| box: position error while travelling | < 1 m | {:.2} m |\n| box: position error at switches | about 5–10 m | {:.2} m |\n| box: heading error | < 5° | {:.2}° |", m.max_error_while_travelling_m, m.max_error_at_switches_m, m.max_heading_error_deg);
     }
-    let _ = writeln!(md, "\nCriterion per sample: max(|e_X|, |e_Y|) ≤ 5 % of the demanded horizontal force, |e_N| ≤ 10 % of the demanded moment (floors 10 kN, 500 kN·m).");
-    std::fs::write(out.join("report.md"), md)?;
-    Ok(rows)
+    let manoeuvre = manoeuvre.map(|(_, m)| m);
+    Ok((
+        md,
+        VariantReport {
+            name: name.to_string(),
+            folder: folder.to_string(),
+            directions: rows,
+            manoeuvre,
+        },
+    ))
 }
 
 /// Plots and the Markdown section of a manoeuvre recording (one with several setpoints).
 fn manoeuvre_section(
     out: &Path,
+    link: &str,
+    h2: &str,
     d: f64,
     r: &Recording,
 ) -> anyhow::Result<(String, metrics::ManoeuvreMetrics)> {
@@ -355,7 +543,7 @@ fn manoeuvre_section(
     )?;
     let _ = writeln!(
             section,
-            "\n## Manoeuvre (recording towards {d:.0}°)\n\n![trajectory](trajectory_{d:05.1}.svg)\n\n![errors](manoeuvre_errors_{d:05.1}.svg)\n\nPosition error against the reference: {:.2} m at most while travelling, {:.2} m at most in the 120 s after a switch; heading error {:.2}° at most.",
+            "\n{h2} Manoeuvre (recording towards {d:.0}°)\n\n![trajectory]({link}trajectory_{d:05.1}.svg)\n\n![errors]({link}manoeuvre_errors_{d:05.1}.svg)\n\nPosition error against the reference: {:.2} m at most while travelling, {:.2} m at most in the 120 s after a switch; heading error {:.2}° at most.",
             m.max_error_while_travelling_m, m.max_error_at_switches_m, m.max_heading_error_deg
         );
     Ok((section, m))

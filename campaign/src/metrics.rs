@@ -29,6 +29,13 @@ pub struct RunMetrics {
     pub allocation_within_criterion: f64,
     /// Mean |thrust| / rating per thruster.
     pub thruster_utilisation: Vec<f64>,
+    /// 95th percentile of the horizontal offset from the setpoint (m).
+    pub p95_position_offset_m: f64,
+    /// Mean |Δu| / h of the commanded thrust per thruster (kN/s): wear and wave-frequency
+    /// activity.
+    pub thrust_change_kn_per_s: Vec<f64>,
+    /// Mean Σ|u_i|^{3/2} (kN^{3/2}): the allocator's power measure.
+    pub mean_power_measure: f64,
     pub sequence_gaps: u64,
 }
 
@@ -43,9 +50,13 @@ pub fn compute(r: &Recording, transient_s: f64, ratings_n: &[f64]) -> RunMetrics
         mean_moment_n_knm: 0.0,
         allocation_within_criterion: 0.0,
         thruster_utilisation: vec![0.0; ratings_n.len()],
+        p95_position_offset_m: 0.0,
+        thrust_change_kn_per_s: vec![0.0; ratings_n.len()],
+        mean_power_measure: 0.0,
         sequence_gaps: r.total_gaps(),
     };
     let mut within = 0usize;
+    let mut offsets = Vec::with_capacity(r.states.len());
     // Telemetry and states are recorded in step: pair them by vessel time.
     for (t, s) in r.telemetry.iter().zip(&r.states) {
         if t.header.vessel_time_s < transient_s {
@@ -54,6 +65,7 @@ pub fn compute(r: &Recording, transient_s: f64, ratings_n: &[f64]) -> RunMetrics
         m.samples += 1;
         let off = (s.eta[0] - t.setpoint[0]).hypot(s.eta[1] - t.setpoint[1]);
         m.max_position_offset_m = m.max_position_offset_m.max(off);
+        offsets.push(off);
         m.max_heading_offset_deg = m
             .max_heading_offset_deg
             .max(angle_difference(s.eta[5], t.setpoint[2]).abs().to_degrees());
@@ -70,7 +82,13 @@ pub fn compute(r: &Recording, transient_s: f64, ratings_n: &[f64]) -> RunMetrics
     m.mean_thrust_y_kn /= n;
     m.mean_moment_n_knm /= n;
     m.allocation_within_criterion = within as f64 / n;
+    offsets.sort_by(f64::total_cmp);
+    if !offsets.is_empty() {
+        m.p95_position_offset_m = offsets[((offsets.len() - 1) as f64 * 0.95).round() as usize];
+    }
     let mut count = 0usize;
+    let mut changes = 0usize;
+    let mut previous: Option<&shared_types::ThrustCommand> = None;
     for c in r
         .commands
         .iter()
@@ -79,11 +97,26 @@ pub fn compute(r: &Recording, transient_s: f64, ratings_n: &[f64]) -> RunMetrics
         count += 1;
         for (i, rating) in ratings_n.iter().enumerate() {
             m.thruster_utilisation[i] += c.thrust_n[i].abs() / rating;
+            m.mean_power_measure += (c.thrust_n[i].abs() / 1e3).powf(1.5);
         }
+        if let Some(p) = previous {
+            let dt = c.header.vessel_time_s - p.header.vessel_time_s;
+            if dt > 0.0 {
+                changes += 1;
+                for i in 0..ratings_n.len() {
+                    m.thrust_change_kn_per_s[i] += (c.thrust_n[i] - p.thrust_n[i]).abs() / 1e3 / dt;
+                }
+            }
+        }
+        previous = Some(c);
     }
     for u in &mut m.thruster_utilisation {
         *u /= count.max(1) as f64;
     }
+    for u in &mut m.thrust_change_kn_per_s {
+        *u /= changes.max(1) as f64;
+    }
+    m.mean_power_measure /= count.max(1) as f64;
     m
 }
 
@@ -97,9 +130,12 @@ impl RunMetrics {
             self.mean_thrust_y_kn,
             self.mean_moment_n_knm,
             self.allocation_within_criterion,
+            self.p95_position_offset_m,
+            self.mean_power_measure,
         ]
         .iter()
         .chain(&self.thruster_utilisation)
+        .chain(&self.thrust_change_kn_per_s)
         .all(|v| v.is_finite())
     }
 }

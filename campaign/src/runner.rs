@@ -16,7 +16,7 @@ use plant_sim::plant::Plant;
 use shared_types::config::VesselConfig;
 
 use crate::recording::{Recordable, Recorder};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Variant};
 
 /// Everything a run needs that does not change between runs (loaded once per campaign).
 pub struct Models {
@@ -72,26 +72,59 @@ impl Stamp {
     }
 }
 
-/// Runs `scenario`, recording into `recording`. Returns the number of controller cycles.
+impl Models {
+    /// The parameters of `variant`: the bundled defaults, its file, then its overrides.
+    pub fn params_for(&self, variant: &Variant) -> anyhow::Result<ControllerParams> {
+        let g = ThrusterGeometry::from_vessel(&self.vessel)?;
+        let table = ParamTable::new(&g);
+        let mut params = ControllerParams::defaults(&g);
+        table.load_file(&mut params, &variant.controller_params)?;
+        for (name, value) in &variant.controller {
+            let input = param_input(value)
+                .map_err(|e| anyhow::anyhow!("variant `{}`: controller.{name}: {e}", variant.name))?;
+            table.set(&mut params, name, input).map_err(|why| {
+                anyhow::anyhow!("variant `{}`: controller.{name}: {why}", variant.name)
+            })?;
+        }
+        Ok(params)
+    }
+}
+
+fn param_input(value: &toml::Value) -> Result<ParamInput<'_>, String> {
+    match value {
+        toml::Value::Float(f) => Ok(ParamInput::Number(*f)),
+        toml::Value::Integer(i) => Ok(ParamInput::Number(*i as f64)),
+        toml::Value::String(s) => Ok(ParamInput::Text(s)),
+        other => Err(format!("expected a number or a name, got {other}")),
+    }
+}
+
+/// Runs `scenario` with the models' parameters, recording into `recording`. Returns the number
+/// of controller cycles.
 pub fn run(models: &Models, scenario: &Scenario, recording: &Path) -> anyhow::Result<u64> {
+    run_with(models, &models.params, scenario, recording)
+}
+
+/// Runs `scenario` with `params`, recording into `recording`. Returns the number of controller
+/// cycles. Bit-identical recordings for the same inputs, whatever the machine load: nothing in
+/// the loop reads a clock.
+pub fn run_with(
+    models: &Models,
+    params: &ControllerParams,
+    scenario: &Scenario,
+    recording: &Path,
+) -> anyhow::Result<u64> {
     let g = ThrusterGeometry::from_vessel(&models.vessel)?;
     let mut dp = DpController::new(
         g,
-        models.params.clone(),
+        params.clone(),
         CONTROLLER_STEP_S,
         true,
         models.observer,
     )?;
     for (name, value) in &scenario.controller {
-        let input = match value {
-            toml::Value::Float(f) => ParamInput::Number(*f),
-            toml::Value::Integer(i) => ParamInput::Number(*i as f64),
-            toml::Value::String(s) => ParamInput::Text(s),
-            other => anyhow::bail!(
-                "scenario `{}`: controller.{name}: expected a number or a name, got {other}",
-                scenario.name
-            ),
-        };
+        let input = param_input(value)
+            .map_err(|e| anyhow::anyhow!("scenario `{}`: controller.{name}: {e}", scenario.name))?;
         dp.set_param(name, input).map_err(|why| {
             anyhow::anyhow!("scenario `{}`: controller.{name}: {why}", scenario.name)
         })?;

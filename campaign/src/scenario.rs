@@ -44,6 +44,11 @@ pub struct Scenario {
     /// Empty: hold the start position.
     #[serde(default, rename = "setpoint")]
     pub setpoints: Vec<SetpointStep>,
+    /// Controller parameter file the scenario is meant for (relative to the scenario file;
+    /// resolved on load). `holdfast run` starts the sim set with it; a campaign's own file
+    /// takes precedence.
+    #[serde(default)]
+    pub controller_params: Option<PathBuf>,
     /// Controller parameter overrides by name (`pid.kp_x = 5e5`, `algorithm.allocator = "qp"`).
     #[serde(default)]
     pub controller: BTreeMap<String, toml::Value>,
@@ -64,22 +69,53 @@ pub struct Sweep {
     pub step_deg: f64,
 }
 
+/// One controller configuration a campaign runs every direction with.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VariantFile {
+    pub name: String,
+    /// Parameter file (relative to the campaign file); default: the campaign's.
+    pub controller_params: Option<PathBuf>,
+    /// Overrides by name, applied after the file (and before the scenario's own overrides).
+    #[serde(default)]
+    pub controller: BTreeMap<String, toml::Value>,
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CampaignFile {
     pub name: String,
     /// The scenario every run starts from.
     pub scenario: PathBuf,
+    /// The controller parameter file of the runs (relative to the campaign file); default:
+    /// the scenario's.
+    pub controller_params: Option<PathBuf>,
     /// Environment directions: waves, wind and current all turned to each.
     pub directions: Sweep,
     /// Overrides the scenario's duration (s).
     pub duration_s: Option<f64>,
+    /// Controller configurations to compare; none: one run per direction with
+    /// `controller_params`.
+    #[serde(default, rename = "variant")]
+    pub variants: Vec<VariantFile>,
+}
+
+/// A campaign's variant, resolved: its folder name, parameter file and overrides.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variant {
+    pub name: String,
+    /// Folder under `recordings/` (empty for a campaign without variants).
+    pub folder: String,
+    pub controller_params: PathBuf,
+    pub controller: BTreeMap<String, toml::Value>,
 }
 
 impl Scenario {
     pub fn load(file: &Path) -> Result<Self, ConfigError> {
-        let s: Self = load_toml(file)?;
+        let mut s: Self = load_toml(file)?;
         s.validate(file)?;
+        let base = file.parent().unwrap_or(Path::new("."));
+        s.controller_params = s.controller_params.map(|p| base.join(p));
         Ok(s)
     }
 
@@ -169,6 +205,53 @@ impl CampaignFile {
         Ok((c, scenario))
     }
 
+    /// The variants to run, with paths resolved against the campaign file `file`. Errors when
+    /// no parameter file is named anywhere, or two variants share a folder.
+    pub fn resolved_variants(
+        &self,
+        file: &Path,
+        scenario: &Scenario,
+    ) -> Result<Vec<Variant>, ConfigError> {
+        let base = file.parent().unwrap_or(Path::new("."));
+        let default = self
+            .controller_params
+            .as_ref()
+            .map(|p| base.join(p))
+            .or_else(|| scenario.controller_params.clone());
+        let need = |key: &str| {
+            ConfigError::new(
+                file,
+                key,
+                "name the controller parameter file the runs use (controller_params), here or in the scenario",
+            )
+        };
+        if self.variants.is_empty() {
+            return Ok(vec![Variant {
+                name: self.name.clone(),
+                folder: String::new(),
+                controller_params: default.ok_or_else(|| need("controller_params"))?,
+                controller: BTreeMap::new(),
+            }]);
+        }
+        let mut out: Vec<Variant> = Vec::new();
+        for (i, v) in self.variants.iter().enumerate() {
+            let folder = format!("{:02}-{}", i + 1, slug(&v.name));
+            let params = match &v.controller_params {
+                Some(p) => base.join(p),
+                None => default
+                    .clone()
+                    .ok_or_else(|| need(&format!("variant[{i}].controller_params")))?,
+            };
+            out.push(Variant {
+                name: v.name.clone(),
+                folder,
+                controller_params: params,
+                controller: v.controller.clone(),
+            });
+        }
+        Ok(out)
+    }
+
     pub fn directions(&self) -> Vec<f64> {
         let d = &self.directions;
         let n = ((d.to_deg - d.from_deg) / d.step_deg).floor() as usize;
@@ -176,4 +259,17 @@ impl CampaignFile {
             .map(|k| d.from_deg + k as f64 * d.step_deg)
             .collect()
     }
+}
+
+/// A folder-safe form of a name: lowercase letters, digits and dashes.
+pub fn slug(name: &str) -> String {
+    let mut s = String::new();
+    for c in name.chars() {
+        if c.is_ascii_alphanumeric() {
+            s.push(c.to_ascii_lowercase());
+        } else if !s.ends_with('-') && !s.is_empty() {
+            s.push('-');
+        }
+    }
+    s.trim_end_matches('-').to_string()
 }

@@ -7,10 +7,20 @@ use std::path::{Path, PathBuf};
 use campaign::campaign::{recording_name, report, run_sweep};
 use campaign::recording::Recording;
 use campaign::runner::Models;
-use campaign::scenario::Scenario;
+use campaign::scenario::{Scenario, Variant};
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
+
+/// The bundled default parameters, as a campaign without variants runs them.
+fn single_variant() -> Variant {
+    Variant {
+        name: "default".into(),
+        folder: String::new(),
+        controller_params: repo("config/controller/shuttle_tanker.toml"),
+        controller: Default::default(),
+    }
 }
 
 #[test]
@@ -27,9 +37,11 @@ fn short_campaign_records_measures_plots_and_reports() {
     scenario.transient_s = 30.0;
     let out = std::env::temp_dir().join(format!("hf_campaign_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let wall = run_sweep(&models, &scenario, &[45.0, 90.0], &out, 2).unwrap();
+    let variant = single_variant();
+    let runs = vec![(variant.clone(), models.params_for(&variant).unwrap())];
+    let wall = run_sweep(&models, &runs, &scenario, &[45.0, 90.0], &out, 2).unwrap();
     assert!(wall > 0.0);
-    let rows = report(
+    let variants = report(
         &out,
         &repo("config/vessels/shuttle_tanker.toml"),
         scenario.transient_s,
@@ -37,8 +49,10 @@ fn short_campaign_records_measures_plots_and_reports() {
         Some(wall),
     )
     .unwrap();
+    assert_eq!(variants.len(), 1);
+    let rows = &variants[0].directions;
     assert_eq!(rows.len(), 2);
-    for r in &rows {
+    for r in rows {
         assert!(r.metrics.all_finite(), "{r:?}");
         assert!(r.metrics.samples > 800, "{r:?}");
         assert_eq!(r.metrics.sequence_gaps, 0);

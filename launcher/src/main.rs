@@ -165,8 +165,9 @@ enum Cmd {
         vessel: PathBuf,
         #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
         plant_config: PathBuf,
-        #[arg(long, default_value = "config/controller/shuttle_tanker.toml")]
-        controller_params: PathBuf,
+        /// Parameter file for the runs, instead of the one the campaign (or its scenario) names.
+        #[arg(long)]
+        controller_params: Option<PathBuf>,
         /// Worker threads (default: one per core).
         #[arg(long)]
         threads: Option<usize>,
@@ -298,15 +299,29 @@ fn main() -> ExitCode {
         Cmd::Campaign { file, out, vessel, plant_config, controller_params, threads } => exit_with(
             "holdfast campaign",
             (|| -> anyhow::Result<()> {
-                let (c, scenario) = campaign::scenario::CampaignFile::load(&file)?;
-                let models = campaign::runner::Models::load(&vessel, &plant_config, Some(&controller_params))?;
+                let (mut c, scenario) = campaign::scenario::CampaignFile::load(&file)?;
+                if let Some(p) = controller_params {
+                    // Relative to where the user is, not to the campaign file.
+                    c.controller_params = Some(std::env::current_dir()?.join(p));
+                }
+                let variants = c.resolved_variants(&file, &scenario)?;
+                let models = campaign::runner::Models::load(&vessel, &plant_config, None)?;
+                let mut runs = Vec::new();
+                for v in variants {
+                    let params = models.params_for(&v)?;
+                    runs.push((v, params));
+                }
                 let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
                 let dirs = c.directions();
-                println!("campaign `{}`: {} runs of {} s on {threads} threads", c.name, dirs.len(), scenario.duration_s);
-                let wall = campaign::campaign::run_sweep(&models, &scenario, &dirs, &out, threads)?;
-                println!("campaign wall time: {wall:.1} s ({:.0}x real time overall)", dirs.len() as f64 * scenario.duration_s / wall);
-                let rows = campaign::campaign::report(&out, &vessel, scenario.transient_s, &c.name, Some(wall))?;
-                println!("report: {} ({} directions)", out.join("report.md").display(), rows.len());
+                let n = dirs.len() * runs.len();
+                println!("campaign `{}`: {n} runs of {} s ({} variants) on {threads} threads", c.name, scenario.duration_s, runs.len());
+                let wall = campaign::campaign::run_sweep(&models, &runs, &scenario, &dirs, &out, threads)?;
+                println!("campaign wall time: {wall:.1} s ({:.0}x real time overall)", n as f64 * scenario.duration_s / wall);
+                let variants = campaign::campaign::report(&out, &vessel, scenario.transient_s, &c.name, Some(wall))?;
+                for v in &variants {
+                    println!("  {}: worst direction {:.1} % within the allocation criterion", v.name, 100.0 * v.worst_within());
+                }
+                println!("report: {}", out.join("report.md").display());
                 Ok(())
             })(),
         ),
@@ -321,7 +336,7 @@ fn main() -> ExitCode {
         ),
         Cmd::Report { out, vessel, transient_s, title } => exit_with(
             "holdfast report",
-            campaign::campaign::report(&out, &vessel, transient_s, &title, None).map(|rows| println!("report: {} ({} directions)", out.join("report.md").display(), rows.len())),
+            campaign::campaign::report(&out, &vessel, transient_s, &title, None).map(|v| println!("report: {} ({} variants)", out.join("report.md").display(), v.len())),
         ),
         Cmd::Bench(args) => exit_with("holdfast bench", bench::cli::run(args)),
         Cmd::Param { attach, cmd } => exit_with("holdfast param", param(attach, cmd)),

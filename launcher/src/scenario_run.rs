@@ -33,6 +33,12 @@ fn scenario_set(scenario: &Scenario, out: &Path) -> anyhow::Result<std::path::Pa
             );
         }
     }
+    if let Some(p) = &scenario.controller_params {
+        table.insert(
+            "controller_params".into(),
+            toml::Value::String(p.canonicalize()?.display().to_string()),
+        );
+    }
     let env = out.join("environment.toml");
     std::fs::write(&env, toml::to_string(&scenario.environment)?)?;
     table.insert(
