@@ -160,6 +160,11 @@ impl DpController {
         })
     }
 
+    /// Estimator restarts forced by a jump of the measurement or a non-finite estimate.
+    pub fn estimator_resets(&self) -> u64 {
+        self.estimator.resets()
+    }
+
     /// Thrust capacity per DOF in pure X (N), Y (N) and N (N·m), as the allocator finds it.
     pub fn capacity(&self) -> [f64; 3] {
         self.capacity

@@ -256,6 +256,11 @@ impl WaveFrequencyTracker {
     }
 }
 
+/// An innovation this large (m, m, rad) is not wave motion or noise but a jump of the position
+/// reference (or garbage that passed the plausibility checks): the estimator restarts at the
+/// measurement rather than integrate it. Counted in [`StateEstimator::resets`].
+pub const RESET_INNOVATION: [f64; 3] = [20.0, 20.0, 0.35];
+
 /// The selected estimator. Only it runs; a live switch starts the newly selected one from the
 /// last estimate, so the command does not jump.
 pub struct StateEstimator {
@@ -267,6 +272,7 @@ pub struct StateEstimator {
     omega0: f64,
     last: Estimate,
     initialised: bool,
+    resets: u64,
 }
 
 impl StateEstimator {
@@ -280,7 +286,13 @@ impl StateEstimator {
             omega0: settings.wave_omega_rad_s,
             last: Estimate::default(),
             initialised: false,
+            resets: 0,
         }
+    }
+
+    /// Restarts forced by a jump in the measurement or a non-finite estimate.
+    pub fn resets(&self) -> u64 {
+        self.resets
     }
 
     pub fn model(&self) -> &ObserverModel {
@@ -337,6 +349,7 @@ impl StateEstimator {
             settings.wave_omega_rad_s
         };
         let d = self.model.damping(&settings.damping_time_constants_s);
+        let previous = self.last;
         self.last = match kind {
             EstimatorKind::Passive => self.passive.update(
                 h_s,
@@ -357,6 +370,28 @@ impl StateEstimator {
                 ..Default::default()
             },
         };
+        let e = &self.last;
+        let finite = [e.eta, e.nu, e.bias, e.wave, e.innovation]
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite());
+        let jump = (0..3).any(|k| e.innovation[k].abs() > RESET_INNOVATION[k]);
+        if let (Some(y), true) = (y, !finite || jump) {
+            self.resets += 1;
+            self.reset(y, settings);
+            if finite {
+                // A jump of the reference: the slowly varying loads are still what they were.
+                self.last.bias = previous.bias;
+                self.passive.start_from(&self.last);
+                self.kalman.start_from(&self.last, settings);
+            }
+        } else if !finite {
+            // Predicting with nothing to restart from: keep the last finite estimate and
+            // restart at the next measurement.
+            self.resets += 1;
+            self.last = previous;
+            self.initialised = false;
+        }
         self.last
     }
 }

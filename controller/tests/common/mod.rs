@@ -13,3 +13,8 @@ fn config(file: &str) -> PathBuf {
 pub fn observer_model(v: &VesselConfig) -> ObserverModel {
     controller::process::observer_model(v, &config("plant/shuttle_tanker.toml")).unwrap()
 }
+
+#[allow(dead_code)]
+pub fn vessel_config() -> VesselConfig {
+    VesselConfig::load(&config("vessels/shuttle_tanker.toml")).unwrap()
+}

@@ -1,0 +1,122 @@
+//! The DP pipeline with its estimator: dead reckoning through a dropout (stated in the command
+//! flags and telemetry), then hold → ramp → alarm; a short dropout keeps the integral; a live
+//! Ki change does not kick the command; a jump of the position reference restarts the
+//! estimator instead of slewing the vessel.
+
+mod common;
+
+use controller::allocation::ThrusterGeometry;
+use controller::dp::{alarm, DpController};
+use controller::params::{ControllerParams, ParamInput, ParamTable};
+use shared_types::{command_flags, validity, InputState, VesselState};
+
+const H: f64 = 0.1;
+const NS: u64 = 100_000_000;
+
+fn controller() -> DpController {
+    let v = common::vessel_config();
+    let g = ThrusterGeometry::from_vessel(&v).unwrap();
+    let mut p = ControllerParams::defaults(&g);
+    ParamTable::new(&g)
+        .load_file(
+            &mut p,
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../config/controller/shuttle_tanker.toml"),
+        )
+        .unwrap();
+    DpController::new(g, p, H, true, common::observer_model(&v)).unwrap()
+}
+
+fn state(x: f64, host_ns: u64) -> VesselState {
+    let mut s = VesselState {
+        eta: [x, 0.0, 0.0, 0.0, 0.0, 0.01],
+        validity: validity::ALL,
+        ..Default::default()
+    };
+    s.header.host_time_ns = host_ns;
+    s
+}
+
+#[test]
+fn dead_reckoning_then_hold_then_ramp() {
+    let mut dp = controller();
+    let mut k = 1u64;
+    // Hold at x = 0 while the vessel sits 1 m off: a steady demand.
+    for _ in 0..600 {
+        let out = dp.step(Some(&state(1.0, k * NS)), k * NS);
+        assert_eq!(out.telemetry.input_state, InputState::Measured as u32);
+        k += 1;
+    }
+    let last = state(1.0, k * NS);
+    let dr_cycles = 100; // stale.dead_reckoning_s = 10 s in the bundled file
+    let mut seen = Vec::new();
+    for i in 0..400 {
+        k += 1;
+        // The same old state keeps arriving: stale after 0.5 s.
+        let out = dp.step(Some(&last), k * NS);
+        seen.push((i, out.command.flags, out.telemetry.input_state, out.estimate.input_state));
+        assert!(out.command.thrust_n.iter().all(|t| t.is_finite()));
+    }
+    let state_of = |i: usize| InputState::from_raw(seen[i].2).unwrap();
+    // 0.5 s until the state counts as stale, then dead reckoning for 10 s.
+    assert_eq!(state_of(2), InputState::Measured);
+    let first_dr = seen.iter().position(|s| s.2 == InputState::DeadReckoning as u32).unwrap();
+    let last_dr = seen.iter().rposition(|s| s.2 == InputState::DeadReckoning as u32).unwrap();
+    assert_eq!(last_dr - first_dr + 1, dr_cycles);
+    assert!(seen[first_dr].1 & command_flags::DEAD_RECKONING != 0);
+    assert_eq!(seen[first_dr].3, InputState::DeadReckoning as u32, "the estimate says it too");
+    assert_eq!(state_of(last_dr + 1), InputState::Holding);
+    assert!(seen[last_dr + 1].1 & command_flags::HOLDING != 0);
+    assert!(seen.iter().any(|s| s.2 == InputState::RampingDown as u32));
+    assert_eq!(state_of(399), InputState::Stopped);
+    assert!(dp.alarms() & alarm::POSITION_REFERENCE_LOST != 0);
+}
+
+#[test]
+fn a_short_dropout_keeps_the_integral_and_a_live_ki_change_does_not_kick() {
+    let mut dp = controller();
+    dp.set_param("pid.ki_x", ParamInput::Number(5e3)).unwrap();
+    let mut k = 1u64;
+    let mut last = None;
+    for _ in 0..3000 {
+        last = Some(dp.step(Some(&state(1.0, k * NS)), k * NS));
+        k += 1;
+    }
+    let before = last.unwrap().telemetry.tau_demanded;
+    // 3 s without states (within dead reckoning), then states again.
+    let old = state(1.0, k * NS);
+    for _ in 0..30 {
+        dp.step(Some(&old), k * NS);
+        k += 1;
+    }
+    let back = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry.tau_demanded;
+    k += 1;
+    assert!(
+        (back[0] - before[0]).abs() < 0.05 * before[0].abs() + 2e3,
+        "surge demand {:.0} N before the dropout, {:.0} N after: the integral was lost",
+        before[0],
+        back[0]
+    );
+    // Ki × 10 while running: the next command moves by one cycle's integration at most.
+    let t0 = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry.tau_demanded;
+    k += 1;
+    dp.set_param("pid.ki_x", ParamInput::Number(5e4)).unwrap();
+    let t1 = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry.tau_demanded;
+    let step = (t1[0] - t0[0]).abs();
+    assert!(step < 5e4 * H * 1.5 + 1e3, "Ki change kicked the surge demand by {step:.0} N");
+}
+
+#[test]
+fn a_jump_of_the_position_reference_restarts_the_estimator() {
+    let mut dp = controller();
+    let mut k = 1u64;
+    for _ in 0..300 {
+        dp.step(Some(&state(0.0, k * NS)), k * NS);
+        k += 1;
+    }
+    // 40 m jump (a reference switched to another origin, or a glitch that passed the gateway).
+    let out = dp.step(Some(&state(40.0, k * NS)), k * NS);
+    assert!((out.estimate.eta[0] - 40.0).abs() < 1e-9, "{:?}", out.estimate.eta);
+    assert!(out.estimate.eta.iter().all(|v| v.is_finite()));
+    assert_eq!(dp.estimator_resets(), 1);
+}
