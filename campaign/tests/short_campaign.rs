@@ -206,3 +206,42 @@ fn box_manoeuvre_tracks_the_corners() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn a_thruster_lost_at_600_s_gives_zero_thrust_after_it() {
+    let models = Models::load(
+        &repo("config/vessels/shuttle_tanker.toml"),
+        &repo("config/plant/shuttle_tanker.toml"),
+        Some(&repo("config/controller/shuttle_tanker.toml")),
+    )
+    .unwrap();
+    let dir = std::env::temp_dir().join(format!("hf_fault_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        "name = \"T3 lost\"\nduration_s = 900.0\ntransient_s = 0.0\n\
+         [environment.current]\nspeed_m_s = 0.5\ndirection_deg = 90.0\n\
+         [[environment.thruster_fault]]\nat_s = 600.0\nthruster = 3\nkind = \"lost\"\n",
+    )
+    .unwrap();
+    let scenario = Scenario::load(&file).unwrap();
+    let rec = dir.join(recording_name(90.0));
+    campaign::runner::run(&models, &scenario, &rec).unwrap();
+    let r = Recording::read(&rec).unwrap();
+    let t3 = |lo: f64, hi: f64| {
+        r.feedback
+            .iter()
+            .filter(|f| f.header.vessel_time_s > lo && f.header.vessel_time_s < hi)
+            .map(|f| f.thrust_n[2].abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(t3(300.0, 599.0) > 20e3, "T3 works against the beam current before: {}", t3(300.0, 599.0));
+    assert_eq!(t3(600.1, 900.0), 0.0, "T3 gives nothing once lost");
+    let flagged = r.feedback.iter().filter(|f| f.flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
+    assert!(flagged.clone().all(|f| f.header.vessel_time_s >= 600.0));
+    assert!(flagged.count() > 2900);
+    // The controller keeps trying (it is not told): the command still asks T3 for thrust.
+    assert!(r.commands.iter().any(|c| c.header.vessel_time_s > 700.0 && c.thrust_n[2].abs() > 1e3));
+    let _ = std::fs::remove_dir_all(&dir);
+}

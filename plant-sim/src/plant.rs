@@ -14,9 +14,12 @@ use crate::cummins::CumminsModel;
 use crate::environment::current::CurrentModel;
 use crate::environment::waves::WaveField;
 use crate::environment::wind::WindModel;
-use crate::environment::{CurrentConditions, EnvironmentConfig, WindConditions};
+use crate::environment::gust::Gust;
+use crate::environment::{
+    CurrentConditions, EnvironmentConfig, FaultKind, GustKind, WindConditions,
+};
 use crate::hydro::HydroDatabase;
-use crate::thrusters::ThrusterBank;
+use crate::thrusters::{Fault, ThrusterBank};
 
 /// Time constant (s) of the low-pass that gives the position at which the first-order wave
 /// phase is taken. At the instantaneous position, the product of the first-order force and the
@@ -33,8 +36,14 @@ pub struct Plant {
     waves: Option<WaveField>,
     wind_model: WindModel,
     wind: Option<WindConditions>,
+    gust: Option<Gust>,
+    /// Scheduled faults not yet struck, latest first (popped as time passes).
+    pending_faults: Vec<(f64, usize, Fault)>,
     current_model: CurrentModel,
     current: Option<CurrentConditions>,
+    /// The Cummins model's linear LF damping in surge and sway (N·s/m): it acts on the
+    /// velocity through the water, so the current's share is given back as a force.
+    lf_damping: [f64; 2],
     rho: f64,
     vessel_time_s: f64,
     loads: EnvironmentTruth,
@@ -51,6 +60,8 @@ pub enum PlantError {
     Step(f64),
     #[error("vessel model: {0}")]
     Model(String),
+    #[error("thruster_fault[{0}]: thruster {1} does not exist (the vessel has {2})")]
+    NoSuchThruster(usize, usize, usize),
 }
 
 impl Plant {
@@ -77,7 +88,26 @@ impl Plant {
             (loads.current_speed_m_s, loads.current_direction_rad) =
                 (c.speed_m_s, c.direction_deg.to_radians());
         }
+        let mut pending_faults = Vec::new();
+        for (i, f) in env.thruster_faults.iter().enumerate() {
+            if f.thruster > vessel.thrusters.len() {
+                return Err(PlantError::NoSuchThruster(i, f.thruster, vessel.thrusters.len()));
+            }
+            let fault = match f.kind {
+                FaultKind::Lost => Fault::Lost,
+                FaultKind::Stuck => Fault::Stuck,
+                FaultKind::Degraded => Fault::Degraded(f.fraction.unwrap_or(1.0)),
+            };
+            pending_faults.push((f.at_s, f.thruster - 1, fault));
+        }
+        pending_faults.sort_by(|a, b| b.0.total_cmp(&a.0));
         Ok(Self {
+            gust: env
+                .wind
+                .as_ref()
+                .filter(|w| w.gust == Some(GustKind::Npd))
+                .map(|w| Gust::npd(w.speed_m_s, w.gust_seed, 400)),
+            pending_faults,
             model: CumminsModel::new(vessel, db, &config.radiation, &config.damping, dt_s)
                 .map_err(PlantError::Model)?,
             lf_position: [0.0; 2],
@@ -89,7 +119,18 @@ impl Plant {
                 .map(|w| WaveField::new(w, db)),
             wind_model: config.wind.clone(),
             wind: env.wind.clone(),
-            current_model: config.current.clone(),
+            current_model: CurrentModel {
+                munk_added_mass_kg: {
+                    let a0 = db.added_mass_zero.unwrap_or_else(|| db.added_mass_at(db.omegas[0]));
+                    a0[(1, 1)] - a0[(0, 0)]
+                },
+                ..config.current.clone()
+            },
+            lf_damping: {
+                let lf = crate::cummins::low_frequency_inertia(vessel, db);
+                let t = &config.damping.low_frequency_time_constants_s;
+                [lf[0] / t[0], lf[1] / t[1]]
+            },
             current: env.current.clone(),
             rho: db.rho,
             vessel_time_s: 0.0,
@@ -144,11 +185,24 @@ impl Plant {
             first = l.first_order;
             drift = [l.drift[0], l.drift[1], 0.0, 0.0, 0.0, l.drift[2]];
         }
+        while let Some(&(at, i, fault)) = self.pending_faults.last() {
+            if at > self.vessel_time_s {
+                break;
+            }
+            self.thrusters.fail(i, fault);
+            self.pending_faults.pop();
+        }
         if let Some(wc) = &self.wind {
+            let speed = wc.speed_m_s
+                + self
+                    .gust
+                    .as_ref()
+                    .map(|g| g.speed(self.vessel_time_s + 0.5 * dt))
+                    .unwrap_or(0.0);
             let (wu, wv) = ned_to_body_planar(
                 psi,
-                wc.speed_m_s * wc.direction_deg.to_radians().cos(),
-                wc.speed_m_s * wc.direction_deg.to_radians().sin(),
+                speed * wc.direction_deg.to_radians().cos(),
+                speed * wc.direction_deg.to_radians().sin(),
             );
             let f = self.wind_model.load(nu[0] - wu, nu[1] - wv);
             wind = [f[0], f[1], 0.0, f[2], 0.0, f[3]];
@@ -165,7 +219,15 @@ impl Plant {
         let f = self
             .current_model
             .load(self.rho, nu[0] - cu, nu[1] - cv, nu[5]);
-        let current = [f[0], f[1], 0.0, 0.0, 0.0, f[2]];
+        // The model's linear LF damping is on ν; D (ν − ν_c) = D ν − D ν_c.
+        let current = [
+            f[0] + self.lf_damping[0] * cu,
+            f[1] + self.lf_damping[1] * cv,
+            0.0,
+            0.0,
+            0.0,
+            f[2],
+        ];
         self.thrusters.step(dt);
         let thrust = self.thrusters.force();
         let thrust6 = [thrust[0], thrust[1], 0.0, 0.0, 0.0, thrust[2]];

@@ -19,6 +19,18 @@ pub struct ThrusterBank {
     azimuth_rad: [f64; MAX_THRUSTERS],
     rejected_commands: u64,
     clamped: bool,
+    faults: [Option<Fault>; MAX_THRUSTERS],
+}
+
+/// A thruster's failure mode in the plant (scheduled by scenarios).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Fault {
+    /// Zero thrust at once.
+    Lost,
+    /// Thrust and azimuth frozen where they were when it struck.
+    Stuck,
+    /// At most this fraction of the rated thrust (ahead and astern).
+    Degraded(f64),
 }
 
 impl ThrusterBank {
@@ -36,7 +48,22 @@ impl ThrusterBank {
             azimuth_rad: azimuth,
             rejected_commands: 0,
             clamped: false,
+            faults: [None; MAX_THRUSTERS],
         }
+    }
+
+    /// Puts thruster `index` (from 0) into `fault` from now on.
+    pub fn fail(&mut self, index: usize, fault: Fault) {
+        if index < self.count() {
+            self.faults[index] = Some(fault);
+            if fault == Fault::Lost {
+                self.thrust_n[index] = 0.0;
+            }
+        }
+    }
+
+    pub fn fault(&self, index: usize) -> Option<Fault> {
+        self.faults.get(index).copied().flatten()
     }
 
     pub fn count(&self) -> usize {
@@ -75,7 +102,16 @@ impl ThrusterBank {
     /// Advances the actuators by `dt_s` of vessel time.
     pub fn step(&mut self, dt_s: f64) {
         for (i, t) in self.thrusters.iter().enumerate() {
-            let target = self.commanded_thrust_n[i];
+            let target = match self.faults[i] {
+                Some(Fault::Lost) => {
+                    self.thrust_n[i] = 0.0;
+                    continue;
+                }
+                Some(Fault::Stuck) => continue,
+                Some(Fault::Degraded(f)) => self.commanded_thrust_n[i]
+                    .clamp(-f * t.max_astern_thrust_n, f * t.max_thrust_n),
+                None => self.commanded_thrust_n[i],
+            };
             let lag = (target - self.thrust_n[i]) * (1.0 - (-dt_s / t.time_constant_s).exp());
             let max_step = t.thrust_rate_n_per_s * dt_s;
             self.thrust_n[i] += lag.clamp(-max_step, max_step);
@@ -115,6 +151,9 @@ impl ThrusterBank {
         };
         if self.clamped {
             fb.flags |= shared_types::feedback_flags::CLAMPED;
+        }
+        if self.faults.iter().any(|f| f.is_some()) {
+            fb.flags |= shared_types::feedback_flags::THRUSTER_FAULT;
         }
         fb.header.vessel_time_s = vessel_time_s;
         fb
@@ -203,5 +242,65 @@ mod tests {
         assert!(!b.command(&wrong_count));
         assert_eq!(b.rejected_commands(), 2);
         assert_eq!(b.commanded_thrust_n, before);
+    }
+}
+
+#[cfg(test)]
+mod fault_tests {
+    use super::*;
+    use std::path::Path;
+
+    fn bank() -> ThrusterBank {
+        let v = VesselConfig::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/vessels/shuttle_tanker.toml"),
+        )
+        .unwrap();
+        ThrusterBank::new(&v)
+    }
+
+    fn full_ahead(b: &mut ThrusterBank, seconds: f64) {
+        let mut c = ThrustCommand {
+            thruster_count: b.count() as u32,
+            ..Default::default()
+        };
+        for i in 0..b.count() {
+            c.thrust_n[i] = 200e3;
+            c.azimuth_rad[i] = b.thrusters[i].fixed_azimuth_rad;
+        }
+        c.azimuth_rad[1] = 1.0;
+        assert!(b.command(&c));
+        for _ in 0..(seconds / 0.05) as usize {
+            b.step(0.05);
+        }
+    }
+
+    #[test]
+    fn lost_stuck_and_degraded_thrusters_do_what_their_fault_says() {
+        let mut b = bank();
+        full_ahead(&mut b, 30.0);
+        let before = b.feedback(0.0);
+        assert!(before.thrust_n[0] > 150e3);
+        b.fail(0, Fault::Lost);
+        b.fail(1, Fault::Stuck);
+        b.fail(2, Fault::Degraded(0.25));
+        let mut c = ThrustCommand {
+            thruster_count: b.count() as u32,
+            ..Default::default()
+        };
+        c.thrust_n[..4].copy_from_slice(&[-100e3, 10e3, 275e3, 400e3]);
+        c.azimuth_rad[1] = -1.0;
+        assert!(b.command(&c));
+        for _ in 0..600 {
+            b.step(0.05);
+        }
+        let fb = b.feedback(30.0);
+        assert_eq!(fb.thrust_n[0], 0.0, "lost");
+        assert_eq!((fb.thrust_n[1], fb.azimuth_rad[1]), (before.thrust_n[1], before.azimuth_rad[1]), "stuck");
+        assert!((fb.thrust_n[2] - 0.25 * 275e3).abs() < 1.0, "degraded: {}", fb.thrust_n[2]);
+        assert!(fb.thrust_n[3] > 390e3, "healthy");
+        assert_eq!(fb.commanded_thrust_n[2], 275e3, "the command is reported as received");
+        assert!(fb.flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
+        assert!(b.feedback(0.0).flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
+        assert!(bank().feedback(0.0).flags & shared_types::feedback_flags::THRUSTER_FAULT == 0);
     }
 }

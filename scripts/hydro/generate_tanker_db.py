@@ -1,15 +1,18 @@
 #!/usr/bin/env python3
 """Hydrodynamic database of the seed shuttle tanker, solved with Capytaine (BEM).
 
-Builds a parametric hull with the tanker's main dimensions (Lpp 134.6 m, B 22.8 m,
-T 8.655 m) whose displaced volume matches the paper's 21 402 t, meshes it with an interior lid
+Builds a tanker-form hull with the tanker's main dimensions (Lpp 134.6 m, B 22.8 m,
+T 8.655 m): a parallel midbody with bilge radius, a raked bow, a transom stern with rising
+buttocks; the ends' fullness is fitted so the displaced volume matches the paper's 21 402 t
+(Cb 0.786; the waterplane comes out near 0.9). Sections are meshed by arc length. KG is set
+from the hull's own KM for GM_T = 2.5 m. It meshes the hull with an interior lid
 (removes irregular frequencies), solves radiation and diffraction on a frequency and heading
 grid plus the omega = 0 and omega = inf limits, computes hydrostatics and far-field mean drift,
 and writes WAMIT numeric files (.1 .3 .hst .8), a metadata file (TOML), the Capytaine dataset
 (NetCDF) and a few dimensional values picked straight from it for the reader's tests.
 
     python3 -m pip install -r scripts/hydro/requirements.txt
-    python3 scripts/hydro/generate_tanker_db.py            # full database, ~10-15 min, ~1 GB
+    python3 scripts/hydro/generate_tanker_db.py            # full database, a few minutes on 2 cores
     python3 scripts/hydro/generate_tanker_db.py --quick    # coarse smoke run into /tmp
 
 Conventions of the files written (see data/hydro/shuttle_tanker/metadata.toml):
@@ -35,57 +38,105 @@ RHO = 1025.0
 G = 9.81
 LPP, BEAM, DRAUGHT = 134.6, 22.8, 8.655
 DISPLACEMENT_KG = 21.402e6
-# Not in the paper: KG chosen so that GM_T is about 2.5 m, typical of a loaded shuttle tanker
-# (this parametric hull has KM = 8.1 m; KG 7.5 m would leave GM_T at 0.6 m).
-KG = 5.6                      # m above keel
-R44, R55, R66 = 0.35 * BEAM, 0.25 * LPP, 0.25 * LPP
-SECTION_EXPONENT = 8.0        # superellipse |y/b|^q + |z/T|^q = 1 (q = 8: near-rectangular)
-END_BREADTH = 0.08            # half-breadth at the perpendiculars, fraction of B/2
+# Not in the paper: KG chosen so that GM_T = 2.5 m, typical of a loaded shuttle tanker: the
+# script computes KM of the hull from its hydrostatics and sets KG = KM - GM_T_TARGET.
+GM_T_TARGET = 2.5
+R44_FRACTION, R55_FRACTION, R66_FRACTION = 0.35, 0.25, 0.25   # of B, Lpp, Lpp
+
+# The hull: a tanker form — a parallel midbody with a rectangular section and bilge radius, a
+# raked bow whose waterline closes to a narrow stem, and a transom stern whose buttocks rise
+# to a shallow immersed transom. x is measured from midships (forward +), in metres.
+PARALLEL_AFT_M = -30.0        # midbody from here ...
+PARALLEL_FWD_M = 36.0         # ... to here (66 m, 49 % of Lpp)
+BILGE_RADIUS_M = 2.2
+STEM_HALF_BREADTH = 0.03      # waterline half-breadth at the FP, fraction of B/2
+TRANSOM_HALF_BREADTH = 0.62   # ... at the AP (transom)
+TRANSOM_DEPTH = 0.18          # immersed transom depth, fraction of T
+FOREFOOT_DEPTH = 0.55         # draught at the stem (the bow's rake), fraction of T
+WATERLINE_EXPONENT = 2.0      # waterline half-breadth 1 - t^e towards the ends: Cwp ≈ 0.89
 
 
-def half_breadth_factor(xi, parallel):
-    """Waterline half-breadth / (B/2) at xi = 2x/L in [-1, 1]: parallel midbody, elliptic ends."""
-    a = abs(xi)
-    if a <= parallel:
-        return 1.0
-    t = min((a - parallel) / (1.0 - parallel), 1.0)
-    return END_BREADTH + (1.0 - END_BREADTH) * math.sqrt(max(1.0 - t * t, 0.0))
+def ends(x, fullness):
+    """(t, end) where t in [0, 1] runs from the midbody to the perpendicular at x."""
+    if x > PARALLEL_FWD_M:
+        return (x - PARALLEL_FWD_M) / (LPP / 2 - PARALLEL_FWD_M), "bow"
+    if x < PARALLEL_AFT_M:
+        return (PARALLEL_AFT_M - x) / (PARALLEL_AFT_M + LPP / 2), "stern"
+    return 0.0, "mid"
 
 
-def section_points(b, ns):
-    """Half-section from the keel centreline (y=0, z=-T) to the waterline (y=b, z=0)."""
+def section_parameters(x, fullness):
+    """Half-breadth b, depth d and the section exponent q at x. `fullness` (fitted to the
+    displacement) sets how fast the sections turn from U (q ≈ 10) to V (q ≈ 2) towards the
+    ends: smaller is fuller."""
+    t, end = ends(x, fullness)
+    if end == "mid":
+        return 0.5 * BEAM, DRAUGHT, None
+    if end == "bow":
+        # Waterline: full, closing to the stem; sections become V-shaped; forefoot cut back.
+        b = STEM_HALF_BREADTH + (1 - STEM_HALF_BREADTH) * (1 - t ** WATERLINE_EXPONENT)
+        d = DRAUGHT * (1 - (1 - FOREFOOT_DEPTH) * t ** 3)
+        q = 2.0 + 8.0 * (1 - t) ** fullness
+    else:
+        # Stern: waterline stays wide to the transom; buttocks rise (keel lifts) towards it.
+        b = TRANSOM_HALF_BREADTH + (1 - TRANSOM_HALF_BREADTH) * (1 - t ** WATERLINE_EXPONENT)
+        d = DRAUGHT * (1 - (1 - TRANSOM_DEPTH) * t ** 1.6)
+        q = 1.6 + 8.4 * (1 - t) ** fullness
+    return 0.5 * BEAM * b, d, q
+
+
+def section_curve(x, fullness, n=400):
+    """Dense half-section from the keel centreline (y=0, z=-d) to the waterline (y=b, z=0)."""
+    b, d, q = section_parameters(x, fullness)
     pts = []
-    for j in range(ns + 1):
-        th = (math.pi / 2) * (1.0 - j / ns)
-        c, s = math.cos(th), math.sin(th)
-        y = b * (c ** (2.0 / SECTION_EXPONENT) if c > 0 else 0.0)
-        z = -DRAUGHT * (s ** (2.0 / SECTION_EXPONENT) if s > 0 else 0.0)
+    if q is None:
+        # Rectangle with a bilge radius r: bottom, quarter circle, side.
+        r = BILGE_RADIUS_M
+        for y in np.linspace(0.0, b - r, n // 3, endpoint=False):
+            pts.append((y, -d))
+        for th in np.linspace(-math.pi / 2, 0.0, n // 3, endpoint=False):
+            pts.append((b - r + r * math.cos(th), -d + r + r * math.sin(th)))
+        for z in np.linspace(-d + r, 0.0, n // 3):
+            pts.append((b, z))
+        return pts
+    for j in range(n + 1):
+        th = (math.pi / 2) * (1.0 - j / n)
+        c, s_ = math.cos(th), math.sin(th)
+        y = b * (c ** (2.0 / q) if c > 0 else 0.0)
+        z = -d * (s_ ** (2.0 / q) if s_ > 0 else 0.0)
         pts.append((y, z))
     return pts
 
 
-def half_hull(parallel, nx, ns):
-    """Vertices and quad faces of the starboard... the y >= 0 half of the hull, with end caps."""
+def resample_by_arc_length(pts, ns):
+    """ns + 1 points equally spaced along the curve (so no panel is much larger than another)."""
+    p = np.array(pts)
+    seg = np.hypot(np.diff(p[:, 0]), np.diff(p[:, 1]))
+    s_ = np.concatenate([[0.0], np.cumsum(seg)])
+    targets = np.linspace(0.0, s_[-1], ns + 1)
+    return [(float(np.interp(t, s_, p[:, 0])), float(np.interp(t, s_, p[:, 1]))) for t in targets]
+
+
+def half_hull(fullness, nx, ns):
+    """Vertices and quad faces of the y >= 0 half of the hull, with the end faces (stem and
+    transom). Sections every Lpp / nx, each resampled by arc length."""
     xs = np.linspace(-LPP / 2, LPP / 2, nx + 1)
     verts, faces = [], []
     grid = []
     for x in xs:
-        b = 0.5 * BEAM * half_breadth_factor(2 * x / LPP, parallel)
         row = []
-        for (y, z) in section_points(b, ns):
+        for (y, z) in resample_by_arc_length(section_curve(x, fullness), ns):
             row.append(len(verts))
             verts.append((x, y, z))
         grid.append(row)
     for i in range(nx):
         for j in range(ns):
-            # Normals out of the hull (capytaine heals orientation, but be right anyway).
             faces.append([grid[i][j], grid[i][j + 1], grid[i + 1][j + 1], grid[i + 1][j]])
-    # End caps at both perpendiculars: strips between the section and the centreplane.
     for end, row in ((0, grid[0]), (nx, grid[nx])):
         x = xs[end]
         centre = []
         for j in range(ns + 1):
-            _, z = verts[row[j]][1], verts[row[j]][2]
+            z = verts[row[j]][2]
             centre.append(len(verts))
             verts.append((x, 0.0, z))
         for j in range(ns):
@@ -94,26 +145,31 @@ def half_hull(parallel, nx, ns):
     return np.array(verts), np.array(faces)
 
 
-def section_area(b, ns):
-    pts = section_points(b, 4 * ns)
+def section_area(x, fullness):
+    pts = section_curve(x, fullness)
     area = 0.0
     for (y0, z0), (y1, z1) in zip(pts[:-1], pts[1:]):
         area += 0.5 * (y0 + y1) * (z1 - z0)
     return 2.0 * area
 
 
-def volume(parallel, nx=400, ns=40):
+def volume(fullness, nx=400):
     xs = np.linspace(-LPP / 2, LPP / 2, nx + 1)
-    areas = [section_area(0.5 * BEAM * half_breadth_factor(2 * x / LPP, parallel), ns) for x in xs]
-    return np.trapezoid(areas, xs)
+    return np.trapezoid([section_area(x, fullness) for x in xs], xs)
 
 
-def fit_parallel_midbody():
+def waterplane_coefficient(fullness, nx=2000):
+    xs = np.linspace(-LPP / 2, LPP / 2, nx + 1)
+    return np.trapezoid([2 * section_parameters(x, fullness)[0] for x in xs], xs) / (LPP * BEAM)
+
+
+def fit_fullness():
+    """The end fullness whose displaced volume is the paper's displacement."""
     target = DISPLACEMENT_KG / RHO
-    lo, hi = 0.0, 0.95
-    for _ in range(60):
+    lo, hi = 0.05, 6.0
+    for _ in range(50):
         mid = 0.5 * (lo + hi)
-        if volume(mid) < target:
+        if volume(mid) > target:
             lo = mid
         else:
             hi = mid
@@ -173,20 +229,33 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="coarse mesh, few frequencies, into /tmp")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--jobs", type=int, default=2, help="parallel BEM solves (joblib)")
     args = ap.parse_args()
     out = pathlib.Path(args.out or ("/tmp/hydro_quick" if args.quick else
                                     pathlib.Path(__file__).resolve().parents[2] / "data/hydro/shuttle_tanker"))
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
 
-    parallel = fit_parallel_midbody()
-    nx, ns = (24, 6) if args.quick else (84, 14)
-    verts, faces = half_hull(parallel, nx, ns)
+    fullness = fit_fullness()
+    cb = DISPLACEMENT_KG / RHO / (LPP * BEAM * DRAUGHT)
+    cwp = waterplane_coefficient(fullness)
+    print(f"end fullness {fullness:.3f}: Cb {cb:.3f}, Cwp {cwp:.3f}", flush=True)
+    nx, ns = (30, 8) if args.quick else (90, 16)
+    verts, faces = half_hull(fullness, nx, ns)
     half = cpt.Mesh(vertices=verts, faces=faces, name="tanker_half")
     mesh = cpt.ReflectionSymmetricMesh(half, plane="xOz", name="tanker")
     omega_max = 2.5
     lid = mesh.generate_lid(z=mesh.lowest_lid_position(omega_max=omega_max))
-    cog = (0.0, 0.0, KG - DRAUGHT)   # reference point on the waterline; z up in Capytaine
+    # KM from the hull's hydrostatics (any trial centre of mass gives the same KB and BM).
+    trial = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)),
+                             center_of_mass=(0.0, 0.0, -DRAUGHT / 2), name="trial")
+    th = trial.compute_hydrostatics(rho=RHO, g=G)
+    kb = DRAUGHT + float(th["center_of_buoyancy"][2])
+    bm_t = float(th["transversal_metacentric_radius"])
+    kg = kb + bm_t - GM_T_TARGET
+    print(f"KB {kb:.3f} m, BM_T {bm_t:.3f} m, KM {kb + bm_t:.3f} m -> KG {kg:.3f} m for GM_T {GM_T_TARGET} m", flush=True)
+    R44, R55, R66 = R44_FRACTION * BEAM, R55_FRACTION * LPP, R66_FRACTION * LPP
+    cog = (0.0, 0.0, kg - DRAUGHT)   # reference point on the waterline; z up in Capytaine
     body = cpt.FloatingBody(mesh=mesh, lid_mesh=lid, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)),
                             center_of_mass=cog, name="shuttle_tanker")
     hydro = body.compute_hydrostatics(rho=RHO, g=G)
@@ -209,13 +278,16 @@ def main():
     else:
         omegas = np.concatenate([[0.0], np.linspace(0.05, 2.5, 50), [np.inf]])
         betas = np.radians(np.arange(0, 360, 15))
-    theta = np.linspace(-0.3, 2 * np.pi + 0.3, 73 if not args.quick else 25)
+    # Far-field drift integrates over this angular grid: 1° (a 5° grid under-predicts short-wave
+    # drift by a factor of 3; shared/reference/hydrodynamics.md).
+    # (Extended past both ends: Capytaine wants every wave direction inside the interval.)
+    theta = np.linspace(-np.radians(6), 2 * np.pi + np.radians(6), 373 if not args.quick else 85)
     solver = cpt.BEMSolver()
     finite = omegas[np.isfinite(omegas) & (omegas > 0)]
     test_matrix = xr.Dataset(coords={"omega": finite, "wave_direction": betas,
                                      "radiating_dof": list(body.dofs), "water_depth": [np.inf], "rho": [RHO], "g": [G],
                                      "theta": theta})
-    ds = solver.fill_dataset(test_matrix, body, n_jobs=1)
+    ds = solver.fill_dataset(test_matrix, body, n_jobs=args.jobs)
     limits = xr.Dataset(coords={"omega": [0.0, np.inf], "radiating_dof": list(body.dofs),
                                 "water_depth": [np.inf], "rho": [RHO], "g": [G]})
     ds_lim = solver.fill_dataset(limits, body, n_jobs=1)
@@ -280,8 +352,14 @@ frame = "x-forward-y-port-z-up"
 time_convention = "exp(+i omega t)"
 mass_kg = {mass:.6e}
 displacement_target_kg = {DISPLACEMENT_KG:.6e}
-parallel_midbody_fraction = {parallel:.6f}
-kg_above_keel_m = {KG}
+parallel_midbody_m = [{PARALLEL_AFT_M}, {PARALLEL_FWD_M}]
+end_fullness = {fullness:.6f}
+block_coefficient = {cb:.4f}
+waterplane_coefficient = {cwp:.4f}
+kb_m = {kb:.4f}
+bm_t_m = {bm_t:.4f}
+gm_t_m = {GM_T_TARGET}
+kg_above_keel_m = {kg:.4f}
 centre_of_gravity_z_up_m = {cog[2]}
 radii_of_gyration_m = [{R44}, {R55}, {R66}]
 viscous_roll_damping_fraction = 0.05

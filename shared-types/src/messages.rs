@@ -143,6 +143,8 @@ pub mod feedback_flags {
     pub const WATCHDOG_TRIPPED: u32 = 1 << 1;
     pub const LINK_LOST: u32 = 1 << 2;
     pub const CLAMPED: u32 = 1 << 3;
+    /// At least one thruster has failed (lost, stuck or degraded); `thrust_n` says what it gives.
+    pub const THRUSTER_FAULT: u32 = 1 << 4;
 }
 
 /// What the operator asks the vessel to do.

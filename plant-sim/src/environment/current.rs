@@ -1,9 +1,15 @@
 //! Current (and low-speed manoeuvring) loads from the velocity relative to the water:
 //! cross-flow drag in sway and yaw by strip theory with Hoerner's 2-D coefficient
-//! (≈ 0.76 at B/2T = 1.31), and skin friction in surge by the ITTC-1957 line.
+//! (≈ 0.76 at B/2T = 1.31), skin friction in surge by the ITTC-1957 line, and the Munk moment of
+//! ideal flow past the hull (Faltinsen 1990, ch. 6; Fossen 2011, eq. 6.50: the added-mass
+//! Coriolis term), with the zero-frequency added masses of the BEM database:
 //!
 //!   Y = −½ρ C_D T ∫ |v_r + x r| (v_r + x r) dx,   N = −½ρ C_D T ∫ x |v_r + x r| (v_r + x r) dx
 //!   X = −½ρ S C_F u_r |u_r|,   C_F = 0.075 / (log₁₀ Re − 2)²
+//!   N_Munk = −(A₂₂(0) − A₁₁(0)) u_r v_r
+//!
+//! The strip drag alone gives no moment in a uniform current; the Munk moment does, and it
+//! changes sign with the relative angle: it turns the hull broadside to the flow (unstable).
 
 use serde::Deserialize;
 
@@ -17,6 +23,9 @@ pub struct CurrentModel {
     pub draught_m: f64,
     pub wetted_surface_m2: f64,
     pub cross_flow_drag: f64,
+    /// A₂₂(0) − A₁₁(0) (kg) of the BEM database: set by the plant from its data, not a key.
+    #[serde(skip)]
+    pub munk_added_mass_kg: f64,
 }
 
 impl CurrentModel {
@@ -34,7 +43,12 @@ impl CurrentModel {
             y += f;
             n += xs * f;
         }
-        [x, y, n]
+        [x, y, n + self.munk_moment(u_r, v_r)]
+    }
+
+    /// N_Munk = −(A₂₂(0) − A₁₁(0)) u_r v_r (N·m).
+    pub fn munk_moment(&self, u_r: f64, v_r: f64) -> f64 {
+        -self.munk_added_mass_kg * u_r * v_r
     }
 }
 
@@ -49,6 +63,7 @@ mod tests {
             draught_m: 8.655,
             wetted_surface_m2: 5000.0,
             cross_flow_drag: 0.76,
+            munk_added_mass_kg: 0.0,
         };
         // A 0.5 m/s current from port (the hull moves to port through the water: v_r = +0.5 means
         // the hull moves to starboard relative to the water).
@@ -61,5 +76,25 @@ mod tests {
         let f = c.load(1025.0, 0.0, 0.0, 0.01);
         assert!(f[1].abs() < 1e-6 && f[2] < 0.0);
         assert!(c.load(1025.0, 1.0, 0.0, 0.0)[0] < 0.0);
+    }
+
+    #[test]
+    fn munk_moment_turns_the_hull_broadside_and_changes_sign_with_the_angle() {
+        let c = CurrentModel {
+            length_m: 134.6,
+            draught_m: 8.655,
+            wetted_surface_m2: 5000.0,
+            cross_flow_drag: 0.76,
+            munk_added_mass_kg: 1.9e7,
+        };
+        // Moving ahead and to starboard through the water: the bow is turned to port (N < 0),
+        // away from the flow; mirrored angle, mirrored moment; along or across the flow, none.
+        assert!(c.munk_moment(0.35, 0.35) < 0.0);
+        assert!(c.munk_moment(0.35, -0.35) > 0.0);
+        assert!(c.munk_moment(-0.35, 0.35) > 0.0);
+        assert_eq!(c.munk_moment(0.5, 0.0), 0.0);
+        assert_eq!(c.munk_moment(0.0, 0.5), 0.0);
+        let n = c.load(1025.0, 0.35, 0.35, 0.0)[2];
+        assert!((n - (-1.9e7 * 0.35 * 0.35)).abs() < 1.0, "{n}");
     }
 }

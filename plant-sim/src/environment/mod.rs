@@ -2,6 +2,7 @@
 //! Directions in configuration are where each goes *towards*, in {n}, degrees from north.
 
 pub mod current;
+pub mod gust;
 pub mod rng;
 pub mod waves;
 pub mod wind;
@@ -46,6 +47,44 @@ pub struct WindConditions {
     pub speed_m_s: f64,
     /// Direction the wind blows towards, degrees from north.
     pub direction_deg: f64,
+    /// Gusts on top of the mean: `"npd"` (the NPD/API spectrum, see `gust`), or none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gust: Option<GustKind>,
+    /// Seed of the gust realisation.
+    #[serde(default)]
+    pub gust_seed: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GustKind {
+    Npd,
+}
+
+/// What happens to one thruster, from `at_s` on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FaultKind {
+    /// Zero thrust.
+    Lost,
+    /// Thrust and azimuth stay where they are.
+    Stuck,
+    /// At most `fraction` of the rated thrust.
+    Degraded,
+}
+
+/// A scheduled thruster fault (`[[thruster_fault]]`).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThrusterFault {
+    /// Vessel time (s) the fault starts.
+    pub at_s: f64,
+    /// Thruster number as in the vessel file, from 1.
+    pub thruster: usize,
+    pub kind: FaultKind,
+    /// For `degraded`: the fraction of the rating left, in [0, 1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fraction: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
@@ -56,13 +95,17 @@ pub struct CurrentConditions {
     pub direction_deg: f64,
 }
 
-/// An environment file (`config/environments/*.toml`); any section may be left out.
+/// An environment file (`config/environments/*.toml`): everything that happens to the vessel
+/// in a run — sea state, wind, current, and scheduled thruster faults. Any section may be left
+/// out.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentConfig {
     pub waves: Option<WaveConditions>,
     pub wind: Option<WindConditions>,
     pub current: Option<CurrentConditions>,
+    #[serde(default, rename = "thruster_fault", skip_serializing_if = "Vec::is_empty")]
+    pub thruster_faults: Vec<ThrusterFault>,
 }
 
 impl EnvironmentConfig {
@@ -118,6 +161,28 @@ impl EnvironmentConfig {
                         w.speed_m_s, w.direction_deg
                     ),
                 ));
+            }
+        }
+        for (i, f) in self.thruster_faults.iter().enumerate() {
+            let key = |k: &str| format!("thruster_fault[{i}].{k}");
+            if !(f.at_s.is_finite() && f.at_s >= 0.0) {
+                return Err(bad(&key("at_s"), format!("must be a time ≥ 0 s, got {}", f.at_s)));
+            }
+            if f.thruster == 0 {
+                return Err(bad(&key("thruster"), "thrusters are numbered from 1".into()));
+            }
+            match (f.kind, f.fraction) {
+                (FaultKind::Degraded, Some(x)) if (0.0..=1.0).contains(&x) => {}
+                (FaultKind::Degraded, other) => {
+                    return Err(bad(
+                        &key("fraction"),
+                        format!("a degraded thruster needs fraction within [0, 1], got {other:?}"),
+                    ))
+                }
+                (_, Some(_)) => {
+                    return Err(bad(&key("fraction"), "only for kind = \"degraded\"".into()))
+                }
+                (_, None) => {}
             }
         }
         if let Some(c) = &self.current {
