@@ -384,11 +384,12 @@ fn mirrored_environment_gives_a_mirrored_response() {
         }
     }
     assert!(size[1] > 1.0, "the environment moved the vessel: {size:?}");
-    // The data files carry 7 significant digits, so the hull is mirror-symmetric to about
-    // 1e-7: after 10 minutes each DOF must mirror within 0.1 % of its own excursion.
+    // The data files carry 7 significant digits and the hull mesh is mirror-symmetric, but
+    // the interior lid Capytaine generates is not exactly: after 10 minutes each DOF must
+    // mirror within 0.3 % of its own excursion (a sign error in any load is 100 %).
     for k in 0..6 {
         assert!(
-            err[k] <= 1e-3 * size[k] + 1e-9,
+            err[k] <= 3e-3 * size[k] + 1e-9,
             "DOF {k}: mirror mismatch {:.3e} for excursion {:.3e}",
             err[k],
             size[k]
