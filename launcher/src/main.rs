@@ -59,6 +59,26 @@ enum ThrusterAction {
 }
 
 #[derive(Subcommand)]
+enum PlantCmd {
+    /// Hydrostatics beside a hand calculation, natural periods beside free decays, RAOs beside
+    /// regular-wave runs, long-wave limits, A(0) from the kernel, B(ω) ≥ 0, drift beside the
+    /// full-reflection limit and 2∫S·D dω, the Munk moment, and a load table per direction.
+    /// Exits 1 when a check fails.
+    Check {
+        #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
+        vessel: PathBuf,
+        #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
+        plant_config: PathBuf,
+        /// Sea state, wind and current of the drift rows and the load table.
+        #[arg(long, default_value = "config/environments/env1_45deg.toml")]
+        environment: PathBuf,
+        /// Also write every row as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+}
+
+#[derive(Subcommand)]
 enum Emulate {
     /// A QTM real-time server streaming a rigid body on a known trajectory.
     Qtm {
@@ -107,6 +127,9 @@ enum Cmd {
     /// Run an emulator of a basin peer on 127.0.0.1 until Ctrl-C.
     #[command(subcommand)]
     Emulate(Emulate),
+    /// The plant model against independent numbers (run this first on your own WAMIT files).
+    #[command(subcommand)]
+    Plant(PlantCmd),
     /// Basin thrusters: enable, disable, fault reset (explicit operator actions only).
     Thrusters {
         #[command(flatten)]
@@ -383,6 +406,21 @@ fn main() -> ExitCode {
             Err(e) => exit_with("holdfast basin --dry-run", Err(e)),
         },
         Cmd::Emulate(e) => exit_with("holdfast emulate", holdfast::dry_run::emulate(e.into())),
+        Cmd::Plant(PlantCmd::Check { vessel, plant_config, environment, json }) => exit_with(
+            "holdfast plant check",
+            (|| -> anyhow::Result<()> {
+                let c = plant_sim::check::run_files(&vessel, &plant_config, Some(&environment))?;
+                print!("{}", c.table());
+                if let Some(f) = json {
+                    std::fs::write(&f, serde_json::to_string_pretty(&c)?)
+                        .map_err(|e| anyhow::anyhow!("writing {}: {e}", f.display()))?;
+                }
+                match c.failures() {
+                    0 => Ok(()),
+                    n => anyhow::bail!("{n} of {} checks failed", c.rows.len()),
+                }
+            })(),
+        ),
         Cmd::Thrusters { attach, action } => exit_with(
             "holdfast thrusters",
             Operator::attach(&attach.ipc_prefix).and_then(|op| {

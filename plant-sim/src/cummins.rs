@@ -84,6 +84,7 @@ pub fn natural_frequency(db: &HydroDatabase, mrb: &Matrix6<f64>, k: usize) -> f6
     w
 }
 
+#[derive(Clone)]
 pub struct CumminsModel {
     mass: Matrix6<f64>,
     mass_inv: Matrix6<f64>,

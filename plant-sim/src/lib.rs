@@ -2,6 +2,7 @@
 //! and its environment, as a library that the plant-sim process and in-process test campaigns
 //! both use.
 
+pub mod check;
 pub mod config;
 pub mod cummins;
 pub mod environment;

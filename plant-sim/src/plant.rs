@@ -168,6 +168,12 @@ impl Plant {
 
     /// Advances one step of vessel time.
     pub fn step(&mut self) {
+        self.step_with([0.0; 6]);
+    }
+
+    /// Advances one step with an extra body force `external` (N, N·m) on top of the thrust and
+    /// the environment: a test rig's mooring or a towline.
+    pub fn step_with(&mut self, external: [f64; 6]) {
         let dt = self.model.dt_s();
         let (eta, nu) = (self.model.eta, self.model.nu);
         let psi = eta[5];
@@ -232,7 +238,7 @@ impl Plant {
         let thrust = self.thrusters.force();
         let thrust6 = [thrust[0], thrust[1], 0.0, 0.0, 0.0, thrust[2]];
         for i in 0..6 {
-            tau[i] = thrust6[i] + first[i] + drift[i] + wind[i] + current[i];
+            tau[i] = thrust6[i] + first[i] + drift[i] + wind[i] + current[i] + external[i];
         }
         if !tau.iter().all(|v| v.is_finite()) {
             // Cannot happen with validated inputs; never let it reach the state.
@@ -306,5 +312,13 @@ impl Plant {
 
     pub fn model(&self) -> &CumminsModel {
         &self.model
+    }
+
+    pub fn current_model(&self) -> &CurrentModel {
+        &self.current_model
+    }
+
+    pub fn wind_model(&self) -> &WindModel {
+        &self.wind_model
     }
 }

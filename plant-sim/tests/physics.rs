@@ -1,13 +1,12 @@
-//! The plant against independent numbers: the BEM dataset's own values, natural periods and
-//! frequency-domain RAOs solved from the same data, the spectral mean drift, passivity, and
-//! port/starboard symmetry.
+//! The plant against its data and against itself: the reader against the generator's own
+//! values, passivity in the time domain, the slowly varying drift's mean, and port/starboard
+//! symmetry. The checks against independent physical numbers are `plant_check.rs`.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Complex, Matrix6, Vector6};
 use plant_sim::config::PlantConfig;
-use plant_sim::cummins::{natural_frequency, rigid_body_mass, CumminsModel};
+use plant_sim::cummins::CumminsModel;
 use plant_sim::environment::waves::WaveField;
 use plant_sim::environment::{EnvironmentConfig, WaveConditions};
 use plant_sim::hydro::HydroDatabase;
@@ -117,185 +116,10 @@ fn reader_matches_the_generators_own_values() {
     assert!(close(s.vessel.mass.mass_kg, f("mass_kg"), 0.003));
 }
 
-/// Natural frequency of the mode dominated by DOF k: the eigenvalue ω² of
-/// (M_RB + A(ω))⁻¹ C nearest the guess, iterated so that A is taken at the frequency found
-/// (all six DOFs coupled, as the time-domain model is).
-fn coupled_natural_frequency(s: &Setup, model: &CumminsModel, k: usize) -> f64 {
-    let mrb = rigid_body_mass(&s.vessel);
-    let c = *model.restoring();
-    let mut w = natural_frequency(&s.db, &mrb, k);
-    for _ in 0..50 {
-        let m = mrb + s.db.added_mass_at(w);
-        let ev = (m.try_inverse().unwrap() * c).complex_eigenvalues();
-        let lambda = ev
-            .iter()
-            .map(|z| z.re)
-            .filter(|re| *re > 0.0)
-            .min_by(|a, b| (a - w * w).abs().total_cmp(&(b - w * w).abs()))
-            .unwrap();
-        w = lambda.sqrt();
-    }
-    w
-}
-
-/// Period from the zero crossings of a decaying oscillation (mean of the first few).
-fn crossing_period(x: &[f64], dt: f64) -> f64 {
-    let mut crossings = Vec::new();
-    for i in 1..x.len() {
-        if x[i - 1] > 0.0 && x[i] <= 0.0 || x[i - 1] < 0.0 && x[i] >= 0.0 {
-            let t = (i - 1) as f64 * dt + dt * x[i - 1] / (x[i - 1] - x[i]);
-            crossings.push(t);
-        }
-    }
-    assert!(crossings.len() >= 4, "too few crossings");
-    let n = crossings.len().min(7);
-    2.0 * (crossings[n - 1] - crossings[0]) / (n - 1) as f64
-}
-
 #[test]
-fn free_decay_periods_match_the_data() {
-    let s = setup();
-    for (k, initial, what) in [(2usize, 0.5, "heave"), (3, 5f64.to_radians(), "roll")] {
-        let mut m = s.model(0.05);
-        m.eta[k] = initial;
-        let mut x = Vec::new();
-        for _ in 0..(120.0 / 0.05) as usize {
-            m.step([0.0; 6]);
-            x.push(m.eta[k]);
-        }
-        let measured = crossing_period(&x, 0.05);
-        let expected = 2.0 * PI / coupled_natural_frequency(&s, &m, k);
-        println!("{what}: time domain {measured:.3} s, frequency domain {expected:.3} s");
-        assert!(
-            close(measured, expected, 0.02),
-            "{what}: {measured:.3} s vs {expected:.3} s"
-        );
-    }
-}
-
-/// Soft horizontal springs (surge, sway, yaw; natural periods of a minute, far below the wave
-/// frequencies tested) that keep the
-/// heading from wandering in the regular-wave runs: a free body's yaw drifts tens of degrees,
-/// and the RAO is then compared at the wrong heading. The same springs are in both domains.
-fn mooring(s: &Setup) -> [f64; 3] {
-    let mrb = rigid_body_mass(&s.vessel);
-    let a0 = s.db.added_mass_zero.unwrap();
-    let w = 2.0 * PI / 60.0;
-    [
-        w * w * (mrb[(0, 0)] + a0[(0, 0)]),
-        w * w * (mrb[(1, 1)] + a0[(1, 1)]),
-        w * w * (mrb[(5, 5)] + a0[(5, 5)]),
-    ]
-}
-
-/// Frequency-domain response per unit amplitude at ω, relative heading β.
-fn rao(s: &Setup, model: &CumminsModel, w: f64, beta: f64) -> [Complex<f64>; 6] {
-    let mrb = rigid_body_mass(&s.vessel);
-    let a = s.db.added_mass_at(w);
-    let b = s.db.damping_at(w) + model.added_damping();
-    let mut c = *model.restoring();
-    let k = mooring(s);
-    c[(0, 0)] += k[0];
-    c[(1, 1)] += k[1];
-    c[(5, 5)] += k[2];
-    let h: nalgebra::Matrix6<Complex<f64>> = Matrix6::from_fn(|i, j| {
-        Complex::new(c[(i, j)] - w * w * (mrb[(i, j)] + a[(i, j)]), w * b[(i, j)])
-    });
-    let (i0, j0, t) = plant_sim::hydro::heading_weights(&s.db.headings_rad, beta);
-    let xs = s.db.excitation_at(w);
-    let x = Vector6::from_fn(|m, _| xs[i0][m] * (1.0 - t) + xs[j0][m] * t);
-    let r = h.try_inverse().unwrap() * x;
-    std::array::from_fn(|m| r[m])
-}
-
-/// Amplitude of the ω component of x(t) over the samples given (least squares on sin and cos).
-fn amplitude(x: &[f64], t0: f64, dt: f64, w: f64) -> f64 {
-    let (mut sc, mut ss, mut cc, mut xc, mut xs) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (i, v) in x.iter().enumerate() {
-        let t = t0 + i as f64 * dt;
-        let (s, c) = (w * t).sin_cos();
-        sc += s * c;
-        ss += s * s;
-        cc += c * c;
-        xc += v * c;
-        xs += v * s;
-    }
-    let det = cc * ss - sc * sc;
-    let a = (xc * ss - xs * sc) / det;
-    let b = (xs * cc - xc * sc) / det;
-    a.hypot(b)
-}
-
-#[test]
-fn regular_wave_response_matches_the_frequency_domain_rao() {
-    let s = setup();
-    let beta = 135f64.to_radians();
-    let dt = 0.05;
-    for w in [0.7, 0.4, 1.0] {
-        let mut m = s.model(dt);
-        let waves = WaveField::regular(1.0, w, beta.to_degrees(), &s.db);
-        let total = 700.0;
-        let start = 400.0;
-        // η over the fitting window, per DOF.
-        let mut all: [Vec<f64>; 6] = Default::default();
-        let spring = mooring(&s);
-        for k in 0..(total / dt) as usize {
-            let t = k as f64 * dt;
-            let l = waves.loads(t + 0.5 * dt, m.eta[0], m.eta[1], m.eta[5]);
-            // The wave builds up over 100 s so the start leaves no large transient.
-            let ramp = (t / 100.0).min(1.0);
-            let mut tau = l.first_order.map(|f| f * ramp);
-            tau[0] -= spring[0] * m.eta[0];
-            tau[1] -= spring[1] * m.eta[1];
-            tau[5] -= spring[2] * m.eta[5];
-            m.step(tau);
-            if t + dt >= start {
-                for d in 0..6 {
-                    all[d].push(m.eta[d]);
-                }
-            }
-        }
-        let expected = rao(&s, &m, w, beta);
-        let t0 = (start / dt).ceil() * dt;
-        let mean_heading = all[5].iter().sum::<f64>() / all[5].len() as f64;
-        assert!(
-            mean_heading.abs() < 1f64.to_radians(),
-            "heading wandered to {:.2}°",
-            mean_heading.to_degrees()
-        );
-        for (dof, name) in [(2usize, "heave"), (3, "roll"), (4, "pitch")] {
-            let got = amplitude(&all[dof], t0, dt, w);
-            let want = expected[dof].norm();
-            println!("ω {w}: {name} {got:.5} vs RAO {want:.5}");
-            assert!(
-                close(got, want, 0.03),
-                "ω {w} {name}: time domain {got:.5}, RAO {want:.5}"
-            );
-        }
-    }
-}
-
-#[test]
-fn kernel_recovers_zero_frequency_added_mass_and_is_passive() {
+fn the_unexcited_vessel_never_gains_energy() {
     let s = setup();
     let mut m = s.model(0.05);
-    let a0 = m
-        .kernel()
-        .zero_frequency_added_mass(&s.db.added_mass_infinite);
-    let bem = s.db.added_mass_zero.unwrap();
-    for k in 0..6 {
-        println!(
-            "A({k},{k}): IRF {:.4e}, BEM {:.4e}",
-            a0[(k, k)],
-            bem[(k, k)]
-        );
-        assert!(
-            close(a0[(k, k)], bem[(k, k)], 0.05),
-            "DOF {k}: {:.4e} vs {:.4e}",
-            a0[(k, k)],
-            bem[(k, k)]
-        );
-    }
     // One hour unexcited from an initial velocity in every DOF: the vessel never gains energy.
     m.nu = [0.5, 0.5, 0.3, 0.02, 0.01, 0.005];
     m.eta[2] = 0.3;

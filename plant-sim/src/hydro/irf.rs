@@ -125,6 +125,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 ///
 /// Each velocity component is kept in a ring written twice (at p and p + n), so the last n
 /// samples are always one contiguous slice and the convolution is a plain dot product.
+#[derive(Clone)]
 pub struct Memory {
     kernel: RetardationKernel,
     /// Per pair: Δt·w_k·K_ij(kΔt) for k = n−1 … 1 (oldest first), trapezoid weights w_k.

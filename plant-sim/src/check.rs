@@ -1,0 +1,682 @@
+//! `holdfast plant check`: the plant beside numbers that do not come from its own code path —
+//! hand calculations, physical limits, the frequency domain of the same data, spectral
+//! integrals — so that a user who brings their own WAMIT files sees at once whether the data
+//! and the time-domain model can be trusted. Each check is a row: the model's number, the
+//! reference, the tolerance, pass or fail. A load table per direction completes it.
+//!
+//! The hydrostatic hand calculation needs the waterplane coefficient and KB, BM_T of the hull;
+//! they are read from `metadata.toml` beside the WAMIT files (the bundled generator writes it:
+//! `waterplane_coefficient`, `kb_m`, `bm_t_m`). Without it those rows say so and are skipped.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use nalgebra::{Complex, Matrix6, Vector6};
+use serde::Serialize;
+use shared_types::config::VesselConfig;
+use shared_types::frames::ned_to_body_planar;
+
+use crate::config::PlantConfig;
+use crate::cummins::{natural_frequency, rigid_body_mass, CumminsModel};
+use crate::environment::waves::WaveField;
+use crate::environment::{EnvironmentConfig, WaveConditions};
+use crate::hydro::{heading_weights, HydroDatabase};
+use crate::plant::Plant;
+
+/// One check: the model's value against an independent reference.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckRow {
+    pub group: &'static str,
+    pub item: String,
+    pub model: f64,
+    pub reference: f64,
+    pub unit: &'static str,
+    /// Allowed relative difference (or, for sign checks, 0 and `pass` says it).
+    pub tolerance: f64,
+    pub pass: bool,
+    /// Where the reference comes from.
+    pub reference_source: &'static str,
+}
+
+/// Mean loads on the vessel at heading 0 with the environment going towards `direction_deg`.
+#[derive(Debug, Clone, Serialize)]
+pub struct LoadRow {
+    pub direction_deg: f64,
+    /// [X (kN), Y (kN), N (kN·m)] in {b}.
+    pub wind_kn: [f64; 3],
+    pub current_kn: [f64; 3],
+    pub wave_drift_kn: [f64; 3],
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PlantCheck {
+    pub rows: Vec<CheckRow>,
+    pub loads: Vec<LoadRow>,
+    /// Notes on rows that could not be computed.
+    pub skipped: Vec<String>,
+}
+
+impl PlantCheck {
+    pub fn failures(&self) -> usize {
+        self.rows.iter().filter(|r| !r.pass).count()
+    }
+
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "{:<14} {:<46} {:>14} {:>14} {:>8} {:>6}  reference\n",
+            "group", "item", "model", "reference", "diff", ""
+        );
+        for r in &self.rows {
+            let diff = if r.reference != 0.0 {
+                format!("{:+.1} %", 100.0 * (r.model - r.reference) / r.reference.abs())
+            } else {
+                "-".into()
+            };
+            s += &format!(
+                "{:<14} {:<46} {:>14} {:>14} {:>8} {:>6}  {}\n",
+                r.group,
+                format!("{} ({})", r.item, r.unit),
+                fmt(r.model),
+                fmt(r.reference),
+                diff,
+                if r.pass { "ok" } else { "FAIL" },
+                r.reference_source
+            );
+        }
+        for n in &self.skipped {
+            s += &format!("skipped: {n}\n");
+        }
+        s += "\nmean loads at heading 0, environment going towards (kN, kN·m)\n";
+        s += &format!(
+            "{:>6} {:>28} {:>28} {:>28}\n",
+            "dir", "wind X / Y / N", "current X / Y / N", "wave drift X / Y / N"
+        );
+        for l in &self.loads {
+            let f = |v: &[f64; 3]| format!("{:.1} / {:.1} / {:.0}", v[0], v[1], v[2]);
+            s += &format!(
+                "{:>5.0}° {:>28} {:>28} {:>28}\n",
+                l.direction_deg,
+                f(&l.wind_kn),
+                f(&l.current_kn),
+                f(&l.wave_drift_kn)
+            );
+        }
+        s += &format!(
+            "\n{} checks, {} failed\n",
+            self.rows.len(),
+            self.failures()
+        );
+        s
+    }
+}
+
+fn fmt(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-2) {
+        format!("{v:.4e}")
+    } else {
+        format!("{v:.4}")
+    }
+}
+
+fn row(
+    group: &'static str,
+    item: impl Into<String>,
+    model: f64,
+    reference: f64,
+    unit: &'static str,
+    tolerance: f64,
+    reference_source: &'static str,
+) -> CheckRow {
+    let pass = model.is_finite()
+        && (model - reference).abs() <= tolerance * reference.abs().max(f64::MIN_POSITIVE);
+    CheckRow {
+        group,
+        item: item.into(),
+        model,
+        reference,
+        unit,
+        tolerance,
+        pass,
+        reference_source,
+    }
+}
+
+/// What the hull's generator says about it (optional `metadata.toml` beside the WAMIT files).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct HullMetadata {
+    pub waterplane_coefficient: Option<f64>,
+    pub kb_m: Option<f64>,
+    pub bm_t_m: Option<f64>,
+}
+
+impl HullMetadata {
+    /// Reads `metadata.toml` in the folder of the WAMIT files; missing file or keys are None.
+    pub fn beside(wamit_stem: &Path) -> Self {
+        let file = wamit_stem
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join("metadata.toml");
+        let Ok(text) = std::fs::read_to_string(file) else {
+            return Self::default();
+        };
+        let Ok(t) = text.parse::<toml::Table>() else {
+            return Self::default();
+        };
+        let f = |k: &str| t.get(k).and_then(|v| v.as_float());
+        Self {
+            waterplane_coefficient: f("waterplane_coefficient"),
+            kb_m: f("kb_m"),
+            bm_t_m: f("bm_t_m"),
+        }
+    }
+}
+
+/// Everything the checks need.
+pub struct CheckInputs<'a> {
+    pub vessel: &'a VesselConfig,
+    pub config: &'a PlantConfig,
+    pub db: &'a HydroDatabase,
+    /// The sea state, wind and current of the drift and load rows (waves needed for drift).
+    pub environment: &'a EnvironmentConfig,
+    pub hull: HullMetadata,
+}
+
+/// The time step the checks run the time-domain model at.
+pub const DT_S: f64 = 0.05;
+
+pub fn run(inp: &CheckInputs<'_>) -> Result<PlantCheck, String> {
+    let mut out = PlantCheck {
+        rows: Vec::new(),
+        loads: Vec::new(),
+        skipped: Vec::new(),
+    };
+    let model = CumminsModel::new(
+        inp.vessel,
+        inp.db,
+        &inp.config.radiation,
+        &inp.config.damping,
+        DT_S,
+    )?;
+    hydrostatics(inp, &mut out);
+    natural_periods(inp, &model, &mut out)?;
+    radiation(inp, &model, &mut out);
+    raos(inp, &model, &mut out)?;
+    drift(inp, &mut out)?;
+    current(inp, &mut out)?;
+    loads(inp, &mut out)?;
+    Ok(out)
+}
+
+fn hydrostatics(inp: &CheckInputs<'_>, out: &mut PlantCheck) {
+    let (rho, g) = (inp.db.rho, inp.db.g);
+    let d = &inp.vessel.main_dimensions;
+    let volume = inp.vessel.mass.mass_kg / rho;
+    match inp.hull.waterplane_coefficient {
+        Some(cwp) => out.rows.push(row(
+            "hydrostatics",
+            "C33 heave stiffness",
+            inp.db.restoring[(2, 2)],
+            rho * g * cwp * d.lpp_m * d.beam_m,
+            "N/m",
+            0.02,
+            "ρ g A_wp, A_wp = Cwp L B (hull metadata)",
+        )),
+        None => out
+            .skipped
+            .push("C33: no waterplane_coefficient in metadata.toml beside the data".into()),
+    }
+    match (inp.hull.kb_m, inp.hull.bm_t_m) {
+        (Some(kb), Some(bm)) => {
+            let kg = d.draught_m - inp.vessel.mass.cog_m[2];
+            out.rows.push(row(
+                "hydrostatics",
+                format!("C44 roll stiffness (GM_T {:.2} m)", kb + bm - kg),
+                inp.db.restoring[(3, 3)],
+                rho * g * volume * (kb + bm - kg),
+                "N·m/rad",
+                0.03,
+                "ρ g ∇ (KB + BM_T − KG), KG from the vessel file",
+            ))
+        }
+        _ => out
+            .skipped
+            .push("C44: no kb_m / bm_t_m in metadata.toml beside the data".into()),
+    }
+}
+
+/// Period from the zero crossings of a decaying oscillation (mean of the first few).
+pub fn crossing_period(x: &[f64], dt: f64) -> Option<f64> {
+    let mut crossings = Vec::new();
+    for i in 1..x.len() {
+        if x[i - 1] > 0.0 && x[i] <= 0.0 || x[i - 1] < 0.0 && x[i] >= 0.0 {
+            crossings.push((i - 1) as f64 * dt + dt * x[i - 1] / (x[i - 1] - x[i]));
+        }
+    }
+    if crossings.len() < 4 {
+        return None;
+    }
+    let n = crossings.len().min(7);
+    Some(2.0 * (crossings[n - 1] - crossings[0]) / (n - 1) as f64)
+}
+
+/// Free decay of DOF k from `initial`: the period of the time-domain model.
+pub fn free_decay_period(model: &CumminsModel, k: usize, initial: f64) -> Option<f64> {
+    let mut m = model.clone();
+    m.eta[k] = initial;
+    let mut x = Vec::new();
+    for _ in 0..(150.0 / m.dt_s()) as usize {
+        m.step([0.0; 6]);
+        x.push(m.eta[k]);
+    }
+    crossing_period(&x, m.dt_s())
+}
+
+fn natural_periods(
+    inp: &CheckInputs<'_>,
+    model: &CumminsModel,
+    out: &mut PlantCheck,
+) -> Result<(), String> {
+    let mrb = rigid_body_mass(inp.vessel);
+    for (k, initial, what) in [
+        (2usize, 0.5, "heave"),
+        (3, 5f64.to_radians(), "roll"),
+        (4, 0.5f64.to_radians(), "pitch"),
+    ] {
+        let w = natural_frequency(inp.db, &mrb, k);
+        let decay = free_decay_period(model, k, initial)
+            .ok_or_else(|| format!("{what}: the free decay did not oscillate"))?;
+        out.rows.push(row(
+            "natural period",
+            format!("{what}, free decay of the time-domain model"),
+            decay,
+            2.0 * PI / w,
+            "s",
+            0.02,
+            "2π √((M + A(ω_n)) / C), single DOF",
+        ));
+    }
+    Ok(())
+}
+
+fn radiation(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) {
+    let a0 = model
+        .kernel()
+        .zero_frequency_added_mass(&inp.db.added_mass_infinite);
+    if let Some(bem) = inp.db.added_mass_zero {
+        for (k, name) in [(0, "surge"), (1, "sway"), (2, "heave"), (5, "yaw")] {
+            out.rows.push(row(
+                "radiation",
+                format!("A(0) {name} recovered from the kernel"),
+                a0[(k, k)],
+                bem[(k, k)],
+                if k == 5 { "kg·m²" } else { "kg" },
+                0.05,
+                "the database's ω = 0 added mass",
+            ));
+        }
+    } else {
+        out.skipped
+            .push("A(0): the database has no ω = 0 rows (PER = −1)".into());
+    }
+    // B(ω) ≥ 0: diagonal and the symmetric part positive semi-definite at every frequency.
+    let mut worst_diag = f64::INFINITY;
+    let mut worst_eig: f64 = f64::INFINITY;
+    let mut at = 0.0;
+    for (w, b) in inp.db.omegas.iter().zip(&inp.db.damping) {
+        for k in 0..6 {
+            if b[(k, k)] < worst_diag {
+                worst_diag = b[(k, k)];
+                at = *w;
+            }
+        }
+        let sym = (b + b.transpose()) * 0.5;
+        let norm = sym.abs().max();
+        let e = sym.symmetric_eigenvalues().min() / norm.max(f64::MIN_POSITIVE);
+        worst_eig = worst_eig.min(e);
+    }
+    out.rows.push(CheckRow {
+        group: "radiation",
+        item: format!("smallest diagonal B(ω) (at {at:.2} rad/s)"),
+        model: worst_diag,
+        reference: 0.0,
+        unit: "N·s/m or N·m·s",
+        tolerance: 0.0,
+        pass: worst_diag >= 0.0,
+        reference_source: "passivity: B_kk(ω) ≥ 0",
+    });
+    out.rows.push(CheckRow {
+        group: "radiation",
+        item: "smallest eigenvalue of sym B(ω) / its largest entry".into(),
+        model: worst_eig,
+        reference: 0.0,
+        unit: "-",
+        tolerance: 1e-3,
+        pass: worst_eig >= -1e-3,
+        reference_source: "passivity: B(ω) positive semi-definite",
+    });
+}
+
+/// Soft horizontal springs (natural periods of a minute) that keep a free hull from wandering
+/// in regular-wave runs; the same springs are in both domains.
+pub fn mooring(vessel: &VesselConfig, db: &HydroDatabase) -> [f64; 3] {
+    let mrb = rigid_body_mass(vessel);
+    let a0 = db.added_mass_zero.unwrap_or(db.added_mass_infinite);
+    let w = 2.0 * PI / 60.0;
+    [
+        w * w * (mrb[(0, 0)] + a0[(0, 0)]),
+        w * w * (mrb[(1, 1)] + a0[(1, 1)]),
+        w * w * (mrb[(5, 5)] + a0[(5, 5)]),
+    ]
+}
+
+/// Frequency-domain response per unit wave amplitude at ω and relative heading β (rad),
+/// with `springs` in surge, sway and yaw.
+pub fn rao(
+    vessel: &VesselConfig,
+    db: &HydroDatabase,
+    model: &CumminsModel,
+    w: f64,
+    beta: f64,
+    springs: [f64; 3],
+) -> Option<[Complex<f64>; 6]> {
+    let mrb = rigid_body_mass(vessel);
+    let a = db.added_mass_at(w);
+    let b = db.damping_at(w) + model.added_damping();
+    let mut c = *model.restoring();
+    c[(0, 0)] += springs[0];
+    c[(1, 1)] += springs[1];
+    c[(5, 5)] += springs[2];
+    let h: Matrix6<Complex<f64>> = Matrix6::from_fn(|i, j| {
+        Complex::new(c[(i, j)] - w * w * (mrb[(i, j)] + a[(i, j)]), w * b[(i, j)])
+    });
+    let (i0, j0, t) = heading_weights(&db.headings_rad, beta);
+    let xs = db.excitation_at(w);
+    let x = Vector6::from_fn(|m, _| xs[i0][m] * (1.0 - t) + xs[j0][m] * t);
+    let r = h.try_inverse()? * x;
+    Some(std::array::from_fn(|m| r[m]))
+}
+
+/// Amplitude of the ω component of x(t) (least squares on sin and cos).
+pub fn amplitude(x: &[f64], t0: f64, dt: f64, w: f64) -> f64 {
+    let (mut sc, mut ss, mut cc, mut xc, mut xs) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (i, v) in x.iter().enumerate() {
+        let (s, c) = (w * (t0 + i as f64 * dt)).sin_cos();
+        sc += s * c;
+        ss += s * s;
+        cc += c * c;
+        xc += v * c;
+        xs += v * s;
+    }
+    let det = cc * ss - sc * sc;
+    ((xc * ss - xs * sc) / det).hypot((xs * cc - xc * sc) / det)
+}
+
+/// Time-domain amplitudes of all six DOFs in a regular wave of unit amplitude (moored softly),
+/// and the mean heading over the fitting window (rad).
+pub fn regular_wave_response(
+    inp: &CheckInputs<'_>,
+    model: &CumminsModel,
+    w: f64,
+    beta: f64,
+) -> ([f64; 6], f64) {
+    let mut m = model.clone();
+    let dt = m.dt_s();
+    let waves = WaveField::regular(1.0, w, beta.to_degrees(), inp.db);
+    let (total, start) = (700.0, 400.0);
+    let spring = mooring(inp.vessel, inp.db);
+    let mut all: [Vec<f64>; 6] = Default::default();
+    for k in 0..(total / dt) as usize {
+        let t = k as f64 * dt;
+        let l = waves.loads(t + 0.5 * dt, m.eta[0], m.eta[1], m.eta[5]);
+        // The wave builds up over 100 s so the start leaves no large transient.
+        let ramp = (t / 100.0).min(1.0);
+        let mut tau = l.first_order.map(|f| f * ramp);
+        tau[0] -= spring[0] * m.eta[0];
+        tau[1] -= spring[1] * m.eta[1];
+        tau[5] -= spring[2] * m.eta[5];
+        m.step(tau);
+        if t + dt >= start {
+            for d in 0..6 {
+                all[d].push(m.eta[d]);
+            }
+        }
+    }
+    let t0 = (start / dt).ceil() * dt;
+    let heading = all[5].iter().sum::<f64>() / all[5].len().max(1) as f64;
+    (std::array::from_fn(|d| amplitude(&all[d], t0, dt, w)), heading)
+}
+
+fn raos(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) -> Result<(), String> {
+    let g = inp.db.g;
+    let springs = mooring(inp.vessel, inp.db);
+    // Long waves: the hull follows the surface — heave → 1, roll (beam) and pitch (head) →
+    // the wave slope k = ω²/g. At 0.15 rad/s the wave is 2.7 km long.
+    let w = 0.15;
+    let k = w * w / g;
+    let none = [0.0; 3];
+    let r90 = rao(inp.vessel, inp.db, model, w, -PI / 2.0, none).ok_or("singular RAO system")?;
+    let r180 = rao(inp.vessel, inp.db, model, w, PI, none).ok_or("singular RAO system")?;
+    out.rows.push(row(
+        "long waves",
+        "heave RAO at 0.15 rad/s, beam",
+        r90[2].norm(),
+        1.0,
+        "m/m",
+        0.05,
+        "long-wave limit: 1",
+    ));
+    out.rows.push(row(
+        "long waves",
+        "roll RAO at 0.15 rad/s, beam",
+        r90[3].norm(),
+        k,
+        "rad/m",
+        0.10,
+        "long-wave limit: wave slope ω²/g",
+    ));
+    out.rows.push(row(
+        "long waves",
+        "pitch RAO at 0.15 rad/s, head",
+        r180[4].norm(),
+        k,
+        "rad/m",
+        0.10,
+        "long-wave limit: wave slope ω²/g",
+    ));
+    let beta = 135f64.to_radians();
+    for w in [0.4, 0.7, 1.0] {
+        let (got, heading) = regular_wave_response(inp, model, w, beta);
+        if heading.abs() > 1f64.to_radians() {
+            return Err(format!(
+                "regular wave {w} rad/s: the moored hull's heading wandered to {:.2}°",
+                heading.to_degrees()
+            ));
+        }
+        let want = rao(inp.vessel, inp.db, model, w, beta, springs).ok_or("singular RAO system")?;
+        for (dof, name, unit) in [(2usize, "heave", "m/m"), (3, "roll", "rad/m"), (4, "pitch", "rad/m")] {
+            out.rows.push(row(
+                "RAO 135°",
+                format!("{name} at {w} rad/s, regular-wave run"),
+                got[dof],
+                want[dof].norm(),
+                unit,
+                0.02,
+                "frequency-domain RAO of the same data",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The sea state of the drift rows: the environment's waves, else the seed paper's Env.1.
+fn sea_state(env: &EnvironmentConfig) -> WaveConditions {
+    env.waves.clone().unwrap_or(WaveConditions {
+        hs_m: 1.5,
+        tp_s: 8.0,
+        gamma: 3.3,
+        direction_deg: 90.0,
+        seed: 1,
+        components: 200,
+        drift: true,
+        first_order: true,
+    })
+}
+
+fn drift(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
+    let (rho, g) = (inp.db.rho, inp.db.g);
+    // Short beam waves are fully reflected by a wall-sided hull: D → ½ ρ g L per unit A².
+    let last = inp.db.drift_omegas.len() - 1;
+    let w_max = inp.db.drift_omegas[last];
+    let drift = inp.db.drift_at(w_max);
+    let (i, j, t) = heading_weights(&inp.db.drift_headings_rad, -PI / 2.0);
+    let d_beam = (drift[i][1] * (1.0 - t) + drift[j][1] * t).abs();
+    out.rows.push(row(
+        "drift",
+        format!("beam drift coefficient at {w_max:.2} rad/s"),
+        d_beam,
+        0.5 * rho * g * inp.vessel.main_dimensions.lpp_m,
+        "N/m²",
+        0.15,
+        "full reflection: ½ ρ g L",
+    ));
+    // In a sea state, towards beam, with all wave loads on the moving (softly moored) hull:
+    // the mean sway force is the spectral drift — first-order loads add no mean.
+    let mut c = sea_state(inp.environment);
+    c.direction_deg = 90.0;
+    c.drift = true;
+    c.first_order = true;
+    let env = EnvironmentConfig {
+        waves: Some(c.clone()),
+        ..Default::default()
+    };
+    let mut p = Plant::new(inp.vessel, inp.config, inp.db, &env, DT_S).map_err(|e| e.to_string())?;
+    let springs = mooring(inp.vessel, inp.db);
+    let n = (3600.0 / DT_S) as usize;
+    let mut mean_sway = 0.0;
+    for _ in 0..n {
+        let m = p.model();
+        let (e, psi) = (m.eta, m.eta[5]);
+        // Springs in {n}, turned into {b}.
+        let (fx, fy) = ned_to_body_planar(psi, -springs[0] * e[0], -springs[1] * e[1]);
+        p.step_with([fx, fy, 0.0, 0.0, 0.0, -springs[2] * psi]);
+        let l = p.truth();
+        mean_sway += (l.tau_wave_first_order[1] + l.tau_wave_drift[1]) / n as f64;
+    }
+    let field = WaveField::new(&c, inp.db);
+    let spectral = field.spectral_mean_drift(inp.db, 0.0);
+    out.rows.push(row(
+        "drift",
+        format!(
+            "mean beam wave force, Hs {} m Tp {} s, 1 h on the moving hull",
+            c.hs_m, c.tp_s
+        ),
+        mean_sway,
+        spectral[1],
+        "N",
+        0.05,
+        "2 ∫ S(ω) D(ω) dω",
+    ));
+    // The components carry the sea state's energy: m₀ = Hs²/16.
+    out.rows.push(row(
+        "drift",
+        "wave components' m₀".to_string(),
+        field.component_m0(),
+        c.hs_m * c.hs_m / 16.0,
+        "m²",
+        0.03,
+        "Hs² / 16",
+    ));
+    Ok(())
+}
+
+fn current(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
+    let env = EnvironmentConfig::default();
+    let p = Plant::new(inp.vessel, inp.config, inp.db, &env, DT_S).map_err(|e| e.to_string())?;
+    let a0 = inp
+        .db
+        .added_mass_zero
+        .unwrap_or_else(|| inp.db.added_mass_at(inp.db.omegas[0]));
+    // 0.5 m/s towards 45° on a hull at heading 0: the hull moves through the water at
+    // (−0.354, −0.354) m/s. Uniform flow: the strip drag gives no moment, so the yaw load is
+    // the Munk moment, −(A22(0) − A11(0)) u_r v_r.
+    let (ur, vr) = (-0.5 * (PI / 4.0).cos(), -0.5 * (PI / 4.0).sin());
+    let n = p.current_model().load(inp.db.rho, ur, vr, 0.0)[2];
+    let munk = -(a0[(1, 1)] - a0[(0, 0)]) * ur * vr;
+    out.rows.push(row(
+        "current",
+        "yaw moment, 0.5 m/s towards 45°",
+        n,
+        munk,
+        "N·m",
+        0.01,
+        "Munk moment −(A22(0) − A11(0)) u_r v_r",
+    ));
+    let mirrored = p.current_model().load(inp.db.rho, ur, -vr, 0.0)[2];
+    out.rows.push(CheckRow {
+        group: "current",
+        item: "yaw moment changes sign with the angle (towards −45°)".into(),
+        model: mirrored,
+        reference: -n,
+        unit: "N·m",
+        tolerance: 1e-9,
+        pass: (mirrored + n).abs() <= 1e-9 * n.abs() && n != 0.0,
+        reference_source: "symmetry",
+    });
+    Ok(())
+}
+
+fn loads(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
+    let p = Plant::new(
+        inp.vessel,
+        inp.config,
+        inp.db,
+        &EnvironmentConfig::default(),
+        DT_S,
+    )
+    .map_err(|e| e.to_string())?;
+    let env = inp.environment;
+    let waves = env.waves.clone().unwrap_or_else(|| sea_state(env));
+    let wind = env.wind.as_ref().map(|w| w.speed_m_s).unwrap_or(0.0);
+    let current = env.current.as_ref().map(|c| c.speed_m_s).unwrap_or(0.0);
+    for step in 0..24 {
+        let d = step as f64 * 15.0;
+        let (s, c) = d.to_radians().sin_cos();
+        // At heading 0, {b} = {n}: the hull moves through air and water at −(velocity).
+        let wl = p.wind_model().load(-wind * c, -wind * s);
+        let cl = p.current_model().load(inp.db.rho, -current * c, -current * s, 0.0);
+        let mut wc = waves.clone();
+        wc.direction_deg = d;
+        let drift = WaveField::new(&wc, inp.db).spectral_mean_drift(inp.db, 0.0);
+        out.loads.push(LoadRow {
+            direction_deg: d,
+            wind_kn: [wl[0] / 1e3, wl[1] / 1e3, wl[3] / 1e3],
+            current_kn: [cl[0] / 1e3, cl[1] / 1e3, cl[2] / 1e3],
+            wave_drift_kn: [drift[0] / 1e3, drift[1] / 1e3, drift[2] / 1e3],
+        });
+    }
+    Ok(())
+}
+
+/// Loads everything from files and runs the checks.
+pub fn run_files(
+    vessel: &Path,
+    plant: &Path,
+    environment: Option<&Path>,
+) -> anyhow::Result<PlantCheck> {
+    let vessel = VesselConfig::load(vessel)?;
+    let config = PlantConfig::load(plant)?;
+    let db = HydroDatabase::load(&config.hydrodynamics, config.base())?;
+    let env = match environment {
+        Some(f) => EnvironmentConfig::load(f)?,
+        None => EnvironmentConfig::default(),
+    };
+    let hull = HullMetadata::beside(&config.base().join(&config.hydrodynamics.wamit));
+    run(&CheckInputs {
+        vessel: &vessel,
+        config: &config,
+        db: &db,
+        environment: &env,
+        hull,
+    })
+    .map_err(anyhow::Error::msg)
+}
