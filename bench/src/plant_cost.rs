@@ -19,6 +19,10 @@ pub struct PlantCost {
     pub steps: u64,
     pub step_us: Distribution,
     pub real_time_factor: f64,
+    /// Heap allocations over all steps, and the most in one step.
+    pub allocations: u64,
+    pub allocations_per_step_max: u64,
+    pub allocation_counting: bool,
 }
 
 pub fn measure(
@@ -41,11 +45,16 @@ pub fn measure(
     }
     plant.command(&cmd);
     let mut h = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3)?;
+    let (mut allocations, mut most) = (0u64, 0u64);
     let wall = Instant::now();
     for _ in 0..steps {
+        let (a0, _) = crate::alloc_counter::counts();
         let t0 = Instant::now();
         plant.step();
         h.saturating_record((t0.elapsed().as_nanos() as u64).max(1));
+        let (a1, _) = crate::alloc_counter::counts();
+        allocations += a1 - a0;
+        most = most.max(a1 - a0);
     }
     let wall_s = wall.elapsed().as_secs_f64().max(1e-9);
     std::hint::black_box(plant.state());
@@ -59,12 +68,20 @@ pub fn measure(
         steps,
         step_us: Distribution::from_ns(&h),
         real_time_factor: steps as f64 * dt_s / wall_s,
+        allocations,
+        allocations_per_step_max: most,
+        allocation_counting: crate::alloc_counter::installed(),
     })
 }
 
 pub fn table(p: &PlantCost) -> String {
+    let allocs = if p.allocation_counting {
+        format!("{} ({} at most in one step)", p.allocations, p.allocations_per_step_max)
+    } else {
+        "not counted (the counting allocator is not installed in this binary)".into()
+    };
     format!(
-        "plant step ({}, dt {} s), µs\n{:>8} {:>8} {:>8} {:>8} {:>14}\n{:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>13.0}×\n",
-        p.model, p.dt_s, "p50", "p99", "p99.9", "max", "real time", p.step_us.p50, p.step_us.p99, p.step_us.p999, p.step_us.max, p.real_time_factor
+        "plant step ({}, dt {} s), µs\n{:>8} {:>8} {:>8} {:>8} {:>14}\n{:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>13.0}×\nheap allocations in {} steps: {allocs}\n",
+        p.model, p.dt_s, "p50", "p99", "p99.9", "max", "real time", p.step_us.p50, p.step_us.p99, p.step_us.p999, p.step_us.max, p.real_time_factor, p.steps
     )
 }

@@ -127,6 +127,9 @@ fn controller() {
 fn plant() {
     let v = run("plant", &["plant", "--steps", "20000"]);
     assert!(v["real_time_factor"].as_f64().unwrap() > 1.0);
+    // A plant step allocates nothing (faults, gusts and the wave-phase filter included).
+    assert_eq!(v["allocation_counting"], true);
+    assert_eq!(v["allocations"], 0, "{v}");
 }
 
 #[test]

@@ -11,9 +11,9 @@ grid plus the omega = 0 and omega = inf limits, computes hydrostatics and far-fi
 and writes WAMIT numeric files (.1 .3 .hst .8), a metadata file (TOML), the Capytaine dataset
 (NetCDF) and a few dimensional values picked straight from it for the reader's tests.
 
-    python3 -m pip install -r scripts/hydro/requirements.txt
-    python3 scripts/hydro/generate_tanker_db.py            # full database, a few minutes on 2 cores
-    python3 scripts/hydro/generate_tanker_db.py --quick    # coarse smoke run into /tmp
+    python3 -m venv .venv-hydro && .venv-hydro/bin/pip install -r scripts/hydro/requirements.txt
+    .venv-hydro/bin/python scripts/hydro/generate_tanker_db.py   # full database, ~9 min on 2 cores
+    .venv-hydro/bin/python scripts/hydro/generate_tanker_db.py --quick   # coarse smoke run into /tmp
 
 Conventions of the files written (see data/hydro/shuttle_tanker/metadata.toml):
 - reference point: the centre of gravity projected on the calm waterline; x forward, y to
