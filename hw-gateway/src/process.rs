@@ -34,7 +34,7 @@ use shared_types::{
 };
 
 use crate::config::GatewayConfig;
-use crate::plc::link::{OperatorState, PlcLink, PlcScaling, PlcSettings};
+use crate::plc::link::{DropReason, OperatorState, PlcLink, PlcScaling, PlcSettings};
 use crate::pose::{FrameMap, PoseTracker};
 use crate::qtm::client::QtmSession;
 use crate::qtm::packet::{self, Packet, REFERENCE_LOST_EVENTS};
@@ -291,6 +291,8 @@ fn plc_thread(
             }
             Err(e) => {
                 op.link_up.store(false, Ordering::SeqCst);
+                op.drop_enable(DropReason::LinkLost);
+                op.feedback_cycles.fetch_add(1, Ordering::SeqCst);
                 if !reported {
                     eprintln!("[hw-gateway] {e}");
                     reported = true;
@@ -303,6 +305,11 @@ fn plc_thread(
                 feedback.publish(f)?;
             }
         }
+    }
+    // Orderly stop: zero rpm and no enable bit on the PLC before the gateway exits.
+    match link.stop(&mut scaling, &op, 5, dt) {
+        Ok(()) => println!("[hw-gateway] orderly stop: zero rpm written and every enable bit cleared on the PLC"),
+        Err(e) => eprintln!("[hw-gateway] orderly stop: could not write zero rpm to the PLC ({e}); its watchdog will stop the thrusters"),
     }
     Ok((link.transactions, link.failures, link.last_error.clone()))
 }
@@ -360,15 +367,29 @@ pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
                 ..Default::default()
             };
             match req.op {
-                thruster_op::ENABLE => op.enable.store(true, Ordering::SeqCst),
+                thruster_op::ENABLE => match op.enable_refusal() {
+                    Some(why) => {
+                        r.status = 1;
+                        write_fixed_str(&mut r.detail, why);
+                    }
+                    None => {
+                        op.dropped.store(0, Ordering::SeqCst);
+                        op.enable.store(true, Ordering::SeqCst)
+                    }
+                },
                 thruster_op::DISABLE => op.enable.store(false, Ordering::SeqCst),
                 thruster_op::RESET => op.reset_requested.store(true, Ordering::SeqCst),
-                thruster_op::STATUS => {}
+                thruster_op::STATUS => {
+                    if let Some(d) = DropReason::from_raw(op.dropped.load(Ordering::SeqCst)) {
+                        write_fixed_str(&mut r.detail, d.text());
+                    }
+                }
                 _ => {
                     r.status = 1;
                     write_fixed_str(&mut r.detail, "unknown operation");
                 }
             }
+            r.feedback_cycles = op.feedback_cycles.load(Ordering::SeqCst);
             r.enable_requested = op.enable.load(Ordering::SeqCst) as u32;
             r.link_up = op.link_up.load(Ordering::SeqCst) as u32;
             r.plc_status = op.plc_status.load(Ordering::SeqCst);

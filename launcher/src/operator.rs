@@ -13,6 +13,43 @@ use shared_types::{
 };
 
 const ANSWER_TIMEOUT: Duration = Duration::from_secs(3);
+/// How long a thruster action may take to show in the PLC's status.
+pub const THRUSTER_CONFIRM_TIMEOUT: Duration = Duration::from_secs(3);
+
+/// One line: PLC link, enable request and the PLC's own status bits, after an action.
+fn thruster_state(r: &shared_types::ThrusterControlResponse) -> String {
+    let st = r.plc_status;
+    if r.link_up == 0 {
+        return format!(
+            "PLC link LOST; enable requested: {}; last PLC status {st:#06x}{}",
+            r.enable_requested != 0,
+            match read_fixed_str(&r.detail) {
+                "" => String::new(),
+                d => format!("; {d}"),
+            }
+        );
+    }
+    format!(
+        "PLC link up; enable requested: {}; PLC status {st:#06x}: {}{}{}{}{}",
+        r.enable_requested != 0,
+        if st & 1 != 0 { "ENABLED" } else { "disabled" },
+        if st & (1 << 8) != 0 {
+            ", WATCHDOG TRIPPED (holdfast thrusters reset)"
+        } else {
+            ""
+        },
+        if st & (1 << 9) != 0 { ", EMERGENCY STOP" } else { "" },
+        if st & (1 << 10) != 0 {
+            ", commands clamped"
+        } else {
+            ""
+        },
+        match read_fixed_str(&r.detail) {
+            "" => String::new(),
+            d => format!("; {d}"),
+        }
+    )
+}
 
 pub struct Operator {
     node: iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
@@ -180,35 +217,55 @@ impl Operator {
 
 impl Operator {
     /// An operator action on the basin thrusters; returns the gateway's report.
+    /// One thruster action, then the state *after* it: waits (at most
+    /// [`THRUSTER_CONFIRM_TIMEOUT`]) until the PLC's own status shows the action took effect,
+    /// and fails if it does not. A refused action (e.g. `enable` while the watchdog is tripped)
+    /// fails with the gateway's reason.
     pub fn thrusters(&self, op: u32) -> anyhow::Result<String> {
+        use shared_types::thruster_op;
         let client = shared_types::ipc::THRUSTER_CONTROL.client(&self.node)?;
-        let r = client
-            .call(
-                shared_types::ThrusterControlRequest { op, _reserved: 0 },
-                ANSWER_TIMEOUT,
-            )
-            .context("hw-gateway thruster control (is the basin set running?)")?;
-        if r.status != 0 {
-            bail!("{}", read_fixed_str(&r.detail));
+        let call = |op: u32| {
+            client
+                .call(
+                    shared_types::ThrusterControlRequest { op, _reserved: 0 },
+                    ANSWER_TIMEOUT,
+                )
+                .context("hw-gateway thruster control (is the basin set running?)")
+        };
+        let first = call(op)?;
+        if first.status != 0 {
+            bail!("{}", read_fixed_str(&first.detail));
         }
-        let st = r.plc_status;
-        Ok(format!(
-            "enable requested: {}; PLC link: {}; PLC status {:#06x}: {}{}{}",
-            r.enable_requested != 0,
-            if r.link_up != 0 { "up" } else { "LOST" },
-            st,
-            if st & 1 != 0 { "enabled" } else { "disabled" },
-            if st & (1 << 8) != 0 {
-                ", WATCHDOG TRIPPED (holdfast thrusters reset)"
-            } else {
-                ""
-            },
-            if st & (1 << 10) != 0 {
-                ", commands clamped"
-            } else {
-                ""
+        const SYS_ENABLED: u32 = 1 << 0;
+        const WATCHDOG_TRIPPED: u32 = 1 << 8;
+        let took_effect = |r: &shared_types::ThrusterControlResponse| match op {
+            thruster_op::ENABLE => r.link_up != 0 && r.plc_status & SYS_ENABLED != 0,
+            thruster_op::DISABLE => r.link_up != 0 && r.plc_status & SYS_ENABLED == 0,
+            thruster_op::RESET => r.link_up != 0 && r.plc_status & WATCHDOG_TRIPPED == 0,
+            _ => true,
+        };
+        // The status must come from PLC cycles after the request (two: the write, then the
+        // read that shows it).
+        let deadline = Instant::now() + THRUSTER_CONFIRM_TIMEOUT;
+        let (confirmed, last) = loop {
+            let r = call(thruster_op::STATUS)?;
+            let fresh = r.feedback_cycles >= first.feedback_cycles + 2;
+            if fresh && took_effect(&r) {
+                break (true, r);
             }
-        ))
+            if Instant::now() >= deadline {
+                break (false, r);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let state = thruster_state(&last);
+        if !confirmed {
+            bail!(
+                "not confirmed by the PLC within {:.0} s; now: {state}",
+                THRUSTER_CONFIRM_TIMEOUT.as_secs_f64()
+            );
+        }
+        Ok(state)
     }
 
     /// One line on the running set: position, heading, setpoint, thrust, alarms.

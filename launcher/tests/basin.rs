@@ -99,6 +99,28 @@ fn control(
         .unwrap()
 }
 
+/// What an operator does before thrusters run: wait for the PLC link, reset a tripped
+/// watchdog and wait until the PLC shows it cleared, then enable (which must be accepted).
+fn reset_and_enable(node: &iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>) {
+    let ready = |r: &shared_types::ThrusterControlResponse| r.link_up != 0;
+    assert!(
+        wait_until(Duration::from_secs(5), || ready(&control(node, thruster_op::STATUS))),
+        "the PLC link never came up"
+    );
+    let r = control(node, thruster_op::STATUS);
+    if r.plc_status & status::WATCHDOG_TRIPPED as u32 != 0 {
+        control(node, thruster_op::RESET);
+        assert!(
+            wait_until(Duration::from_secs(3), || control(node, thruster_op::STATUS).plc_status
+                & status::WATCHDOG_TRIPPED as u32
+                == 0),
+            "the reset did not clear the watchdog"
+        );
+    }
+    let r = control(node, thruster_op::ENABLE);
+    assert_eq!(r.status, 0, "{}", shared_types::read_fixed_str(&r.detail));
+}
+
 fn read_plc(plc: SocketAddr) -> (Vec<u16>, Vec<u16>) {
     let mut c =
         ModbusClient::connect("127.0.0.1", plc.port(), 1, Duration::from_millis(500)).unwrap();
@@ -188,7 +210,9 @@ fn qtm_to_full_scale_state_and_commands_to_plc_registers() {
     assert!(max_pos < 0.01, "position error {max_pos} m");
     assert!(max_vel < 0.1, "velocity error {max_vel} m/s");
 
-    // Commands → PLC registers, for the calibration in config/gateway/basin.toml.
+    // Commands → PLC registers, for the calibration in config/gateway/basin.toml (while
+    // enabled: disabled thrusters get zero rpm).
+    reset_and_enable(&node);
     let thrust = [100.0, 150.0, -0.0, 200.0];
     let az = [90.0, 30.0, -45.0, 0.0];
     let cals = [(0.35, 0.06), (0.40, 0.07), (0.40, 0.07), (0.45, 0.09)];
@@ -250,8 +274,7 @@ fn killed_gateway_trips_the_plc_watchdog_and_restart_stays_disabled() {
     let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
     // The PLC starts tripped: nothing runs until the operator resets and enables.
     assert!(read_plc(emu.plc).1[2] & status::WATCHDOG_TRIPPED != 0);
-    control(&node, thruster_op::RESET);
-    control(&node, thruster_op::ENABLE);
+    reset_and_enable(&node);
     let running = wait_until(Duration::from_secs(5), || {
         commands
             .publish(command([150.0, 150.0, 150.0, 150.0], [90.0, 0.0, 0.0, 0.0]))
@@ -313,8 +336,7 @@ fn killed_gateway_trips_the_plc_watchdog_and_restart_stays_disabled() {
         std::thread::sleep(Duration::from_millis(50));
     }
     // Only an explicit reset and enable bring the thrusters back.
-    control(&node, thruster_op::RESET);
-    control(&node, thruster_op::ENABLE);
+    reset_and_enable(&node);
     assert!(wait_until(Duration::from_secs(3), || {
         commands
             .publish(command([150.0, 150.0, 150.0, 150.0], [90.0, 0.0, 0.0, 0.0]))
@@ -353,7 +375,7 @@ fn pymodbus_plc_receives_commands_and_feedback_is_read_back() {
         ipc::create_node("pymodbus-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
     let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
     let mut feedback = THRUSTER_FEEDBACK.subscriber(&node).unwrap();
-    control(&node, thruster_op::ENABLE);
+    reset_and_enable(&node);
     let mut fb = None;
     let landed = wait_until(Duration::from_secs(8), || {
         commands
@@ -524,7 +546,7 @@ fn basin_dry_run_rehearses_with_both_emulators() {
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("PLC link: up") && text.contains("WATCHDOG TRIPPED"),
+        text.contains("PLC link up") && text.contains("WATCHDOG TRIPPED"),
         "{text}"
     );
     unsafe { libc::kill(l.child.id() as i32, libc::SIGTERM) };
@@ -533,4 +555,121 @@ fn basin_dry_run_rehearses_with_both_emulators() {
         "{}",
         l.output()
     );
+}
+
+fn thrusters_cli(prefix: &str, action: &str) -> (bool, String) {
+    let out = Command::new(holdfast())
+        .args(["thrusters", action, "--ipc-prefix", prefix])
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        ),
+    )
+}
+
+#[test]
+fn after_a_watchdog_trip_reset_alone_never_restarts_the_thrusters() {
+    let emu = emulators(false);
+    let prefix = unique_prefix("trip");
+    let mut gw = gateway(&prefix, emu.qtm, emu.plc);
+    gw.wait_for_line("QTM session with", Duration::from_secs(10))
+        .unwrap();
+    let node = ipc::create_node("trip-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+    let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
+    assert!(wait_until(Duration::from_secs(5), || control(&node, thruster_op::STATUS).link_up != 0));
+    // The PLC starts tripped: enable is refused, with the reason.
+    let r = control(&node, thruster_op::ENABLE);
+    let why = shared_types::read_fixed_str(&r.detail).to_string();
+    assert!(r.status != 0 && why.contains("watchdog is tripped"), "{why}");
+    // The CLI waits for the PLC and prints the state after the action.
+    let (ok, text) = thrusters_cli(&prefix, "reset");
+    assert!(ok && !text.contains("WATCHDOG TRIPPED"), "{text}");
+    let (ok, text) = thrusters_cli(&prefix, "enable");
+    assert!(ok && text.contains("ENABLED"), "{text}");
+    assert!(wait_until(Duration::from_secs(3), || {
+        commands
+            .publish(command([150.0, 150.0, 150.0, 150.0], [90.0, 0.0, 0.0, 0.0]))
+            .unwrap();
+        map::decode_rpm(read_plc(emu.plc).1[3]).abs() > 100.0
+    }));
+    // Freeze the gateway past the watchdog (300 ms): the PLC trips.
+    unsafe { libc::kill(gw.child.id() as i32, libc::SIGSTOP) };
+    std::thread::sleep(Duration::from_millis(600));
+    assert!(read_plc(emu.plc).1[2] & status::WATCHDOG_TRIPPED != 0);
+    unsafe { libc::kill(gw.child.id() as i32, libc::SIGCONT) };
+    // The gateway sees the trip and drops the enable request; a reset clears the trip but
+    // the thrusters stay off until a fresh enable.
+    assert!(wait_until(Duration::from_secs(2), || control(&node, thruster_op::STATUS)
+        .enable_requested
+        == 0));
+    let (ok, text) = thrusters_cli(&prefix, "reset");
+    assert!(ok, "{text}");
+    let end = Instant::now() + Duration::from_millis(1000);
+    while Instant::now() < end {
+        commands
+            .publish(command([150.0, 150.0, 150.0, 150.0], [90.0, 0.0, 0.0, 0.0]))
+            .unwrap();
+        let (cmd, fb) = read_plc(emu.plc);
+        assert_eq!(cmd[1] & map::control::SYS_ENABLE, 0, "reset re-enabled: {cmd:?}");
+        assert!(fb[2] & status::SYS_ENABLED == 0, "{fb:?}");
+        assert!((0..4).all(|i| map::decode_rpm(cmd[2 + 2 * i]) == 0.0), "zero rpm while disabled: {cmd:?}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let (_, text) = thrusters_cli(&prefix, "status");
+    assert!(text.contains("enable was dropped: the PLC watchdog tripped"), "{text}");
+    let (ok, text) = thrusters_cli(&prefix, "enable");
+    assert!(ok && text.contains("ENABLED"), "{text}");
+    unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
+    assert!(gw.wait_exit(Duration::from_secs(5)).unwrap().success());
+}
+
+#[test]
+fn an_orderly_stop_writes_zero_rpm_and_clears_every_enable_bit() {
+    let emu = emulators(false);
+    let prefix = unique_prefix("orderly");
+    let mut gw = gateway(&prefix, emu.qtm, emu.plc);
+    gw.wait_for_line("QTM session with", Duration::from_secs(10))
+        .unwrap();
+    let node = ipc::create_node("orderly-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+    let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
+    reset_and_enable(&node);
+    assert!(wait_until(Duration::from_secs(3), || {
+        commands
+            .publish(command([150.0, 150.0, 150.0, 150.0], [90.0, 0.0, 0.0, 0.0]))
+            .unwrap();
+        let (cmd, _) = read_plc(emu.plc);
+        cmd[1] & map::control::SYS_ENABLE != 0 && map::decode_rpm(cmd[2]).abs() > 100.0
+    }));
+    unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
+    assert!(gw.wait_exit(Duration::from_secs(5)).unwrap().success());
+    assert!(gw.output().contains("orderly stop: zero rpm written"), "{}", gw.output());
+    let (cmd, _) = read_plc(emu.plc);
+    assert_eq!(cmd[1], 0, "control word after the stop: {cmd:?}");
+    assert!((0..4).all(|i| map::decode_rpm(cmd[2 + 2 * i]) == 0.0), "{cmd:?}");
+}
+
+#[test]
+fn enable_is_refused_while_the_plc_link_is_lost() {
+    let emu = emulators(false);
+    // Nothing listens here: the link never comes up.
+    let dead: SocketAddr = {
+        let l = TcpListener::bind("127.0.0.1:0").unwrap();
+        l.local_addr().unwrap()
+    };
+    let prefix = unique_prefix("lost");
+    let mut gw = gateway(&prefix, emu.qtm, dead);
+    gw.wait_for_line("QTM session with", Duration::from_secs(10))
+        .unwrap();
+    let (ok, text) = thrusters_cli(&prefix, "enable");
+    assert!(!ok && text.contains("refused: the PLC link is lost"), "{text}");
+    let (_, text) = thrusters_cli(&prefix, "status");
+    assert!(text.contains("PLC link LOST"), "{text}");
+    unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
+    assert!(gw.wait_exit(Duration::from_secs(5)).unwrap().success());
+    assert!(gw.output().contains("could not write zero rpm"), "{}", gw.output());
 }

@@ -390,6 +390,9 @@ pub struct ThrusterControlResponse {
     pub link_up: u32,
     /// The PLC's STATUS register as last read.
     pub plc_status: u32,
+    /// PLC cycles the gateway has completed (a client waits for this to move on to know the
+    /// status it reads came after its request).
+    pub feedback_cycles: u64,
     pub detail: [u8; PARAM_TEXT_LEN],
 }
 
@@ -400,6 +403,7 @@ impl Default for ThrusterControlResponse {
             enable_requested: 0,
             link_up: 0,
             plc_status: 0,
+            feedback_cycles: 0,
             detail: [0; PARAM_TEXT_LEN],
         }
     }

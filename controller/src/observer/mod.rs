@@ -142,18 +142,18 @@ pub struct ObserverSettings {
 impl ObserverSettings {
     /// Values that work on the bundled tanker in the seed paper's Env.1 with no per-direction
     /// tuning, ω₀ for Tp = 8 s: the reference doc's (shared/reference/dp-estimation.md) with a
-    /// lower cut-off and a deeper notch (ω_c = 0.8 ω₀, ζₙ = 1.5), which halve the aft azimuth's
-    /// thrust activity in beam seas, and K₄ × 3, which brings the box manoeuvre's tracking error
-    /// under 1 m; the Kalman noises chosen on the same sweep.
+    /// lower cut-off and a deeper notch (ω_c = 0.7 ω₀, ζₙ = 2), which halve the aft azimuth's
+    /// thrust activity in beam seas, K₄ × 5 and K₃ ÷ 2, which bring the box manoeuvre's tracking
+    /// error under 1 m; the Kalman noises chosen on the same sweep.
     pub fn defaults() -> Self {
         Self {
             wave_omega_rad_s: 2.0 * std::f64::consts::PI / 8.0,
             adaptive_wave_omega: false,
             wave_damping: 0.1,
-            notch_zeta: 1.5,
-            cutoff_ratio: 0.8,
-            k4: [0.3, 0.3, 0.03],
-            k3_ratio: 0.1,
+            notch_zeta: 2.0,
+            cutoff_ratio: 0.7,
+            k4: [0.5, 0.5, 0.05],
+            k3_ratio: 0.05,
             bias_time_constant_s: 1e6,
             damping_time_constants_s: [300.0, 100.0, 100.0],
             kalman_position_noise_m: 0.5,

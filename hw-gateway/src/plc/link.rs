@@ -17,12 +17,70 @@ use super::map::{self, control, status, Calibration, RegisterMap, COMMAND_LEN, F
 use super::modbus::{ModbusClient, ModbusError};
 
 /// Shared between the operator service and the PLC thread: plain atomics, no locks.
+///
+/// Safety semantics: `enable` is set only by the operator's `enable` and cleared by `disable`,
+/// by any watchdog trip or emergency stop the PLC reports, and by a loss of the PLC link —
+/// so a `reset` alone never restarts thrusters, and after any trip a fresh `enable` is needed.
 #[derive(Debug, Default)]
 pub struct OperatorState {
     pub enable: AtomicBool,
     pub reset_requested: AtomicBool,
     pub link_up: AtomicBool,
     pub plc_status: AtomicU32,
+    /// Why the enable request was last dropped (a [`DropReason`] as u32; 0 = never).
+    pub dropped: AtomicU32,
+    /// Feedback cycles completed (the operator service waits for the next one).
+    pub feedback_cycles: std::sync::atomic::AtomicU64,
+}
+
+/// Why the gateway dropped the operator's enable request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum DropReason {
+    WatchdogTripped = 1,
+    EmergencyStop = 2,
+    LinkLost = 3,
+    Stopping = 4,
+}
+
+impl DropReason {
+    pub fn from_raw(raw: u32) -> Option<Self> {
+        [Self::WatchdogTripped, Self::EmergencyStop, Self::LinkLost, Self::Stopping]
+            .into_iter()
+            .find(|r| *r as u32 == raw)
+    }
+
+    pub fn text(&self) -> &'static str {
+        match self {
+            Self::WatchdogTripped => "enable was dropped: the PLC watchdog tripped",
+            Self::EmergencyStop => "enable was dropped: the emergency stop went active",
+            Self::LinkLost => "enable was dropped: the PLC link was lost",
+            Self::Stopping => "enable was dropped: the gateway is stopping",
+        }
+    }
+}
+
+impl OperatorState {
+    /// Clears the enable request (if set) and remembers why.
+    pub fn drop_enable(&self, why: DropReason) {
+        if self.enable.swap(false, Ordering::SeqCst) {
+            self.dropped.store(why as u32, Ordering::SeqCst);
+        }
+    }
+
+    /// Why `enable` cannot be accepted now, if it cannot.
+    pub fn enable_refusal(&self) -> Option<&'static str> {
+        let st = self.plc_status.load(Ordering::SeqCst) as u16;
+        if !self.link_up.load(Ordering::SeqCst) {
+            Some("refused: the PLC link is lost (check the PLC and the network; the gateway reconnects by itself)")
+        } else if st & status::ESTOP != 0 {
+            Some("refused: the emergency stop is active on the PLC")
+        } else if st & status::WATCHDOG_TRIPPED != 0 {
+            Some("refused: the PLC watchdog is tripped — run `holdfast thrusters reset` first")
+        } else {
+            None
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -96,6 +154,16 @@ impl PlcScaling {
         block[0] = heartbeat;
         block[1] = control_word;
         let mut clamped = false;
+        if control_word & control::SYS_ENABLE == 0 {
+            // Disabled: zero rpm, at once (the rate limit is for running thrusters), azimuths
+            // held where they are.
+            self.thrust_model = [0.0; MAX_THRUSTERS];
+            for i in 0..self.thrusters.len() {
+                block[2 + 2 * i] = map::encode_rpm(0.0);
+                block[3 + 2 * i] = map::encode_azimuth(self.azimuth[i]);
+            }
+            return (block, false);
+        }
         let force = self.scale.factor(Quantity::Force);
         // Full-scale rates become model rates: thrust rate scales as force / time, slew as an
         // angular velocity.
@@ -243,9 +311,15 @@ impl PlcLink {
         match result {
             Ok(fb) => {
                 self.transactions += 1;
+                let st = fb[map::feedback::STATUS];
+                if st & status::ESTOP != 0 {
+                    op.drop_enable(DropReason::EmergencyStop);
+                } else if st & status::WATCHDOG_TRIPPED != 0 {
+                    op.drop_enable(DropReason::WatchdogTripped);
+                }
                 op.link_up.store(true, Ordering::SeqCst);
-                op.plc_status
-                    .store(fb[map::feedback::STATUS] as u32, Ordering::SeqCst);
+                op.plc_status.store(st as u32, Ordering::SeqCst);
+                op.feedback_cycles.fetch_add(1, Ordering::SeqCst);
                 let mut f = scaling.feedback(&fb, &block);
                 if clamped {
                     f.flags |= feedback_flags::CLAMPED;
@@ -254,6 +328,28 @@ impl PlcLink {
             }
             Err(e) => Err(self.fail(e)),
         }
+    }
+
+    /// The orderly stop: zero rpm and every enable bit cleared on the PLC, confirmed by a
+    /// successful write (up to `attempts` cycles, reconnecting if needed).
+    pub fn stop(
+        &mut self,
+        scaling: &mut PlcScaling,
+        op: &OperatorState,
+        attempts: u32,
+        dt_wall_s: f64,
+    ) -> Result<(), String> {
+        op.drop_enable(DropReason::Stopping);
+        let mut last = String::new();
+        for _ in 0..attempts {
+            // A reconnect waits a second after a failure; the stop does not.
+            self.next_connect = Instant::now();
+            match self.cycle(scaling, None, op, dt_wall_s) {
+                Ok(_) => return Ok(()),
+                Err(e) => last = e,
+            }
+        }
+        Err(last)
     }
 
     fn fail(&mut self, e: ModbusError) -> String {
