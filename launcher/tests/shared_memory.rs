@@ -107,3 +107,45 @@ fn state_and_command_cross_between_processes() {
     assert!(status.success(), "{}", plant.output());
     assert!(plant.output().contains("rejected thrust commands: 0"));
 }
+
+#[test]
+fn plant_sim_gives_zero_thrust_when_commands_stop_like_the_basin() {
+    let prefix = unique_prefix("shmto");
+    let mut cmd = Command::new(holdfast());
+    cmd.args(["proc", "plant-sim", "--name", "plant-sim", "--rate-hz", "50", "--vessel"])
+        .arg(repo("config/vessels/shuttle_tanker.toml"))
+        .arg("--plant-config")
+        .arg(repo("config/plant/shuttle_tanker.toml"))
+        .args(["--command-timeout-ms", "300"])
+        .env(ipc::PREFIX_ENV, &prefix);
+    let mut plant = Watched::spawn(cmd);
+    let node = ipc::create_node("test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+    let mut feedback = THRUSTER_FEEDBACK.subscriber(&node).unwrap();
+    let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
+    let mut c = ThrustCommand {
+        thruster_count: 4,
+        ..Default::default()
+    };
+    c.thrust_n[..4].copy_from_slice(&[200e3; 4]);
+    let latest = |feedback: &mut shared_types::ipc::TopicSubscriber<_>| {
+        let mut last: Option<shared_types::ThrusterFeedback> = None;
+        feedback.drain(|f| last = Some(*f)).unwrap();
+        last
+    };
+    // Commands flowing: thrust builds up (lag 1.5 s, rate 24.6 kN/s: 4 s reaches ~100 kN).
+    let end = Instant::now() + Duration::from_secs(4);
+    while Instant::now() < end {
+        commands.publish(c).unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let running = latest(&mut feedback).expect("feedback");
+    assert!(running.thrust_n[0] > 50e3 && running.commanded_thrust_n[0] == 200e3, "{running:?}");
+    // Commands stop: after the timeout the plant commands zero and the thrust decays.
+    std::thread::sleep(Duration::from_millis(3000));
+    let stopped = latest(&mut feedback).expect("feedback");
+    assert_eq!(stopped.commanded_thrust_n[0], 0.0, "{stopped:?}");
+    assert!(stopped.thrust_n[0] < 0.5 * running.thrust_n[0], "{stopped:?}");
+    unsafe { libc::kill(plant.child.id() as i32, libc::SIGTERM) };
+    assert!(plant.wait_exit(Duration::from_secs(3)).unwrap().success());
+    assert!(plant.output().contains("thrust commands stopped"), "{}", plant.output());
+}

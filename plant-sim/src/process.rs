@@ -18,7 +18,8 @@ use fixed_rate::{signals, FixedRateLoop, LoopArgs, LoopStats};
 use shared_types::ipc::{
     self, ENVIRONMENT_TRUTH, LOOP_HEALTH, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
 };
-use shared_types::time::monotonic_ns;
+use shared_types::time::{age_s, monotonic_ns};
+use shared_types::ThrustCommand;
 
 use crate::plant::Plant;
 
@@ -47,6 +48,10 @@ pub struct PlantArgs {
     /// Lock-step: the controller period each command stands for (s).
     #[arg(long, default_value_t = 0.1)]
     pub command_period_s: f64,
+    /// Real time: a command older than this (wall ms) is replaced by zero thrust — as the
+    /// basin gateway does (its `plc.command_timeout_ms`), so sim and basin fail the same way.
+    #[arg(long, default_value_t = 500)]
+    pub command_timeout_ms: u64,
 }
 
 pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
@@ -130,13 +135,36 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
         );
         result
     } else {
+        if args.command_timeout_ms == 0 {
+            anyhow::bail!("--command-timeout-ms must be > 0");
+        }
+        let timeout_s = args.command_timeout_ms as f64 / 1e3;
         let mut rt = FixedRateLoop::start(&options)?;
         let mut health = HealthReporter::new(health_pub, rt.period_ns(), 1.0);
         let mut result = Ok(());
+        let mut last_command: Option<ThrustCommand> = None;
+        let mut timed_out = false;
         while let Some(_tick) = rt.wait() {
             let cycle = (|| -> anyhow::Result<()> {
                 if let Some(cmd) = commands.latest()? {
                     plant.command(&cmd);
+                    last_command = Some(cmd);
+                }
+                if let Some(c) = &last_command {
+                    let stale = age_s(c.header.host_time_ns, monotonic_ns()) > timeout_s;
+                    if stale && !timed_out {
+                        // Zero thrust, azimuths where they were; the thrusters' lag applies.
+                        let mut zero = *c;
+                        zero.thrust_n = [0.0; shared_types::MAX_THRUSTERS];
+                        plant.command(&zero);
+                        eprintln!(
+                            "[{}] thrust commands stopped ({} ms old): zero thrust, as the basin gateway does",
+                            options.name, args.command_timeout_ms
+                        );
+                    } else if !stale && timed_out {
+                        eprintln!("[{}] thrust commands are back", options.name);
+                    }
+                    timed_out = stale;
                 }
                 plant.step();
                 publish(&plant)?;
