@@ -39,6 +39,9 @@ pub mod alarm {
     pub const NON_FINITE_OUTPUT: u32 = 1 << 1;
     /// A setpoint with a non-finite value or an unknown mode was refused.
     pub const BAD_SETPOINT: u32 = 1 << 2;
+    /// States keep arriving but their vessel time stopped moving (a frozen source): they are
+    /// not used.
+    pub const STATE_FROZEN: u32 = 1 << 3;
 }
 
 /// Fraction of the thrust capacity in a DOF that the reference filter may ask for to
@@ -105,6 +108,8 @@ pub struct DpController {
     force_input: [f64; 3],
     /// Thrust capacity per DOF (N, N, N·m) in pure X, Y and N, from the allocator.
     capacity: [f64; 3],
+    /// Whether the states' vessel time still moves.
+    state_changes: shared_types::time::ChangeWatch,
 }
 
 /// Flags a state must have to be used.
@@ -157,6 +162,7 @@ impl DpController {
             feedback: None,
             force_input: [0.0; 3],
             capacity,
+            state_changes: Default::default(),
         })
     }
 
@@ -294,9 +300,19 @@ impl DpController {
     pub fn step(&mut self, state: Option<&VesselState>, now_ns: u64) -> CycleOutput {
         self.cycle += 1;
         let h = self.h_s;
+        let stale_after = self.params.stale.stale_after_s;
+        let frozen = state.is_some_and(|s| {
+            self.state_changes
+                .observe(s.header.vessel_time_s.to_bits(), now_ns)
+                > stale_after
+        });
+        if frozen {
+            self.alarms |= alarm::STATE_FROZEN;
+        }
         let fresh = state.filter(|s| {
-            s.is_usable(NEEDED)
-                && age_s(s.header.host_time_ns, now_ns) <= self.params.stale.stale_after_s
+            !frozen
+                && s.is_usable(NEEDED)
+                && age_s(s.header.host_time_ns, now_ns) <= stale_after
         });
         let kind = self.params.estimator;
         let tau_in = self.force_input(now_ns);

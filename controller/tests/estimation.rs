@@ -34,6 +34,7 @@ fn state(x: f64, host_ns: u64) -> VesselState {
         ..Default::default()
     };
     s.header.host_time_ns = host_ns;
+    s.header.vessel_time_s = host_ns as f64 * 1e-9;
     s
 }
 
@@ -119,4 +120,25 @@ fn a_jump_of_the_position_reference_restarts_the_estimator() {
     assert!((out.estimate.eta[0] - 40.0).abs() < 1e-9, "{:?}", out.estimate.eta);
     assert!(out.estimate.eta.iter().all(|v| v.is_finite()));
     assert_eq!(dp.estimator_resets(), 1);
+}
+
+#[test]
+fn a_frozen_state_source_is_not_used_and_raises_an_alarm() {
+    let mut dp = controller();
+    let mut k = 1u64;
+    for _ in 0..100 {
+        dp.step(Some(&state(1.0, k * NS)), k * NS);
+        k += 1;
+    }
+    // New samples (fresh host time) whose vessel time no longer moves.
+    let mut frozen = state(1.0, k * NS);
+    let mut flags = Vec::new();
+    for _ in 0..50 {
+        frozen.header.host_time_ns = k * NS;
+        flags.push(dp.step(Some(&frozen), k * NS).telemetry.input_state);
+        k += 1;
+    }
+    assert!(dp.alarms() & alarm::STATE_FROZEN != 0);
+    assert_eq!(flags[2], InputState::Measured as u32, "within stale.after_s it is still used");
+    assert_eq!(*flags.last().unwrap(), InputState::DeadReckoning as u32, "{flags:?}");
 }

@@ -41,6 +41,7 @@ fn state(eta: [f64; 6], flags: u32, host_ns: u64) -> VesselState {
         ..Default::default()
     };
     s.header.host_time_ns = host_ns;
+    s.header.vessel_time_s = host_ns as f64 * 1e-9;
     s
 }
 

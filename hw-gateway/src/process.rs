@@ -266,22 +266,37 @@ fn plc_thread(
     let period = Duration::from_secs_f64(1.0 / cfg.plc.rate_hz);
     let mut rt = FixedRateLoop::start(&LoopOptions::plain("hw-gateway-plc", period))?;
     let dt = period.as_secs_f64();
-    let mut latest = None;
+    let mut latest: Option<shared_types::ThrustCommand> = None;
     let mut reported = false;
+    let mut cycles = shared_types::time::ChangeWatch::default();
+    let mut commands_stopped = false;
     while let Some(_tick) = rt.wait() {
         if let Some(c) = commands.latest()? {
             latest = Some(c);
         }
-        // Old or malformed commands become zero rpm.
+        // Old, frozen (the controller cycle stopped moving) or malformed commands become zero
+        // rpm.
+        let now = monotonic_ns();
+        let timeout = link.command_timeout().as_secs_f64();
+        let live = latest.is_some_and(|c| {
+            age_s(c.header.host_time_ns, now) <= timeout
+                && cycles.observe(c.controller_cycle, now) <= timeout
+        });
+        if latest.is_some() && live == commands_stopped {
+            commands_stopped = !live;
+            if commands_stopped {
+                eprintln!("[hw-gateway] ALARM: thrust commands stopped or froze (older than {} ms): zero rpm", link.command_timeout().as_millis());
+            } else {
+                eprintln!("[hw-gateway] thrust commands are back");
+            }
+        }
         let usable = latest.filter(|c| {
             let n = c.thruster_count as usize;
-            n == vessel.thrusters.len()
+            live && n == vessel.thrusters.len()
                 && c.thrust_n[..n]
                     .iter()
                     .chain(&c.azimuth_rad[..n])
                     .all(|v| v.is_finite())
-                && age_s(c.header.host_time_ns, monotonic_ns())
-                    <= link.command_timeout().as_secs_f64()
         });
         match link.cycle(&mut scaling, usable.as_ref(), &op, dt) {
             Ok(mut f) => {

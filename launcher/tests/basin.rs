@@ -141,9 +141,13 @@ fn wait_until(timeout: Duration, mut f: impl FnMut() -> bool) -> bool {
     false
 }
 
+/// A command as a live controller sends it: each one a new controller cycle (the gateway
+/// treats commands whose cycle stops moving as a frozen controller).
 fn command(thrust_kn: [f64; 4], azimuth_deg: [f64; 4]) -> ThrustCommand {
+    static CYCLE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
     let mut c = ThrustCommand {
         thruster_count: 4,
+        controller_cycle: CYCLE.fetch_add(1, Ordering::SeqCst),
         ..Default::default()
     };
     for i in 0..4 {

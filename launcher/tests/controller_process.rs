@@ -28,13 +28,18 @@ fn start_controller(prefix: &str, extra: &[&str]) -> Watched {
     Watched::spawn(cmd)
 }
 
+/// A state as a live source sends it: each one a little later in vessel time (the controller
+/// treats states whose vessel time stops moving as a frozen source).
 fn state(eta: [f64; 6], flags: u32) -> VesselState {
-    VesselState {
+    static T: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    let mut s = VesselState {
         eta,
         validity: flags,
         source: StateSource::Basin as u32,
         ..Default::default()
-    }
+    };
+    s.header.vessel_time_s = T.fetch_add(1, std::sync::atomic::Ordering::SeqCst) as f64 * 0.01;
+    s
 }
 
 fn finite(c: &ThrustCommand) -> bool {

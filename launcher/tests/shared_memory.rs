@@ -135,6 +135,7 @@ fn plant_sim_gives_zero_thrust_when_commands_stop_like_the_basin() {
     // Commands flowing: thrust builds up (lag 1.5 s, rate 24.6 kN/s: 4 s reaches ~100 kN).
     let end = Instant::now() + Duration::from_secs(4);
     while Instant::now() < end {
+        c.controller_cycle += 1;
         commands.publish(c).unwrap();
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -147,5 +148,40 @@ fn plant_sim_gives_zero_thrust_when_commands_stop_like_the_basin() {
     assert!(stopped.thrust_n[0] < 0.5 * running.thrust_n[0], "{stopped:?}");
     unsafe { libc::kill(plant.child.id() as i32, libc::SIGTERM) };
     assert!(plant.wait_exit(Duration::from_secs(3)).unwrap().success());
-    assert!(plant.output().contains("thrust commands stopped"), "{}", plant.output());
+    assert!(plant.output().contains("thrust commands stopped or froze"), "{}", plant.output());
+}
+
+#[test]
+fn plant_sim_treats_a_frozen_controller_like_a_dead_one() {
+    // Commands keep arriving (fresh host times) but the controller cycle stopped moving.
+    let prefix = unique_prefix("shmfz");
+    let mut cmd = Command::new(holdfast());
+    cmd.args(["proc", "plant-sim", "--name", "plant-sim", "--rate-hz", "50", "--vessel"])
+        .arg(repo("config/vessels/shuttle_tanker.toml"))
+        .arg("--plant-config")
+        .arg(repo("config/plant/shuttle_tanker.toml"))
+        .args(["--command-timeout-ms", "300"])
+        .env(ipc::PREFIX_ENV, &prefix);
+    let mut plant = Watched::spawn(cmd);
+    let node = ipc::create_node("test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+    let mut feedback = THRUSTER_FEEDBACK.subscriber(&node).unwrap();
+    let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
+    let mut c = ThrustCommand {
+        thruster_count: 4,
+        controller_cycle: 42,
+        ..Default::default()
+    };
+    c.thrust_n[..4].copy_from_slice(&[200e3; 4]);
+    let end = Instant::now() + Duration::from_secs(2);
+    while Instant::now() < end {
+        commands.publish(c).unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mut last = None;
+    feedback.drain(|f| last = Some(*f)).unwrap();
+    let f = last.expect("feedback");
+    assert_eq!(f.commanded_thrust_n[0], 0.0, "{f:?}");
+    unsafe { libc::kill(plant.child.id() as i32, libc::SIGTERM) };
+    assert!(plant.wait_exit(Duration::from_secs(3)).unwrap().success());
+    assert!(plant.output().contains("stopped or froze"), "{}", plant.output());
 }

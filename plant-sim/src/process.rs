@@ -144,6 +144,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
         let mut result = Ok(());
         let mut last_command: Option<ThrustCommand> = None;
         let mut timed_out = false;
+        let mut cycles = shared_types::time::ChangeWatch::default();
         while let Some(_tick) = rt.wait() {
             let cycle = (|| -> anyhow::Result<()> {
                 if let Some(cmd) = commands.latest()? {
@@ -151,14 +152,19 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
                     last_command = Some(cmd);
                 }
                 if let Some(c) = &last_command {
-                    let stale = age_s(c.header.host_time_ns, monotonic_ns()) > timeout_s;
-                    if stale && !timed_out {
+                    // Old, or frozen: new samples whose controller cycle stopped moving.
+                    let now = monotonic_ns();
+                    let stale = age_s(c.header.host_time_ns, now) > timeout_s
+                        || cycles.observe(c.controller_cycle, now) > timeout_s;
+                    if stale {
                         // Zero thrust, azimuths where they were; the thrusters' lag applies.
                         let mut zero = *c;
                         zero.thrust_n = [0.0; shared_types::MAX_THRUSTERS];
                         plant.command(&zero);
+                    }
+                    if stale && !timed_out {
                         eprintln!(
-                            "[{}] thrust commands stopped ({} ms old): zero thrust, as the basin gateway does",
+                            "[{}] ALARM: thrust commands stopped or froze (older than {} ms): zero thrust, as the basin gateway does",
                             options.name, args.command_timeout_ms
                         );
                     } else if !stale && timed_out {

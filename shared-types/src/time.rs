@@ -18,9 +18,43 @@ pub fn age_s(stamp_ns: u64, now_ns: u64) -> f64 {
     now_ns.saturating_sub(stamp_ns) as f64 * 1e-9
 }
 
+/// Watches whether a peer's output still *changes*: a frozen peer can keep publishing (fresh
+/// host times, new sequence numbers) the same content. `key` is what must move — the vessel
+/// time of a state, the controller cycle of a command.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ChangeWatch {
+    last_key: Option<u64>,
+    changed_at_ns: u64,
+}
+
+impl ChangeWatch {
+    /// Records `key` seen at `now_ns`; returns how long (s) it has not changed.
+    pub fn observe(&mut self, key: u64, now_ns: u64) -> f64 {
+        if self.last_key != Some(key) {
+            self.last_key = Some(key);
+            self.changed_at_ns = now_ns;
+        }
+        age_s(self.changed_at_ns, now_ns)
+    }
+
+    /// Forgets the key (after a restart of the peer, say).
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_key_that_stops_changing_ages() {
+        let mut w = ChangeWatch::default();
+        assert_eq!(w.observe(1, 1_000), 0.0);
+        assert_eq!(w.observe(2, 2_000_000_000), 0.0);
+        assert!((w.observe(2, 3_000_000_000) - 1.0).abs() < 1e-12);
+        assert_eq!(w.observe(3, 4_000_000_000), 0.0);
+    }
 
     #[test]
     fn monotonic_advances() {
