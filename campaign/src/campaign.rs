@@ -511,9 +511,7 @@ fn manoeuvre_section(
         ),
     )?;
     let err: Vec<(f64, f64)> = r
-        .telemetry
-        .iter()
-        .zip(&r.states)
+        .telemetry_with_states()
         .map(|(t, s)| {
             (
                 t.header.vessel_time_s,
@@ -522,9 +520,7 @@ fn manoeuvre_section(
         })
         .collect();
     let herr: Vec<(f64, f64)> = r
-        .telemetry
-        .iter()
-        .zip(&r.states)
+        .telemetry_with_states()
         .map(|(t, s)| {
             (
                 t.header.vessel_time_s,

@@ -58,7 +58,7 @@ pub fn compute(r: &Recording, transient_s: f64, ratings_n: &[f64]) -> RunMetrics
     let mut within = 0usize;
     let mut offsets = Vec::with_capacity(r.states.len());
     // Telemetry and states are recorded in step: pair them by vessel time.
-    for (t, s) in r.telemetry.iter().zip(&r.states) {
+    for (t, s) in r.telemetry_with_states() {
         if t.header.vessel_time_s < transient_s {
             continue;
         }
@@ -162,7 +162,7 @@ pub fn manoeuvre(r: &Recording, switch_window_s: f64) -> ManoeuvreMetrics {
         max_error_at_switches_m: 0.0,
         max_heading_error_deg: 0.0,
     };
-    for (t, s) in r.telemetry.iter().zip(&r.states) {
+    for (t, s) in r.telemetry_with_states() {
         let tt = t.header.vessel_time_s;
         let err = (s.eta[0] - t.eta_desired[0]).hypot(s.eta[1] - t.eta_desired[1]);
         let moving = t.eta_desired_rate[0].hypot(t.eta_desired_rate[1]) > 0.01;

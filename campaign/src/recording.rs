@@ -53,21 +53,36 @@ fn from_bytes<T: Recordable>(b: &[u8]) -> Option<T> {
     Some(unsafe { std::ptr::read_unaligned(b.as_ptr() as *const T) })
 }
 
+/// Writes a recording under `<name>.partial` and gives it its final name only when it is
+/// complete ([`Recorder::finish`]), so an interrupted run never leaves a partial file under the
+/// name of a complete one.
 pub struct Recorder {
     writer: mcap::Writer<BufWriter<std::fs::File>>,
     channels: BTreeMap<&'static str, u16>,
     sequence: BTreeMap<&'static str, u32>,
+    path: std::path::PathBuf,
+    partial: std::path::PathBuf,
+}
+
+/// Where a recording lives while it is being written.
+pub fn partial_path(path: &Path) -> std::path::PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
 }
 
 impl Recorder {
     pub fn create(path: &Path) -> anyhow::Result<Self> {
-        let file =
-            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let partial = partial_path(path);
+        let file = std::fs::File::create(&partial)
+            .with_context(|| format!("creating {}", partial.display()))?;
         let writer = mcap::Writer::new(BufWriter::new(file))?;
         Ok(Self {
             writer,
             channels: BTreeMap::new(),
             sequence: BTreeMap::new(),
+            path: path.to_path_buf(),
+            partial,
         })
     }
 
@@ -104,9 +119,24 @@ impl Recorder {
         Ok(())
     }
 
+    /// Completes the file and gives it its final name.
     pub fn finish(mut self) -> anyhow::Result<()> {
-        self.writer.finish()?;
+        self.writer
+            .finish()
+            .with_context(|| format!("finishing {}", self.partial.display()))?;
+        std::fs::rename(&self.partial, &self.path).with_context(|| {
+            format!("renaming {} to {}", self.partial.display(), self.path.display())
+        })?;
         Ok(())
+    }
+
+    /// Completes the file (readable, with its index) but keeps the `.partial` name: the run did
+    /// not finish. Returns where it is.
+    pub fn finish_partial(mut self) -> anyhow::Result<std::path::PathBuf> {
+        self.writer
+            .finish()
+            .with_context(|| format!("finishing {}", self.partial.display()))?;
+        Ok(self.partial.clone())
     }
 }
 
@@ -182,6 +212,25 @@ impl Recording {
     pub fn total_gaps(&self) -> u64 {
         self.sequence_gaps.values().sum()
     }
+
+    /// The newest state at or before vessel time `t` (states are in time order). States and
+    /// telemetry come at different rates in a real-time run, so they are joined by time, never
+    /// by index.
+    pub fn state_at(&self, t: f64) -> Option<&VesselState> {
+        let i = self
+            .states
+            .partition_point(|s| s.header.vessel_time_s <= t + 1e-9);
+        i.checked_sub(1).map(|i| &self.states[i])
+    }
+
+    /// Each telemetry sample with the state of its vessel time.
+    pub fn telemetry_with_states(
+        &self,
+    ) -> impl Iterator<Item = (&ControllerTelemetry, &VesselState)> {
+        self.telemetry
+            .iter()
+            .filter_map(|t| self.state_at(t.header.vessel_time_s).map(|s| (t, s)))
+    }
 }
 
 #[cfg(test)]
@@ -204,6 +253,48 @@ mod tests {
             std::mem::size_of::<StateEstimate>(),
             24 + 8 + 5 * 24 + 8 + 24 + 8
         );
+    }
+
+    #[test]
+    fn telemetry_is_joined_with_the_state_of_its_vessel_time() {
+        // A real-time run: states at 20 Hz, telemetry at 10 Hz.
+        let mut r = Recording::default();
+        for k in 0..40 {
+            let mut s = VesselState::default();
+            s.header.vessel_time_s = k as f64 * 0.05;
+            s.eta[0] = k as f64;
+            r.states.push(s);
+        }
+        for k in 0..20 {
+            let mut t = ControllerTelemetry::default();
+            t.header.vessel_time_s = k as f64 * 0.1;
+            r.telemetry.push(t);
+        }
+        let pairs: Vec<_> = r.telemetry_with_states().collect();
+        assert_eq!(pairs.len(), 20);
+        for (t, s) in pairs {
+            assert_eq!(s.header.vessel_time_s, t.header.vessel_time_s, "joined by time, not index");
+        }
+        assert!(r.state_at(-1.0).is_none());
+        assert_eq!(r.state_at(0.07).unwrap().eta[0], 1.0);
+    }
+
+    #[test]
+    fn a_recording_gets_its_final_name_only_when_finished() {
+        let dir = std::env::temp_dir().join(format!("hf_partial_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("r.mcap");
+        let mut rec = Recorder::create(&path).unwrap();
+        rec.record(&VesselState::default()).unwrap();
+        assert!(!path.exists() && partial_path(&path).exists());
+        let kept = rec.finish_partial().unwrap();
+        assert!(!path.exists(), "an unfinished run never has the final name");
+        assert_eq!(Recording::read(&kept).unwrap().states.len(), 1, "but is readable");
+        let mut rec = Recorder::create(&path).unwrap();
+        rec.record(&VesselState::default()).unwrap();
+        rec.finish().unwrap();
+        assert!(path.exists() && !partial_path(&path).exists());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -194,6 +194,9 @@ enum Cmd {
         /// Worker threads (default: one per core).
         #[arg(long)]
         threads: Option<usize>,
+        /// Replace the recordings of an earlier run in the output folder.
+        #[arg(long)]
+        replace: bool,
     },
     /// Run a scenario in real time through the sim process set, recording every message.
     Run {
@@ -204,6 +207,9 @@ enum Cmd {
         ipc_prefix: String,
         #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
         vessel: PathBuf,
+        /// Replace the recordings of an earlier run in the output folder.
+        #[arg(long)]
+        replace: bool,
     },
     /// Regenerate a campaign's report from its recordings.
     Report {
@@ -319,9 +325,10 @@ impl From<Emulate> for holdfast::dry_run::Emulator {
 
 fn main() -> ExitCode {
     match Cli::parse().command {
-        Cmd::Campaign { file, out, vessel, plant_config, controller_params, threads } => exit_with(
+        Cmd::Campaign { file, out, vessel, plant_config, controller_params, threads, replace } => exit_with(
             "holdfast campaign",
             (|| -> anyhow::Result<()> {
+                holdfast::output_folder::prepare(&out, replace)?;
                 let (mut c, scenario) = campaign::scenario::CampaignFile::load(&file)?;
                 if let Some(p) = controller_params {
                     // Relative to where the user is, not to the campaign file.
@@ -348,9 +355,11 @@ fn main() -> ExitCode {
                 Ok(())
             })(),
         ),
-        Cmd::Run { scenario, out, ipc_prefix, vessel } => exit_with(
+        Cmd::Run { scenario, out, ipc_prefix, vessel, replace } => exit_with(
             "holdfast run",
-            holdfast::scenario_run::run(&scenario, &out, &ipc_prefix).and_then(|_| {
+            holdfast::output_folder::prepare(&out, replace)
+                .and_then(|_| holdfast::scenario_run::run(&scenario, &vessel, &out, &ipc_prefix))
+                .and_then(|_| {
                 let s = campaign::scenario::Scenario::load(&scenario)?;
                 campaign::campaign::report(&out, &vessel, s.transient_s, &s.name, None)?;
                 println!("report: {}", out.join("report.md").display());

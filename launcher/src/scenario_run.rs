@@ -17,9 +17,14 @@ use shared_types::ipc::{
 
 use crate::supervisor::default_set_file;
 
-/// Writes a copy of the sim set whose paths are absolute and whose environment is the
-/// scenario's. Returns the set file.
-fn scenario_set(scenario: &Scenario, out: &Path) -> anyhow::Result<std::path::PathBuf> {
+/// Writes a copy of the sim set whose paths are absolute, whose vessel is `vessel`, whose
+/// environment is the scenario's, and whose controller parameters are the scenario's file (or
+/// the set's) with the scenario's `[controller]` overrides applied. Returns the set file.
+fn scenario_set(
+    scenario: &Scenario,
+    vessel: &Path,
+    out: &Path,
+) -> anyhow::Result<std::path::PathBuf> {
     let sim = default_set_file("sim");
     let base = sim.parent().unwrap_or(Path::new(".")).canonicalize()?;
     let mut table: toml::Table = std::fs::read_to_string(&sim)?
@@ -33,10 +38,32 @@ fn scenario_set(scenario: &Scenario, out: &Path) -> anyhow::Result<std::path::Pa
             );
         }
     }
+    table.insert(
+        "vessel".into(),
+        toml::Value::String(
+            vessel
+                .canonicalize()
+                .with_context(|| format!("vessel file {}", vessel.display()))?
+                .display()
+                .to_string(),
+        ),
+    );
     if let Some(p) = &scenario.controller_params {
         table.insert(
             "controller_params".into(),
             toml::Value::String(p.canonicalize()?.display().to_string()),
+        );
+    }
+    if !scenario.controller.is_empty() {
+        let base = match table.get("controller_params") {
+            Some(toml::Value::String(p)) => Some(std::path::PathBuf::from(p)),
+            _ => None,
+        };
+        let file = out.join("controller_params.toml");
+        write_overridden_params(vessel, base.as_deref(), scenario, &file)?;
+        table.insert(
+            "controller_params".into(),
+            toml::Value::String(file.canonicalize()?.display().to_string()),
         );
     }
     let env = out.join("environment.toml");
@@ -50,10 +77,45 @@ fn scenario_set(scenario: &Scenario, out: &Path) -> anyhow::Result<std::path::Pa
     Ok(set)
 }
 
-pub fn run(scenario_file: &Path, out: &Path, prefix: &str) -> anyhow::Result<()> {
+/// The parameter file `base` (or the defaults) with the scenario's overrides, written to `file`.
+fn write_overridden_params(
+    vessel: &Path,
+    base: Option<&Path>,
+    scenario: &Scenario,
+    file: &Path,
+) -> anyhow::Result<()> {
+    use controller::params::{ControllerParams, ParamInput, ParamTable};
+    let v = shared_types::config::VesselConfig::load(vessel)?;
+    let g = controller::allocation::ThrusterGeometry::from_vessel(&v)?;
+    let table = ParamTable::new(&g);
+    let mut p = ControllerParams::defaults(&g);
+    if let Some(b) = base {
+        table.load_file(&mut p, b)?;
+    }
+    for (name, value) in &scenario.controller {
+        let input = match value {
+            toml::Value::Float(f) => ParamInput::Number(*f),
+            toml::Value::Integer(i) => ParamInput::Number(*i as f64),
+            toml::Value::String(s) => ParamInput::Text(s),
+            other => bail!("scenario `{}`: controller.{name}: expected a number or a name, got {other}", scenario.name),
+        };
+        table
+            .set(&mut p, name, input)
+            .map_err(|why| anyhow::anyhow!("scenario `{}`: controller.{name}: {why}", scenario.name))?;
+    }
+    let values: Vec<_> = table
+        .specs()
+        .iter()
+        .map(|s| (s.name.clone(), ParamTable::file_value(&table.get(&p, s.id))))
+        .collect();
+    std::fs::write(file, ParamTable::to_file_text(&values))
+        .with_context(|| format!("writing {}", file.display()))
+}
+
+pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> anyhow::Result<()> {
     let scenario = Scenario::load(scenario_file)?;
     std::fs::create_dir_all(out.join("recordings"))?;
-    let set = scenario_set(&scenario, out)?;
+    let set = scenario_set(&scenario, vessel, out)?;
     fixed_rate::signals::install_stop_handlers();
     let mut child = Command::new(std::env::current_exe()?)
         .arg("sim")
@@ -87,39 +149,34 @@ pub fn run(scenario_file: &Path, out: &Path, prefix: &str) -> anyhow::Result<()>
     let started = Instant::now();
     let result = loop {
         if fixed_rate::signals::stop_requested() {
-            break Ok(());
+            break Err(anyhow::anyhow!(
+                "interrupted at vessel time {vessel_time:.1} s of {} s",
+                scenario.duration_s
+            ));
         }
         if let Some(status) = child.try_wait()? {
             break Err(anyhow::anyhow!("the sim set stopped early: {status}"));
         }
-        let mut err = None;
-        states.drain(|s| {
-            vessel_time = s.header.vessel_time_s;
-            if let Err(e) = rec.record(s) {
+        // Every message is recorded; the first failure (a full disk, say) ends the run.
+        let mut err: Option<anyhow::Error> = None;
+        let mut keep = |r: anyhow::Result<()>| {
+            if let (Err(e), None) = (r, &err) {
                 err = Some(e);
             }
+        };
+        let mut t = vessel_time;
+        states.drain(|s| {
+            t = s.header.vessel_time_s;
+            keep(rec.record(s));
         })?;
-        for r in [
-            commands.drain(|m| {
-                let _ = rec.record(m);
-            }),
-            feedback.drain(|m| {
-                let _ = rec.record(m);
-            }),
-            telemetry.drain(|m| {
-                let _ = rec.record(m);
-            }),
-            estimates.drain(|m| {
-                let _ = rec.record(m);
-            }),
-            truth.drain(|m| {
-                let _ = rec.record(m);
-            }),
-        ] {
-            r?;
-        }
+        vessel_time = t;
+        commands.drain(|m| keep(rec.record(m)))?;
+        feedback.drain(|m| keep(rec.record(m)))?;
+        telemetry.drain(|m| keep(rec.record(m)))?;
+        estimates.drain(|m| keep(rec.record(m)))?;
+        truth.drain(|m| keep(rec.record(m)))?;
         if let Some(e) = err {
-            break Err(e);
+            break Err(e.context(format!("recording {}", file.display())));
         }
         while next_setpoint < scenario.setpoints.len()
             && scenario.setpoints[next_setpoint].at_s <= vessel_time
@@ -147,7 +204,16 @@ pub fn run(scenario_file: &Path, out: &Path, prefix: &str) -> anyhow::Result<()>
     // SAFETY: stopping our own child.
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     let status = child.wait()?;
-    rec.finish()?;
+    let result = match result {
+        Ok(()) => rec.finish().map(|_| ()),
+        Err(e) => {
+            let kept = rec.finish_partial()?;
+            Err(e.context(format!(
+                "the run is partial: its recording is kept as {}",
+                kept.display()
+            )))
+        }
+    };
     // The set's launcher left the run's node counter to us, the last node of the prefix.
     drop((
         states, commands, feedback, telemetry, estimates, truth, setpoints, node,

@@ -18,7 +18,8 @@ fn scenario_runs_in_real_time_and_records_without_gaps() {
          [environment.waves]\nhs_m = 1.5\ntp_s = 8.0\ndirection_deg = 90.0\n\
          [environment.current]\nspeed_m_s = 0.5\ndirection_deg = 90.0\n\
          [[setpoint]]\nat_s = 0.0\nx_m = 0.0\ny_m = 0.0\npsi_deg = 0.0\n\
-         [[setpoint]]\nat_s = 4.0\nx_m = 5.0\ny_m = 0.0\npsi_deg = 0.0\n",
+         [[setpoint]]\nat_s = 4.0\nx_m = 5.0\ny_m = 0.0\npsi_deg = 0.0\n\
+         [controller]\n\"pid.kp_x\" = 5e5\n\"algorithm.estimator\" = \"kalman\"\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -57,4 +58,62 @@ fn scenario_runs_in_real_time_and_records_without_gaps() {
         .unwrap()
         .contains("| 90° |"));
     assert!(leftover_files(&prefix).is_empty());
+    // The scenario's overrides reached the controller (through the parameter file of the run),
+    // and the telemetry says the Kalman filter ran.
+    let params = std::fs::read_to_string(out.join("controller_params.toml")).unwrap();
+    assert!(params.contains("kp_x = 500000") && params.contains("estimator = \"kalman\""), "{params}");
+    assert!(r.telemetry.iter().skip(5).all(|t| t.estimator == 2));
+    // The same output folder again: refused, the earlier recordings kept.
+    let again = Command::new(holdfast())
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .arg("--ipc-prefix")
+        .arg(unique_prefix("run2"))
+        .arg("--vessel")
+        .arg(repo("config/vessels/shuttle_tanker.toml"))
+        .output()
+        .unwrap();
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("already holds recordings"));
+}
+
+#[test]
+fn an_interrupted_run_says_it_is_partial_and_keeps_no_final_recording() {
+    let dir = temp_dir("runint");
+    let scenario = dir.join("scenario.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"long\"\nduration_s = 600.0\ntransient_s = 1.0\n\
+         [[setpoint]]\nat_s = 0.0\nx_m = 0.0\ny_m = 0.0\npsi_deg = 0.0\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let prefix = unique_prefix("runint");
+    let mut cmd = Command::new(holdfast());
+    cmd.arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .arg("--ipc-prefix")
+        .arg(&prefix)
+        .arg("--vessel")
+        .arg(repo("config/vessels/shuttle_tanker.toml"));
+    let mut w = Watched::spawn(cmd);
+    w.wait_for_line("[controller] step h", Duration::from_secs(20))
+        .unwrap_or_else(|| panic!("{}", w.output()));
+    std::thread::sleep(Duration::from_secs(2));
+    unsafe { libc::kill(w.child.id() as i32, libc::SIGINT) };
+    let status = w.wait_exit(Duration::from_secs(20)).expect("stops");
+    assert!(!status.success(), "{}", w.output());
+    assert!(w.output().contains("the run is partial"), "{}", w.output());
+    let names: Vec<String> = std::fs::read_dir(out.join("recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| n.ends_with(".partial")), "{names:?}");
+    assert_eq!(names.len(), 1, "{names:?}");
+    let r = campaign::recording::Recording::read(&out.join("recordings").join(&names[0])).unwrap();
+    assert!(r.states.len() > 10, "the partial recording is readable");
 }
