@@ -247,7 +247,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<EnvironmentTruth>(), 24 + 7 * 8 + 4 * 48);
         assert_eq!(
             std::mem::size_of::<ControllerTelemetry>(),
-            24 + 8 + 5 * 24 + 8 + 3 * 8 + 16 + 8 + 24 + 8 + 8 + 8
+            24 + 8 + 5 * 24 + 8 + 3 * 8 + 16 + 8 + 24 + 8 + 8 + 8 + 8
         );
         assert_eq!(
             std::mem::size_of::<StateEstimate>(),

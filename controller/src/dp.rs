@@ -97,6 +97,7 @@ pub struct DpController {
     command: Actuation,
     cycle: u64,
     rejected_setpoints: u64,
+    last_refusal: u32,
     /// Start the reference filter from the measured pose at the next fresh state.
     restart_reference: bool,
     estimator: StateEstimator,
@@ -155,6 +156,7 @@ impl DpController {
             command,
             cycle: 0,
             rejected_setpoints: 0,
+            last_refusal: 0,
             restart_reference: true,
             estimator,
             estimate: Estimate::default(),
@@ -274,13 +276,29 @@ impl DpController {
         self.alarms = 0;
     }
 
-    /// Takes an operator setpoint. A non-finite one, or an unknown mode, is refused (counted and
-    /// alarmed) and the previous setpoint stays.
+    /// Takes an operator setpoint. A non-finite one, an unknown mode, a heading beyond ±720°
+    /// or a position farther than `setpoint.max_distance_m` from the vessel is refused (counted,
+    /// alarmed, the reason in telemetry) and the previous setpoint stays.
     pub fn apply_setpoint(&mut self, sp: &Setpoint) -> bool {
+        use shared_types::setpoint_refusal as why;
         let mode = SetpointMode::from_raw(sp.mode);
         let finite = sp.x_m.is_finite() && sp.y_m.is_finite() && sp.psi_rad.is_finite();
-        let Some(mode) = mode.filter(|_| finite) else {
+        let refusal = match mode {
+            None => why::MALFORMED,
+            Some(_) if !finite => why::MALFORMED,
+            Some(_) if sp.psi_rad.abs() > 4.0 * std::f64::consts::PI => why::ABSURD_HEADING,
+            Some(SetpointMode::PositionHold)
+                if self.estimator.is_initialised()
+                    && (sp.x_m - self.estimate.eta[0]).hypot(sp.y_m - self.estimate.eta[1])
+                        > self.params.setpoint_max_distance_m =>
+            {
+                why::TOO_FAR
+            }
+            Some(_) => why::NONE,
+        };
+        let Some(mode) = mode.filter(|_| refusal == why::NONE) else {
             self.rejected_setpoints += 1;
+            self.last_refusal = refusal;
             self.alarms |= alarm::BAD_SETPOINT;
             return false;
         };
@@ -543,6 +561,8 @@ impl DpController {
             state_fresh: fresh as u32,
             estimator: self.params.estimator as u32,
             input_state: self.input_state() as u32,
+            rejected_setpoints: self.rejected_setpoints.min(u32::MAX as u64) as u32,
+            last_setpoint_refusal: self.last_refusal,
             ..Default::default()
         };
         t.header.vessel_time_s = vessel_time_s;

@@ -65,6 +65,8 @@ pub struct ControllerParams {
     pub observer: ObserverSettings,
     pub control: ControlSettings,
     pub estimator: EstimatorKind,
+    /// Setpoints farther than this from the vessel are refused (m).
+    pub setpoint_max_distance_m: f64,
     pub reference_filter: ReferenceFilterKind,
     pub motion_controller: MotionControllerKind,
     pub allocator: AllocatorKind,
@@ -121,6 +123,7 @@ impl ControllerParams {
                 feedback_force_input: false,
             },
             estimator: EstimatorKind::None,
+            setpoint_max_distance_m: 300.0,
             reference_filter: ReferenceFilterKind::ThirdOrder,
             motion_controller: MotionControllerKind::Pid,
             allocator: AllocatorKind::TaylorQp,
@@ -175,6 +178,7 @@ pub enum ParamId {
     KalmanVelocityNoise,
     Substeps,
     BiasFeedforward,
+    SetpointMaxDistance,
     ForceInput,
     Estimator,
     ReferenceFilter,
@@ -482,6 +486,14 @@ impl ParamTable {
             1.0,
             "fraction of the estimated bias fed forward as integral action".into(),
         ));
+        s.push(number(
+            ParamId::SetpointMaxDistance,
+            "setpoint.max_distance_m".into(),
+            "m",
+            1.0,
+            10_000.0,
+            "setpoints farther than this from the vessel are refused".into(),
+        ));
         s.push(choice(
             ParamId::AdaptiveWaveOmega,
             "observer.adaptive_wave_omega",
@@ -566,6 +578,7 @@ impl ParamTable {
             KalmanVelocityNoise => p.observer.kalman_velocity_noise,
             Substeps => p.observer.substeps as f64,
             BiasFeedforward => p.control.bias_feedforward,
+            SetpointMaxDistance => p.setpoint_max_distance_m,
             AdaptiveWaveOmega => {
                 return ParamValue::Choice(ON_OFF[p.observer.adaptive_wave_omega as usize])
             }
@@ -676,6 +689,7 @@ impl ParamTable {
             KalmanVelocityNoise => p.observer.kalman_velocity_noise = v,
             Substeps => p.observer.substeps = v as u32,
             BiasFeedforward => p.control.bias_feedforward = v,
+            SetpointMaxDistance => p.setpoint_max_distance_m = v,
             Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController | Allocator => {
                 unreachable!("choices are handled above")
             }

@@ -142,3 +142,37 @@ fn a_frozen_state_source_is_not_used_and_raises_an_alarm() {
     assert_eq!(flags[2], InputState::Measured as u32, "within stale.after_s it is still used");
     assert_eq!(*flags.last().unwrap(), InputState::DeadReckoning as u32, "{flags:?}");
 }
+
+#[test]
+fn setpoints_too_far_away_or_with_absurd_headings_are_refused_with_the_reason() {
+    use shared_types::{setpoint_refusal, Setpoint, SetpointMode};
+    let mut dp = controller();
+    let mut k = 1u64;
+    for _ in 0..20 {
+        dp.step(Some(&state(1.0, k * NS)), k * NS);
+        k += 1;
+    }
+    let sp = |x: f64, psi_deg: f64| Setpoint {
+        x_m: x,
+        y_m: 0.0,
+        psi_rad: psi_deg.to_radians(),
+        mode: SetpointMode::PositionHold as u32,
+        ..Default::default()
+    };
+    assert!(dp.apply_setpoint(&sp(50.0, 10.0)), "50 m away is fine");
+    assert!(!dp.apply_setpoint(&sp(2000.0, 10.0)), "2 km away is not (default 300 m)");
+    let t = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry;
+    k += 1;
+    assert_eq!((t.rejected_setpoints, t.last_setpoint_refusal), (1, setpoint_refusal::TOO_FAR));
+    assert_eq!(t.setpoint[0], 50.0, "the previous setpoint stays");
+    // 90 "degrees" typed into a radian field: 5157°.
+    let mut bad = sp(10.0, 0.0);
+    bad.psi_rad = 90.0;
+    assert!(!dp.apply_setpoint(&bad));
+    let t = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry;
+    assert_eq!(t.last_setpoint_refusal, setpoint_refusal::ABSURD_HEADING);
+    assert!(dp.alarms() & alarm::BAD_SETPOINT != 0);
+    // The limit is a parameter.
+    dp.set_param("setpoint.max_distance_m", ParamInput::Number(5000.0)).unwrap();
+    assert!(dp.apply_setpoint(&sp(2000.0, 10.0)));
+}

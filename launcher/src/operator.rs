@@ -196,12 +196,27 @@ impl Operator {
         let psi = shared_types::frames::wrap_to_pi(psi_rad);
         let end = Instant::now() + ANSWER_TIMEOUT;
         let mut next_send = Instant::now();
+        let mut refused_before = None;
         while Instant::now() < end {
+            if refused_before.is_none() {
+                // Know how many were refused before this one, to tell a refusal of ours.
+                refused_before = telemetry.latest()?.map(|t| t.rejected_setpoints);
+                if refused_before.is_none() {
+                    std::thread::sleep(Duration::from_millis(5));
+                    continue;
+                }
+            }
             if Instant::now() >= next_send {
                 publisher.publish(sp)?;
                 next_send = Instant::now() + Duration::from_millis(250);
             }
             if let Some(t) = telemetry.latest()? {
+                if Some(t.rejected_setpoints) > refused_before {
+                    bail!(
+                        "the controller refused the setpoint: {}",
+                        shared_types::setpoint_refusal::text(t.last_setpoint_refusal)
+                    );
+                }
                 let same = (t.setpoint[0] - x_m).abs() < 1e-9
                     && (t.setpoint[1] - y_m).abs() < 1e-9
                     && (t.setpoint[2] - psi).abs() < 1e-9;

@@ -222,6 +222,29 @@ pub struct ControllerTelemetry {
     /// Raw estimator id (none 0, passive 1, kalman 2) and raw [`InputState`].
     pub estimator: u32,
     pub input_state: u32,
+    /// Setpoints refused since start, and why the last one was (a [`setpoint_refusal`] code).
+    pub rejected_setpoints: u32,
+    pub last_setpoint_refusal: u32,
+}
+
+/// Why the controller refused a setpoint ([`ControllerTelemetry::last_setpoint_refusal`]).
+pub mod setpoint_refusal {
+    pub const NONE: u32 = 0;
+    /// A value was not finite, or the mode unknown.
+    pub const MALFORMED: u32 = 1;
+    /// Farther from the vessel than the controller's `setpoint.max_distance_m`.
+    pub const TOO_FAR: u32 = 2;
+    /// A heading beyond ±720°: a unit mix-up, not a heading.
+    pub const ABSURD_HEADING: u32 = 3;
+
+    pub fn text(code: u32) -> &'static str {
+        match code {
+            MALFORMED => "a value is not finite or the mode is unknown",
+            TOO_FAR => "it is farther from the vessel than setpoint.max_distance_m",
+            ABSURD_HEADING => "the heading is beyond ±720° (degrees given as radians?)",
+            _ => "no setpoint refused",
+        }
+    }
 }
 
 /// What the controller regulates on this cycle.
