@@ -37,11 +37,11 @@ impl Models {
         let plant = PlantConfig::load(plant)?;
         let hydro = HydroDatabase::load(&plant.hydrodynamics, plant.base())?;
         let g = ThrusterGeometry::from_vessel(&vessel)?;
+        let observer = ObserverModel::from_database(&vessel, &hydro).map_err(anyhow::Error::msg)?;
         let mut params = ControllerParams::defaults(&g);
         if let Some(f) = controller_params {
-            ParamTable::new(&g).load_file(&mut params, f)?;
+            ParamTable::new(&g, observer.inertia).load_file(&mut params, f)?;
         }
-        let observer = ObserverModel::from_database(&vessel, &hydro).map_err(anyhow::Error::msg)?;
         Ok(Self {
             vessel,
             plant,
@@ -76,7 +76,7 @@ impl Models {
     /// The parameters of `variant`: the bundled defaults, its file, then its overrides.
     pub fn params_for(&self, variant: &Variant) -> anyhow::Result<ControllerParams> {
         let g = ThrusterGeometry::from_vessel(&self.vessel)?;
-        let table = ParamTable::new(&g);
+        let table = ParamTable::new(&g, self.observer.inertia);
         let mut params = ControllerParams::defaults(&g);
         table.load_file(&mut params, &variant.controller_params)?;
         for (name, value) in &variant.controller {

@@ -129,7 +129,7 @@ impl DpController {
         hold_position_on_start: bool,
         model: ObserverModel,
     ) -> Result<Self, AllocationSetupError> {
-        let table = ParamTable::new(&thrusters);
+        let table = ParamTable::new(&thrusters, model.inertia);
         let capacity = Allocator::new(thrusters.clone())?.capacity(&params.allocation);
         let allocator = Allocator::new(thrusters)?;
         let command = *allocator.actuation();

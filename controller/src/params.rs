@@ -245,6 +245,32 @@ fn choice(
     }
 }
 
+/// The fastest PD loop a parameter may ask for (rad/s): DP loops are 0.05–0.2 rad/s.
+pub const MAX_LOOP_RAD_S: f64 = 1.0;
+/// The most damping a parameter may ask for.
+pub const MAX_ZETA: f64 = 5.0;
+
+/// A number as a person reads it: 2.26e7 rather than 22600000.000000004.
+pub fn readable(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if (1e-3..1e5).contains(&a) {
+        let t = format!("{v:.4}");
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        let t = format!("{v:.3e}");
+        let (m, e) = t.split_once('e').unwrap_or((&t, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        format!("{m}e{e}")
+    }
+}
+
 pub struct ParamTable {
     specs: Vec<ParamSpec>,
 }
@@ -269,8 +295,16 @@ fn number(
 }
 
 impl ParamTable {
-    pub fn new(thrusters: &[ThrusterGeometry]) -> Self {
+    /// The table for a vessel with these thrusters and low-frequency inertia `inertia` =
+    /// diag(M_RB + A(0)) (kg, kg, kg·m²): gain ranges follow from it — a loop faster than
+    /// [`MAX_LOOP_RAD_S`] or damped beyond ζ = [`MAX_ZETA`] is not DP, it is a typing error.
+    pub fn new(thrusters: &[ThrusterGeometry], inertia: [f64; 3]) -> Self {
         let mut s = Vec::new();
+        let rated: f64 = thrusters.iter().map(|t| t.max_thrust_n).sum();
+        let lever = thrusters
+            .iter()
+            .map(|t| t.x_m.hypot(t.y_m))
+            .fold(1.0, f64::max);
         for (k, d) in DOF.iter().enumerate() {
             let (lin, rate, acc) = if k == 2 {
                 ("rad", "rad/s", "rad/s²")
@@ -321,32 +355,32 @@ impl ParamTable {
                 format!("pid.kp_{d}"),
                 p,
                 0.0,
-                1e13,
-                format!("proportional gain, {d}"),
+                inertia[k] * MAX_LOOP_RAD_S * MAX_LOOP_RAD_S,
+                format!("proportional gain, {d} (at most M ω² for ω = {MAX_LOOP_RAD_S} rad/s)"),
             ));
             s.push(number(
                 ParamId::Ki(k),
                 format!("pid.ki_{d}"),
                 i,
                 0.0,
-                1e13,
-                format!("integral gain, {d}"),
+                inertia[k] * MAX_LOOP_RAD_S.powi(3),
+                format!("integral gain, {d} (at most M ω³)"),
             ));
             s.push(number(
                 ParamId::Kd(k),
                 format!("pid.kd_{d}"),
                 dd,
                 0.0,
-                1e13,
-                format!("derivative gain, {d}"),
+                2.0 * MAX_ZETA * inertia[k] * MAX_LOOP_RAD_S,
+                format!("derivative gain, {d} (at most 2 ζ ω M for ζ = {MAX_ZETA})"),
             ));
             s.push(number(
                 ParamId::IntegralLimit(k),
                 format!("pid.integral_limit_{d}"),
                 f,
                 0.0,
-                1e12,
-                format!("largest integral term, {d}"),
+                if k == 2 { rated * lever } else { rated },
+                format!("largest integral term, {d} (at most what all thrusters together give)"),
             ));
         }
         for (k, d) in DOF.iter().enumerate() {
@@ -647,8 +681,11 @@ impl ParamTable {
         };
         if !(v.is_finite() && v >= spec.min && v <= spec.max) {
             return Err(reason(format_args!(
-                "{v} is out of range for `{name}`: must be within [{}, {}] {}",
-                spec.min, spec.max, spec.unit
+                "{} is out of range for `{name}`: must be within [{}, {}] {}",
+                readable(v),
+                readable(spec.min),
+                readable(spec.max),
+                spec.unit
             )));
         }
         if spec.id == Substeps && v.fract() != 0.0 {
@@ -781,6 +818,9 @@ fn flatten(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, toml::Value
 mod tests {
     use super::*;
 
+    /// The bundled tanker's M_RB + A(0) (kg, kg, kg·m²).
+    const INERTIA: [f64; 3] = [2.26e7, 3.87e7, 3.87e10];
+
     fn geometry() -> Vec<ThrusterGeometry> {
         let v = shared_types::config::VesselConfig::load(
             &Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/vessels/shuttle_tanker.toml"),
@@ -792,7 +832,7 @@ mod tests {
     #[test]
     fn every_parameter_round_trips_through_get_and_set() {
         let g = geometry();
-        let t = ParamTable::new(&g);
+        let t = ParamTable::new(&g, INERTIA);
         let mut p = ControllerParams::defaults(&g);
         for spec in t.specs() {
             let v = t.get(&p, spec.id);
@@ -811,7 +851,7 @@ mod tests {
     #[test]
     fn rejections_change_nothing_and_say_why() {
         let g = geometry();
-        let t = ParamTable::new(&g);
+        let t = ParamTable::new(&g, INERTIA);
         let mut p = ControllerParams::defaults(&g);
         let before = p.clone();
         let e = t
@@ -832,10 +872,16 @@ mod tests {
         let e = t
             .set(&mut p, "thruster.1.max_thrust_n", ParamInput::Number(300e3))
             .unwrap_err();
-        assert!(e.contains("246000"), "{e}");
+        assert!(e.contains("2.46e5"), "{e}");
         assert!(t
             .set(&mut p, "pid.ki_x", ParamInput::Number(f64::NAN))
             .is_err());
+        // A gain no DP loop on this vessel could use is refused, the limit printed readably.
+        let e = t
+            .set(&mut p, "pid.kp_x", ParamInput::Number(1e12))
+            .unwrap_err();
+        assert!(e.contains("1e12 is out of range") && e.contains("[0, 2.26e7] N/m"), "{e}");
+        assert!(t.set(&mut p, "pid.kd_psi", ParamInput::Number(4e11)).is_err());
         assert_eq!(p, before);
         t.set(
             &mut p,
@@ -847,9 +893,19 @@ mod tests {
     }
 
     #[test]
+    fn numbers_print_as_a_person_reads_them() {
+        assert_eq!(readable(22_600_000.000000004), "2.26e7");
+        assert_eq!(readable(0.5), "0.5");
+        assert_eq!(readable(246000.0), "2.46e5");
+        assert_eq!(readable(1.0), "1");
+        assert_eq!(readable(-1e-5), "-1e-5");
+        assert_eq!(readable(0.0), "0");
+    }
+
+    #[test]
     fn file_round_trip_and_errors() {
         let g = geometry();
-        let t = ParamTable::new(&g);
+        let t = ParamTable::new(&g, INERTIA);
         let mut p = ControllerParams::defaults(&g);
         t.set(&mut p, "pid.kd_y", ParamInput::Number(1234.5))
             .unwrap();

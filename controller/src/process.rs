@@ -113,12 +113,12 @@ pub fn build_controller(args: &ControllerArgs) -> anyhow::Result<DpController> {
     let vessel = VesselConfig::load(&args.vessel)?;
     let geometry = ThrusterGeometry::from_vessel(&vessel)
         .with_context(|| format!("{}", args.vessel.display()))?;
+    let model = observer_model(&vessel, &args.plant_config)?;
     let mut params = ControllerParams::defaults(&geometry);
-    let table = crate::params::ParamTable::new(&geometry);
+    let table = crate::params::ParamTable::new(&geometry, model.inertia);
     if let Some(file) = &args.params {
         table.load_file(&mut params, file)?;
     }
-    let model = observer_model(&vessel, &args.plant_config)?;
     Ok(DpController::new(
         geometry,
         params,

@@ -17,7 +17,7 @@ fn controller() -> DpController {
     let v = common::vessel_config();
     let g = ThrusterGeometry::from_vessel(&v).unwrap();
     let mut p = ControllerParams::defaults(&g);
-    ParamTable::new(&g)
+    ParamTable::new(&g, common::observer_model(&v).inertia)
         .load_file(
             &mut p,
             &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -15,7 +15,7 @@ fn load(file: &str) -> ControllerParams {
     let v = common::vessel_config();
     let g = ThrusterGeometry::from_vessel(&v).unwrap();
     let mut p = ControllerParams::defaults(&g);
-    ParamTable::new(&g)
+    ParamTable::new(&g, common::observer_model(&v).inertia)
         .load_file(
             &mut p,
             &Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/controller").join(file),

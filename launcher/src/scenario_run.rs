@@ -60,7 +60,11 @@ fn scenario_set(
             _ => None,
         };
         let file = out.join("controller_params.toml");
-        write_overridden_params(vessel, base.as_deref(), scenario, &file)?;
+        let plant = match table.get("plant_config") {
+            Some(toml::Value::String(p)) => std::path::PathBuf::from(p),
+            _ => anyhow::bail!("{}: the sim set names no plant_config", sim.display()),
+        };
+        write_overridden_params(vessel, &plant, base.as_deref(), scenario, &file)?;
         table.insert(
             "controller_params".into(),
             toml::Value::String(file.canonicalize()?.display().to_string()),
@@ -80,6 +84,7 @@ fn scenario_set(
 /// The parameter file `base` (or the defaults) with the scenario's overrides, written to `file`.
 fn write_overridden_params(
     vessel: &Path,
+    plant: &Path,
     base: Option<&Path>,
     scenario: &Scenario,
     file: &Path,
@@ -87,7 +92,8 @@ fn write_overridden_params(
     use controller::params::{ControllerParams, ParamInput, ParamTable};
     let v = shared_types::config::VesselConfig::load(vessel)?;
     let g = controller::allocation::ThrusterGeometry::from_vessel(&v)?;
-    let table = ParamTable::new(&g);
+    let model = controller::process::observer_model(&v, plant)?;
+    let table = ParamTable::new(&g, model.inertia);
     let mut p = ControllerParams::defaults(&g);
     if let Some(b) = base {
         table.load_file(&mut p, b)?;
