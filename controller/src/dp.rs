@@ -42,6 +42,29 @@ pub mod alarm {
     /// States keep arriving but their vessel time stopped moving (a frozen source): they are
     /// not used.
     pub const STATE_FROZEN: u32 = 1 << 3;
+
+    /// Every alarm with its name, for the operator.
+    pub const NAMES: [(u32, &str); 4] = [
+        (POSITION_REFERENCE_LOST, "position reference lost"),
+        (NON_FINITE_OUTPUT, "non-finite output replaced by zero thrust"),
+        (BAD_SETPOINT, "setpoint refused"),
+        (STATE_FROZEN, "state source frozen"),
+    ];
+
+    /// The names of the alarms set in `bits`, comma-separated ("none" when none).
+    pub fn describe(bits: u32) -> String {
+        let names: Vec<&str> = NAMES
+            .iter()
+            .filter(|(b, _)| bits & b != 0)
+            .map(|(_, n)| *n)
+            .collect();
+        let unknown = bits & !NAMES.iter().fold(0, |a, (b, _)| a | b);
+        match (names.is_empty(), unknown) {
+            (true, 0) => "none".into(),
+            (_, 0) => names.join(", "),
+            _ => format!("{}{}unknown bits {unknown:#x}", names.join(", "), if names.is_empty() { "" } else { ", " }),
+        }
+    }
 }
 
 /// Fraction of the thrust capacity in a DOF that the reference filter may ask for to

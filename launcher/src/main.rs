@@ -168,6 +168,9 @@ enum Cmd {
         /// Repeat every second until Ctrl-C.
         #[arg(long)]
         watch: bool,
+        /// Vessel file, for the thrusters' names.
+        #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
+        vessel: PathBuf,
     },
     /// Controller alarms.
     Alarms {
@@ -381,12 +384,17 @@ fn main() -> ExitCode {
                 Ok(())
             }),
         ),
-        Cmd::Status { attach, watch } => exit_with(
+        Cmd::Status { attach, watch, vessel } => exit_with(
             "holdfast status",
             Operator::attach(&attach.ipc_prefix).and_then(|op| {
                 fixed_rate::signals::install_stop_handlers();
+                // Names are a convenience: without the vessel file, thrusters are numbered.
+                let names: Vec<String> = match shared_types::config::VesselConfig::load(&vessel) {
+                    Ok(v) => v.thrusters.iter().map(|t| t.name.clone()).collect(),
+                    Err(_) => Vec::new(),
+                };
                 loop {
-                    println!("{}", op.status()?);
+                    println!("{}", op.status(&names)?);
                     if !watch || fixed_rate::signals::stop_requested() {
                         return Ok(());
                     }

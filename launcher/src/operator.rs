@@ -283,8 +283,10 @@ impl Operator {
         Ok(state)
     }
 
-    /// One line on the running set: position, heading, setpoint, thrust, alarms.
-    pub fn status(&self) -> anyhow::Result<String> {
+    /// One line on the running set: whether the state is live, held, stale or invalid, the
+    /// position and heading (never numbers for a lost position), what the controller regulates
+    /// on, the setpoint and errors, alarms by name, thrust per thruster by `names`.
+    pub fn status(&self, names: &[String]) -> anyhow::Result<String> {
         use shared_types::ipc::{THRUST_COMMAND, VESSEL_STATE};
         let mut states = VESSEL_STATE.subscriber(&self.node)?;
         let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&self.node)?;
@@ -300,31 +302,62 @@ impl Operator {
         let Some(s) = s else {
             bail!("no vessel state within {ANSWER_TIMEOUT:?}: is the set running (same --ipc-prefix)?")
         };
-        let mut line = format!(
-            "t {:8.1} s  x {:8.2} m  y {:8.2} m  heading {:7.2}°  roll {:5.2}°  pitch {:5.2}°",
-            s.header.vessel_time_s,
-            s.eta[0],
-            s.eta[1],
-            s.eta[5].to_degrees(),
-            s.eta[3].to_degrees(),
-            s.eta[4].to_degrees()
-        );
+        use shared_types::validity;
+        let age = shared_types::time::age_s(s.header.host_time_ns, shared_types::time::monotonic_ns());
+        let usable = s.is_usable(validity::POSITION | validity::ATTITUDE);
+        let state = if !usable {
+            "INVALID"
+        } else if s.validity & validity::STALE != 0 {
+            "HELD (source holds its last pose)"
+        } else if age > 0.5 {
+            "STALE"
+        } else {
+            "live"
+        };
+        // A lost position is never printed as numbers (x 0, y 0 would look like a position).
+        let mut line = if usable {
+            format!(
+                "vessel time {:8.1} s  state {state} (age {:.2} s)  x {:8.2} m  y {:8.2} m  heading {:7.2}°  roll {:5.2}°  pitch {:5.2}°",
+                s.header.vessel_time_s,
+                age,
+                s.eta[0],
+                s.eta[1],
+                s.eta[5].to_degrees(),
+                s.eta[3].to_degrees(),
+                s.eta[4].to_degrees()
+            )
+        } else {
+            format!(
+                "vessel time {:8.1} s  state INVALID: no position (age {age:.2} s)",
+                s.header.vessel_time_s
+            )
+        };
         if let Some(t) = t {
+            let regulating = shared_types::InputState::from_raw(t.input_state)
+                .map(|i| i.name())
+                .unwrap_or("unknown");
             line += &format!(
-                "  | setpoint {:.1} {:.1} {:.1}°  offset {:.2} m  alarms {:#x}",
+                "  | controller on: {regulating}  setpoint {:.1} {:.1} {:.1}°",
                 t.setpoint[0],
                 t.setpoint[1],
-                t.setpoint[2].to_degrees(),
-                (s.eta[0] - t.setpoint[0]).hypot(s.eta[1] - t.setpoint[1]),
-                t.alarms
+                t.setpoint[2].to_degrees()
             );
+            if usable {
+                line += &format!(
+                    "  offset {:.2} m  heading error {:.2}°",
+                    (s.eta[0] - t.setpoint[0]).hypot(s.eta[1] - t.setpoint[1]),
+                    shared_types::frames::angle_difference(s.eta[5], t.setpoint[2]).to_degrees()
+                );
+            }
+            line += &format!("  alarms: {}", controller::dp::alarm::describe(t.alarms));
         }
         if let Some(c) = c {
             let n = c.thruster_count as usize;
             let thrust: Vec<String> = (0..n)
                 .map(|i| {
+                    let name = names.get(i).cloned().unwrap_or_else(|| format!("T{}", i + 1));
                     format!(
-                        "{:.0} kN@{:.0}°",
+                        "{name} {:.0} kN@{:.0}°",
                         c.thrust_n[i] / 1e3,
                         c.azimuth_rad[i].to_degrees()
                     )

@@ -177,10 +177,34 @@ pub fn run_set(
         }
     }
 
+    // Alarms as they latch and clear, one line each (the controller's loop does no I/O).
+    let watch_node = ipc::create_node(&format!("holdfast-launcher-{}", std::process::id()), &ipc_config)?;
+    let mut telemetry = ipc::CONTROLLER_TELEMETRY.subscriber(&watch_node)?;
+    let mut alarms = 0u32;
     let mut outcome = None;
     while outcome.is_none() {
         if signals::stop_requested() {
             break;
+        }
+        if let Ok(Some(t)) = telemetry.latest() {
+            if t.alarms != alarms {
+                let (latched, cleared) = (t.alarms & !alarms, alarms & !t.alarms);
+                if latched != 0 {
+                    println!(
+                        "[holdfast] ALARM latched at vessel time {:.1} s: {}",
+                        t.header.vessel_time_s,
+                        controller::dp::alarm::describe(latched)
+                    );
+                }
+                if cleared != 0 {
+                    println!(
+                        "[holdfast] alarm cleared at vessel time {:.1} s: {}",
+                        t.header.vessel_time_s,
+                        controller::dp::alarm::describe(cleared)
+                    );
+                }
+                alarms = t.alarms;
+            }
         }
         for r in running.iter_mut() {
             if let Some(status) = r.child.try_wait()? {
@@ -199,6 +223,7 @@ pub fn run_set(
         std::thread::sleep(POLL);
     }
     let clean = stop_all(&mut running);
+    drop((telemetry, watch_node));
     let cleaned = ipc::remove_run_leftovers(&ipc_config)?;
     if cleaned > 0 {
         println!("[holdfast] removed the resources of {cleaned} dead node(s)");

@@ -167,3 +167,55 @@ fn lock_step_runs_one_cycle_per_state() {
         ctrl.output()
     );
 }
+
+/// `holdfast status` run while `feed` keeps publishing (status waits for fresh messages).
+fn status_while(prefix: &str, mut feed: impl FnMut()) -> String {
+    let child = Command::new(holdfast())
+        .args(["status", "--ipc-prefix", prefix, "--vessel"])
+        .arg(repo("config/vessels/shuttle_tanker.toml"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id();
+    let waiter = std::thread::spawn(move || child.wait_with_output().unwrap());
+    let end = Instant::now() + Duration::from_secs(8);
+    while !waiter.is_finished() && Instant::now() < end {
+        feed();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let _ = pid;
+    let out = waiter.join().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn status_tells_live_from_invalid_and_names_alarms_and_thrusters() {
+    let prefix = unique_prefix("status");
+    let mut ctrl = start_controller(&prefix, &[]);
+    ctrl.wait_for_line("step h", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("{}", ctrl.output()));
+    let node = ipc::create_node("status-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+    let mut states = VESSEL_STATE.publisher(&node).unwrap();
+    // A lost position: flagged invalid, with zeros in it.
+    let lost = status_while(&prefix, || {
+        states.publish(state([0.0; 6], 0)).unwrap();
+    });
+    assert!(lost.contains("INVALID: no position"), "{lost}");
+    assert!(!lost.contains(" x ") && !lost.contains("offset"), "a lost position shows no numbers: {lost}");
+    let end = Instant::now() + Duration::from_millis(1500);
+    while Instant::now() < end {
+        states.publish(state([3.0, 4.0, 0.0, 0.0, 0.0, 0.1], validity::ALL)).unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let live = status_while(&prefix, || {
+        states.publish(state([3.0, 4.0, 0.0, 0.0, 0.0, 0.1], validity::ALL)).unwrap();
+    });
+    assert!(live.contains("state live") && live.contains("x     3.00 m"), "{live}");
+    assert!(live.contains("controller on: measured") && live.contains("heading error"), "{live}");
+    assert!(live.contains("T1 bow tunnel") && live.contains("T4 main propeller"), "{live}");
+    assert!(live.contains("alarms: none"), "{live}");
+    unsafe { libc::kill(ctrl.child.id() as i32, libc::SIGTERM) };
+    assert!(ctrl.wait_exit(Duration::from_secs(5)).unwrap().success());
+}
