@@ -70,6 +70,45 @@ pub struct QtmCounters {
     pub published_stale: AtomicU64,
     pub published_invalid: AtomicU64,
     pub reconnects: AtomicU64,
+    /// Frames whose number or QTM timestamp did not move forward (replayed, reordered), or
+    /// whose timestamp jumped ahead implausibly.
+    pub out_of_order: AtomicU64,
+    /// Frames without the tracked body.
+    pub body_missing: AtomicU64,
+}
+
+/// Accepts frames only while their number and QTM timestamp move forward; a timestamp jump
+/// ahead of more than [`MAX_TIMESTAMP_JUMP_US`] is dropped too, unless [`RESYNC_FRAMES`] in a
+/// row agree (QTM restarted its clock).
+#[derive(Debug, Default)]
+pub struct FrameOrder {
+    last: Option<(u32, u64)>,
+    jumped_in_a_row: u32,
+}
+
+pub const MAX_TIMESTAMP_JUMP_US: u64 = 5_000_000;
+pub const RESYNC_FRAMES: u32 = 3;
+
+impl FrameOrder {
+    /// True when the frame is to be used.
+    pub fn accept(&mut self, frame: u32, timestamp_us: u64) -> bool {
+        let Some((f0, t0)) = self.last else {
+            self.last = Some((frame, timestamp_us));
+            return true;
+        };
+        if frame <= f0 || timestamp_us <= t0 {
+            return false;
+        }
+        if timestamp_us - t0 > MAX_TIMESTAMP_JUMP_US {
+            self.jumped_in_a_row += 1;
+            if self.jumped_in_a_row < RESYNC_FRAMES {
+                return false;
+            }
+        }
+        self.jumped_in_a_row = 0;
+        self.last = Some((frame, timestamp_us));
+        true
+    }
 }
 
 fn invalid_state(vessel_time_s: f64) -> VesselState {
@@ -135,6 +174,11 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
         let mut last_good = Instant::now();
         let mut last_state: Option<VesselState> = None;
         let mut lost = false;
+        let mut order = FrameOrder::default();
+        // The stream's source port, latched from its first frame: datagrams from the QTM host
+        // but another port are not the stream.
+        let mut stream_port: Option<u16> = None;
+        let mut body_missing_reported = false;
         let mut last_gap_publish = Instant::now();
         let mut last_tcp_poll = Instant::now() - Duration::from_secs(1);
         'session: loop {
@@ -181,13 +225,23 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
                 match session.udp.recv_from(&mut buf) {
                     Ok((n, from)) => {
                         counters.datagrams.fetch_add(1, Ordering::Relaxed);
-                        if from.ip() != session.qtm_ip {
+                        if from.ip() != session.qtm_ip
+                            || stream_port.is_some_and(|p| p != from.port())
+                        {
                             counters.foreign.fetch_add(1, Ordering::Relaxed);
                             continue;
                         }
                         match packet::find_body(&buf[..n], session.body_index) {
-                            Ok(Some((timestamp_us, body))) => {
-                                match tracker.update(timestamp_us, &body) {
+                            Ok(Some(f)) if !order.accept(f.frame_number, f.timestamp_us) => {
+                                counters.out_of_order.fetch_add(1, Ordering::Relaxed);
+                            }
+                            Ok(Some(f)) => {
+                                stream_port.get_or_insert(from.port());
+                                if body_missing_reported {
+                                    eprintln!("[hw-gateway] body `{}` is back in the frames", cfg.qtm.body);
+                                    body_missing_reported = false;
+                                }
+                                match tracker.update(f.timestamp_us, &f.body) {
                                     Some(s) => {
                                         last_vessel_time = s.header.vessel_time_s;
                                         states.publish(s)?;
@@ -200,7 +254,15 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
                                     }
                                 }
                             }
-                            Ok(None) => {}
+                            Ok(None) => {
+                                if packet::header(&buf[..n]).is_ok_and(|(_, k)| k == packet::packet_type::DATA) {
+                                    counters.body_missing.fetch_add(1, Ordering::Relaxed);
+                                    if !body_missing_reported {
+                                        eprintln!("[hw-gateway] frames arrive without body `{}` (index {}): not tracked, or the 6D component is not streamed", cfg.qtm.body, session.body_index);
+                                        body_missing_reported = true;
+                                    }
+                                }
+                            }
                             Err(_) => {
                                 counters.parse_errors.fetch_add(1, Ordering::Relaxed);
                             }
@@ -429,11 +491,13 @@ pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
     println!("{}", rt.summary());
     let c = &counters;
     println!(
-        "[{}] QTM: {} datagrams, {} malformed, {} from other hosts, {} frames with the body unseen; states published: {} valid, {} stale, {} invalid; {} reconnects",
+        "[{}] QTM: {} datagrams, {} malformed, {} not from the QTM stream, {} out of order or replayed, {} without the body, {} frames with the body unseen; states published: {} valid, {} stale, {} invalid; {} reconnects",
         options.name,
         c.datagrams.load(Ordering::Relaxed),
         c.parse_errors.load(Ordering::Relaxed),
         c.foreign.load(Ordering::Relaxed),
+        c.out_of_order.load(Ordering::Relaxed),
+        c.body_missing.load(Ordering::Relaxed),
         c.unseen.load(Ordering::Relaxed),
         c.published_valid.load(Ordering::Relaxed),
         c.published_stale.load(Ordering::Relaxed),
@@ -448,4 +512,25 @@ pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
         last.map(|l| format!(" (last: {l})")).unwrap_or_default()
     );
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_must_move_forward() {
+        let mut o = FrameOrder::default();
+        assert!(o.accept(10, 1_000_000));
+        assert!(o.accept(11, 1_010_000));
+        assert!(!o.accept(11, 1_020_000), "same frame number again");
+        assert!(!o.accept(9, 1_030_000), "an old frame replayed");
+        assert!(!o.accept(12, 1_010_000), "timestamp not moving");
+        assert!(o.accept(15, 1_050_000), "lost frames in between are fine");
+        // A timestamp 60 s ahead: dropped, unless it persists (QTM restarted its clock).
+        assert!(!o.accept(16, 61_050_000));
+        assert!(!o.accept(17, 61_060_000));
+        assert!(o.accept(18, 61_070_000));
+        assert!(o.accept(19, 61_080_000));
+    }
 }

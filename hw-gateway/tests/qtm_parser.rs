@@ -229,10 +229,9 @@ fn the_receive_paths_allocation_free_parse_agrees_with_the_full_parse() {
     let p = data(777, 9, &[unknown, component(5, &[six_d, other])]);
     let full = frame(p.clone());
     for i in 0..2 {
-        assert_eq!(
-            find_body(&p, i).unwrap(),
-            Some((777, full.six_d[0].bodies[i]))
-        );
+        let got = find_body(&p, i).unwrap().unwrap();
+        assert_eq!((got.timestamp_us, got.frame_number), (777, 9));
+        assert_eq!(got.body, full.six_d[0].bodies[i]);
     }
     assert_eq!(find_body(&p, 2).unwrap(), None);
     assert_eq!(find_body(&packet(6, &[4]), 0).unwrap(), None);
@@ -252,4 +251,16 @@ fn the_receive_paths_allocation_free_parse_agrees_with_the_full_parse() {
         }
         let _ = find_body(&b, (x % 3) as usize);
     }
+}
+
+#[test]
+fn several_6d_components_are_read_by_type_not_by_order() {
+    use hw_gateway::qtm::packet::find_body;
+    // A 6DEuler component first (its own numbers), then the 6D one the pose pipeline wants.
+    let euler: Vec<f32> = vec![7.0, 8.0, 9.0, 10.0, 20.0, 30.0];
+    let six_d: Vec<f32> = [1.0f32, 2.0, 3.0].iter().chain(&ROT).copied().collect();
+    let p = data(5, 1, &[component(6, &[euler]), component(5, &[six_d])]);
+    let got = find_body(&p, 0).unwrap().unwrap();
+    assert_eq!(got.body.position_mm, [1.0, 2.0, 3.0], "the rotation-matrix component wins");
+    assert!(got.body.rotation.is_some());
 }

@@ -485,15 +485,17 @@ fn garbage_datagrams_are_counted_and_good_frames_still_publish() {
         gw.output()
     );
     let summary = gw.output();
-    let malformed: u64 = summary
-        .split(" datagrams, ")
+    // The garbage comes from the QTM host (127.0.0.1) but not from the port of its stream:
+    // refused before parsing, and counted.
+    let foreign: u64 = summary
+        .split(" malformed, ")
         .nth(1)
         .and_then(|s| s.split(' ').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or(0);
     assert!(
-        malformed > 10_000,
-        "malformed datagrams counted: {malformed}\n{summary}"
+        foreign > 10_000,
+        "datagrams not from the QTM stream counted: {foreign}\n{summary}"
     );
 }
 

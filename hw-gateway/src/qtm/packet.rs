@@ -275,10 +275,30 @@ fn parse_data(b: &[u8]) -> Result<DataFrame, ParseError> {
     })
 }
 
-/// The receive path's parse: the timestamp and body `index` of the first 6-DOF component of a
-/// data datagram, without allocating. Ok(None) for other packet types or when no 6-DOF
-/// component holds that body; the same checks as [`parse`] otherwise.
-pub fn find_body(b: &[u8], index: usize) -> Result<Option<(u64, Body6d)>, ParseError> {
+/// One body's pose from a data frame, with the frame's QTM timestamp and number.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameBody {
+    pub timestamp_us: u64,
+    pub frame_number: u32,
+    pub body: Body6d,
+}
+
+/// Preference among the 6-DOF component types when a frame carries several: the rotation
+/// matrix forms first (the pose pipeline uses the matrix), plain before residual.
+fn preference(kind: u32) -> usize {
+    match kind {
+        component_type::SIX_D => 0,
+        component_type::SIX_D_RESIDUAL => 1,
+        component_type::SIX_D_EULER => 2,
+        _ => 3,
+    }
+}
+
+/// The receive path's parse: body `index` of a data datagram, without allocating, taken from
+/// the 6-DOF component of the most preferred type (see [`preference`]) whatever their order.
+/// Ok(None) for other packet types or when no 6-DOF component holds that body; the same checks
+/// as [`parse`] otherwise.
+pub fn find_body(b: &[u8], index: usize) -> Result<Option<FrameBody>, ParseError> {
     let (size, kind) = header(b)?;
     if size != b.len() {
         return Err(ParseError::SizeMismatch {
@@ -289,17 +309,22 @@ pub fn find_body(b: &[u8], index: usize) -> Result<Option<(u64, Body6d)>, ParseE
     if kind != packet_type::DATA {
         return Ok(None);
     }
-    let mut found = None;
-    let (timestamp, _) = walk_components(&b[HEADER_LEN..], |i, kind, c| {
+    let mut found: Option<(usize, Body6d)> = None;
+    let (timestamp_us, frame_number) = walk_components(&b[HEADER_LEN..], |i, kind, c| {
         if let Some(st) = stride(kind) {
             let n = six_d_bodies(c, kind, st, i)?;
-            if found.is_none() && index < n {
-                found = Some(body_at(c, kind, st, index));
+            let better = found.is_none_or(|(p, _)| preference(kind) < p);
+            if better && index < n {
+                found = Some((preference(kind), body_at(c, kind, st, index)));
             }
         }
         Ok(())
     })?;
-    Ok(found.map(|body| (timestamp, body)))
+    Ok(found.map(|(_, body)| FrameBody {
+        timestamp_us,
+        frame_number,
+        body,
+    }))
 }
 
 /// Encoders, for the emulator and for clients' commands.
