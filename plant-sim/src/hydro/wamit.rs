@@ -134,6 +134,9 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
     let mut a0 = None;
     let mut ainf = None;
     let mut finite: BTreeMap<i64, (f64, Matrix6<f64>, Matrix6<f64>)> = BTreeMap::new();
+    // Which (i, j) entries each frequency has: every frequency must have the same ones (WAMIT
+    // omits zero entries, but the same ones at every frequency), else the file is incomplete.
+    let mut present: BTreeMap<i64, (f64, u64)> = BTreeMap::new();
     for row in rows(file, &text, &[4, 5]) {
         let (line, v) = row?;
         let (i, j) = (mode(file, line, v[1])?, mode(file, line, v[2])?);
@@ -154,11 +157,30 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
                     .or_insert((w, Matrix6::zeros(), Matrix6::zeros()));
                 e.1[(i, j)] = v[3] * scale;
                 e.2[(i, j)] = v[4] * scale * w;
+                present.entry(key(w)).or_insert((w, 0)).1 |= 1 << (6 * i + j);
             }
         }
     }
     if finite.is_empty() {
         return Err(err(file, 0, "no finite-frequency rows"));
+    }
+    let all = present.values().fold(0u64, |a, (_, m)| a | m);
+    for (w, m) in present.values() {
+        if *m != all {
+            let missing: Vec<String> = (0..36)
+                .filter(|b| all & !m & (1 << b) != 0)
+                .map(|b| format!("({}, {})", b / 6 + 1, b % 6 + 1))
+                .collect();
+            return Err(err(
+                file,
+                0,
+                format!(
+                    "incomplete: period {:.4} s (ω = {w:.4} rad/s) lacks modes {} that other periods have",
+                    2.0 * std::f64::consts::PI / w,
+                    missing.join(" ")
+                ),
+            ));
+        }
     }
     let (omegas, (added_mass, damping)) = finite.into_values().map(|(w, a, b)| (w, (a, b))).unzip();
     Ok(Radiation {
@@ -172,6 +194,51 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
 
 /// Rows keyed by frequency and heading, as read.
 type Grid<T> = BTreeMap<i64, (f64, BTreeMap<i64, (f64, T)>)>;
+
+/// Which modes each (ω, β) cell of a file has: every cell must have the modes any cell has —
+/// a file cut short (even at a line boundary) or with a row lost is refused by name.
+#[derive(Default)]
+struct Presence {
+    cells: BTreeMap<(i64, i64), (f64, f64, u8)>,
+    headings: BTreeMap<i64, f64>,
+}
+
+impl Presence {
+    fn mark(&mut self, w: f64, beta_deg: f64, slot: usize) {
+        self.cells
+            .entry((key(w), key(beta_deg)))
+            .or_insert((w, beta_deg, 0))
+            .2 |= 1 << slot;
+        self.headings.insert(key(beta_deg), beta_deg);
+    }
+
+    /// `names[slot]` is the mode number a slot is written as.
+    fn check(&self, file: &Path, names: &[usize]) -> Result<(), HydroFileError> {
+        let all = self.cells.values().fold(0u8, |a, c| a | c.2);
+        let freqs: BTreeMap<i64, f64> = self.cells.values().map(|c| (key(c.0), c.0)).collect();
+        for (kw, w) in &freqs {
+            for (kb, b) in &self.headings {
+                let have = self.cells.get(&(*kw, *kb)).map(|c| c.2).unwrap_or(0);
+                if have != all {
+                    let missing: Vec<String> = (0..names.len())
+                        .filter(|s| all & !have & (1 << s) != 0)
+                        .map(|s| names[s].to_string())
+                        .collect();
+                    return Err(err(
+                        file,
+                        0,
+                        format!(
+                            "incomplete: period {:.4} s (ω = {w:.4} rad/s), heading {b}° lacks mode(s) {} that other entries have",
+                            2.0 * std::f64::consts::PI / w,
+                            missing.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
 
 /// (ω ascending, headings as written ascending, values [ω][β]); every frequency must have the
 /// same headings.
@@ -213,6 +280,7 @@ pub struct Excitation {
 pub fn read_excitation(file: &Path, s: Scales) -> Result<Excitation, HydroFileError> {
     let text = read(file)?;
     let mut map: Grid<[Complex<f64>; 6]> = BTreeMap::new();
+    let mut present = Presence::default();
     for row in rows(file, &text, &[7]) {
         let (line, v) = row?;
         let w = match frequency(v[0]) {
@@ -226,7 +294,9 @@ pub fn read_excitation(file: &Path, s: Scales) -> Result<Excitation, HydroFileEr
             .entry(key(v[1]))
             .or_insert((v[1], [Complex::new(0.0, 0.0); 6]));
         slot.1[i] = Complex::new(v[5] * scale, v[6] * scale);
+        present.mark(w, v[1], i);
     }
+    present.check(file, &[1, 2, 3, 4, 5, 6])?;
     let (omegas, headings_deg, values) = flatten_grid(file, map, "no excitation rows")?;
     Ok(Excitation {
         omegas,
@@ -266,6 +336,7 @@ pub struct MeanDrift {
 pub fn read_mean_drift(file: &Path, s: Scales) -> Result<MeanDrift, HydroFileError> {
     let text = read(file)?;
     let mut map: Grid<[f64; 3]> = BTreeMap::new();
+    let mut present = Presence::default();
     for row in rows(file, &text, &[8]) {
         let (line, v) = row?;
         let w = match frequency(v[0]) {
@@ -285,7 +356,9 @@ pub fn read_mean_drift(file: &Path, s: Scales) -> Result<MeanDrift, HydroFileErr
         let scale = s.rho * s.g * s.length_m.powi(1 + rot(i));
         let by_beta = &mut map.entry(key(w)).or_insert((w, BTreeMap::new())).1;
         by_beta.entry(key(v[1])).or_insert((v[1], [0.0; 3])).1[slot] = v[6] * scale;
+        present.mark(w, v[1], slot);
     }
+    present.check(file, &[1, 2, 6])?;
     let (omegas, headings_deg, values) = flatten_grid(file, map, "no unidirectional drift rows")?;
     Ok(MeanDrift {
         omegas,
@@ -371,5 +444,33 @@ mod tests {
             .contains("non-finite"));
         let e = read_radiation(Path::new("/nonexistent/x.1"), S).unwrap_err();
         assert!(e.to_string().starts_with("/nonexistent/x.1:0: cannot read"));
+    }
+
+    #[test]
+    fn files_cut_short_at_a_line_boundary_are_refused_naming_what_is_missing() {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/hydro/shuttle_tanker");
+        for (ext, check) in [("3", 0), ("8", 1), ("1", 2)] {
+            let text = std::fs::read_to_string(src.join(format!("tanker.{ext}"))).unwrap();
+            let lines: Vec<&str> = text.lines().collect();
+            // Drop the last line (a whole entry), and separately one line from the middle.
+            for cut in [lines.len() - 1, lines.len() / 2] {
+                let mut kept = lines.clone();
+                kept.remove(cut);
+                let p = tmp(&format!("cut{cut}.{ext}"), &(kept.join("\n") + "\n"));
+                let e = match check {
+                    0 => read_excitation(&p, S).map(|_| ()).unwrap_err(),
+                    1 => read_mean_drift(&p, S).map(|_| ()).unwrap_err(),
+                    _ => read_radiation(&p, S).map(|_| ()).unwrap_err(),
+                };
+                assert!(e.reason.contains("incomplete") && e.reason.contains("lacks mode"), ".{ext} cut at {cut}: {e}");
+            }
+            // Intact, it reads.
+            let p = tmp(&format!("whole.{ext}"), &text);
+            match check {
+                0 => assert!(read_excitation(&p, S).is_ok()),
+                1 => assert!(read_mean_drift(&p, S).is_ok()),
+                _ => assert!(read_radiation(&p, S).is_ok()),
+            }
+        }
     }
 }
