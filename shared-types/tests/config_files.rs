@@ -265,3 +265,25 @@ fn syntax_error_names_the_line_and_missing_file_names_the_file() {
     assert_eq!(e.file, PathBuf::from("/nonexistent/v.toml"));
     assert!(e.reason.contains("cannot read"), "{e}");
 }
+
+#[test]
+fn physically_impossible_vessels_are_refused_naming_the_key() {
+    let good = std::fs::read_to_string(repo("config/vessels/shuttle_tanker.toml")).unwrap();
+    // Displacement in tonnes instead of kg.
+    let e = vessel_err(&good.replace("displacement_kg = 21.402e6", "displacement_kg = 21402"));
+    assert_names(&e, "bad_vessel.toml", "main_dimensions.displacement_kg", "block coefficient");
+    // Mass that does not float at this displacement.
+    let e = vessel_err(&good.replace("mass_kg = 21.402e6", "mass_kg = 40e6"));
+    assert_names(&e, "bad_vessel.toml", "mass.mass_kg", "weighs what it displaces");
+    // Model-scale length given for a full-scale vessel file.
+    let e = vessel_err(&good.replace("lpp_m = 134.6", "lpp_m = 2.692"));
+    assert_eq!(e.key, "main_dimensions.lpp_m", "{e}");
+    // A thruster 300 m forward of a 135 m ship, and one of 50 MN.
+    let e = vessel_err(&good.replace("position_m = [60.59, 0.0]", "position_m = [300.0, 0.0]"));
+    assert_eq!(e.key, "thruster[0].position_m[0]", "{e}");
+    let e = vessel_err(&good.replace("max_thrust_n = 480e3", "max_thrust_n = 5e7"));
+    assert_eq!(e.key, "thruster[3].max_thrust_n", "{e}");
+    // A gyration radius in the wrong unit.
+    let e = vessel_err(&good.replace("radii_of_gyration_m = [7.98, 33.65, 33.65]", "radii_of_gyration_m = [7.98, 3365.0, 33.65]"));
+    assert_eq!(e.key, "mass.radii_of_gyration_m[1]", "{e}");
+}

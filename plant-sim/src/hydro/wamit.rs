@@ -195,8 +195,10 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
 /// Rows keyed by frequency and heading, as read.
 type Grid<T> = BTreeMap<i64, (f64, BTreeMap<i64, (f64, T)>)>;
 
-/// Which modes each (ω, β) cell of a file has: every cell must have the modes any cell has —
-/// a file cut short (even at a line boundary) or with a row lost is refused by name.
+/// Which modes each (ω, β) cell of a file has: at each heading, every frequency must have the
+/// modes any frequency has there — a file cut short (even at a line boundary) or with a row
+/// lost is refused by name. (WAMIT omits zero entries, e.g. roll in head seas on a symmetric
+/// hull: which ones depends on the heading, not on the frequency.)
 #[derive(Default)]
 struct Presence {
     cells: BTreeMap<(i64, i64), (f64, f64, u8)>,
@@ -214,10 +216,14 @@ impl Presence {
 
     /// `names[slot]` is the mode number a slot is written as.
     fn check(&self, file: &Path, names: &[usize]) -> Result<(), HydroFileError> {
-        let all = self.cells.values().fold(0u8, |a, c| a | c.2);
         let freqs: BTreeMap<i64, f64> = self.cells.values().map(|c| (key(c.0), c.0)).collect();
-        for (kw, w) in &freqs {
-            for (kb, b) in &self.headings {
+        for (kb, b) in &self.headings {
+            let all = self
+                .cells
+                .iter()
+                .filter(|((_, hb), _)| hb == kb)
+                .fold(0u8, |a, (_, c)| a | c.2);
+            for (kw, w) in &freqs {
                 let have = self.cells.get(&(*kw, *kb)).map(|c| c.2).unwrap_or(0);
                 if have != all {
                     let missing: Vec<String> = (0..names.len())
@@ -228,7 +234,7 @@ impl Presence {
                         file,
                         0,
                         format!(
-                            "incomplete: period {:.4} s (ω = {w:.4} rad/s), heading {b}° lacks mode(s) {} that other entries have",
+                            "incomplete: period {:.4} s (ω = {w:.4} rad/s), heading {b}° lacks mode(s) {} that other periods have at this heading",
                             2.0 * std::f64::consts::PI / w,
                             missing.join(", ")
                         ),

@@ -133,11 +133,43 @@ impl VesselConfig {
         c.positive("main_dimensions.draught_m", d.draught_m)?;
         c.positive("main_dimensions.displacement_kg", d.displacement_kg)?;
         c.positive("mass.mass_kg", raw.mass.mass_kg)?;
+        // Ships, full scale: from a 10 m workboat to a 500 m VLCC. Outside that a number is a
+        // unit mix-up (model scale, tonnes for kg), not a vessel.
+        c.in_range("main_dimensions.lpp_m", d.lpp_m, 5.0, 500.0)?;
+        c.in_range("main_dimensions.beam_m", d.beam_m, 1.0, 100.0)?;
+        c.in_range("main_dimensions.draught_m", d.draught_m, 0.3, 40.0)?;
+        let block = d.displacement_kg / (1025.0 * d.lpp_m * d.beam_m * d.draught_m);
+        if !(0.2..=1.05).contains(&block) {
+            return Err(c.err(
+                "main_dimensions.displacement_kg",
+                format!(
+                    "gives a block coefficient of {block:.2} with Lpp × B × T (a ship has 0.35–0.9): check the units (kg, m)"
+                ),
+            ));
+        }
+        let ratio = raw.mass.mass_kg / d.displacement_kg;
+        if !(0.9..=1.1).contains(&ratio) {
+            return Err(c.err(
+                "mass.mass_kg",
+                format!("is {ratio:.2} × the displacement: a floating ship weighs what it displaces"),
+            ));
+        }
         for (i, v) in raw.mass.cog_m.iter().enumerate() {
             c.finite(format!("mass.cog_m[{i}]"), *v)?;
         }
+        c.in_range("mass.cog_m[0]", raw.mass.cog_m[0], -0.5 * d.lpp_m, 0.5 * d.lpp_m)?;
+        c.in_range("mass.cog_m[1]", raw.mass.cog_m[1], -0.5 * d.beam_m, 0.5 * d.beam_m)?;
         for (i, v) in raw.mass.radii_of_gyration_m.iter().enumerate() {
             c.positive(format!("mass.radii_of_gyration_m[{i}]"), *v)?;
+        }
+        c.in_range("mass.radii_of_gyration_m[0]", raw.mass.radii_of_gyration_m[0], 0.1 * d.beam_m, d.beam_m)?;
+        for i in 1..3 {
+            c.in_range(
+                format!("mass.radii_of_gyration_m[{i}]"),
+                raw.mass.radii_of_gyration_m[i],
+                0.1 * d.lpp_m,
+                0.5 * d.lpp_m,
+            )?;
         }
         if raw.thrusters.is_empty() {
             return Err(c.err("thruster", "at least one [[thruster]] is required"));
@@ -165,7 +197,12 @@ impl VesselConfig {
             }
             c.finite(key("position_m[0]"), t.position_m[0])?;
             c.finite(key("position_m[1]"), t.position_m[1])?;
+            // On the hull: within the length and beam (plus a little for a stern propeller).
+            c.in_range(key("position_m[0]"), t.position_m[0], -0.6 * d.lpp_m, 0.6 * d.lpp_m)?;
+            c.in_range(key("position_m[1]"), t.position_m[1], -0.5 * d.beam_m, 0.5 * d.beam_m)?;
             c.positive(key("max_thrust_n"), t.max_thrust_n)?;
+            // The largest DP thrusters give a few MN; more is a unit mix-up.
+            c.in_range(key("max_thrust_n"), t.max_thrust_n, 1.0, 1e7)?;
             c.positive(key("thrust_rate_n_per_s"), t.thrust_rate_n_per_s)?;
             c.positive(key("time_constant_s"), t.time_constant_s)?;
             let rotatable = t.kind == ThrusterKind::Azimuth;
