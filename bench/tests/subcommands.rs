@@ -155,7 +155,7 @@ fn live_against_a_running_sim_set() {
     std::fs::write(
         &set,
         format!(
-            "name = \"live\"\nvessel = \"{}\"\nplant_config = \"{}\"\n[[process]]\nname = \"plant-sim\"\nprogram = \"plant-sim\"\nrate_hz = 50.0\nlock_memory = false\n[[process]]\nname = \"controller\"\nprogram = \"controller\"\nrate_hz = 20.0\nlock_memory = false\n",
+            "name = \"live\"\nvessel = \"{}\"\nplant_config = \"{}\"\n[[process]]\nname = \"plant-sim\"\nprogram = \"plant-sim\"\nrate_hz = 50.0\nlock_memory = false\n[[process]]\nname = \"controller\"\nprogram = \"controller\"\nrate_hz = 20.0\nlock_memory = false\nargs = [\"--step-s\", \"0.05\"]\n",
             root.join("config/vessels/shuttle_tanker.toml").display(),
             root.join("config/plant/shuttle_tanker.toml").display()
         ),

@@ -61,6 +61,85 @@ fn signal_name(sig: i32) -> &'static str {
 }
 
 /// Checks what the schema cannot: that pinned cores exist on this machine.
+/// Everything a set's children will read, read now: a missing or bad file, or a controller rate
+/// that does not match its step, is refused before any child starts, naming the file and key.
+pub fn check_before_start(set: &ProcessSetConfig) -> anyhow::Result<()> {
+    let exists = |key: &str, path: &Option<PathBuf>| -> Result<(), ConfigError> {
+        match path {
+            Some(p) if !p.is_file() => Err(ConfigError::new(
+                &set.source,
+                key,
+                format!("no such file: {}", p.display()),
+            )),
+            _ => Ok(()),
+        }
+    };
+    exists("vessel", &Some(set.vessel.clone()))?;
+    exists("controller_params", &set.controller_params)?;
+    exists("plant_config", &set.plant_config)?;
+    exists("environment", &set.environment)?;
+    exists("gateway_config", &set.gateway_config)?;
+    let vessel = shared_types::config::VesselConfig::load(&set.vessel)?;
+    if let Some(p) = &set.environment {
+        plant_sim::environment::EnvironmentConfig::load(p)?;
+    }
+    let lambda = match &set.gateway_config {
+        Some(g) => Some(hw_gateway::config::GatewayConfig::load(g)?.scale.lambda),
+        None => None,
+    };
+    if let Some(plant) = &set.plant_config {
+        let model = controller::process::observer_model(&vessel, plant)?;
+        if let Some(params) = &set.controller_params {
+            let g = controller::allocation::ThrusterGeometry::from_vessel(&vessel)?;
+            let mut p = controller::params::ControllerParams::defaults(&g);
+            controller::params::ParamTable::new(&g, model.inertia).load_file(&mut p, params)?;
+        }
+    }
+    // The controller steps h of vessel time per cycle: its wall rate is 1/h in the sim and
+    // √λ/h in the basin (vessel time runs √λ faster than the model's).
+    let has_plant = set.processes.iter().any(|p| p.program == Program::PlantSim);
+    for (i, p) in set.processes.iter().enumerate() {
+        if p.program != Program::Controller {
+            continue;
+        }
+        let h = p
+            .args
+            .iter()
+            .position(|a| a == "--step-s")
+            .and_then(|k| p.args.get(k + 1))
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.1);
+        let (want, why) = match (has_plant, lambda) {
+            (true, _) => (1.0 / h, "1/h in the sim".to_string()),
+            (false, Some(l)) => (l.sqrt() / h, format!("√λ/h in the basin (λ = {l})")),
+            (false, None) => continue,
+        };
+        if (p.rate_hz - want).abs() > 0.01 * want {
+            return Err(ConfigError::new(
+                &set.source,
+                format!("process[{i}].rate_hz"),
+                format!(
+                    "{} Hz does not match the controller's step h = {h} s of vessel time: it must be {want:.4} Hz ({why})",
+                    p.rate_hz
+                ),
+            )
+            .into());
+        }
+    }
+    let mut cores = std::collections::BTreeMap::new();
+    for p in &set.processes {
+        if let Some(c) = p.core {
+            if let Some(other) = cores.insert(c, &p.name) {
+                eprintln!(
+                    "[holdfast] warning: {} and {other} are both pinned to core {c}: they will delay each other",
+                    p.name
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 pub fn check_for_this_machine(set: &ProcessSetConfig) -> Result<(), ConfigError> {
     let cores = std::thread::available_parallelism()
         .map(|n| n.get())
@@ -142,6 +221,7 @@ pub fn run_set(
     extra_gateway_args: &[String],
 ) -> anyhow::Result<Outcome> {
     check_for_this_machine(set)?;
+    check_before_start(set)?;
     let exe = std::env::current_exe().context("locating the holdfast executable")?;
     let ipc_config = ipc::config_for_prefix(prefix)?;
     // A previous run that was killed may have left files behind.

@@ -139,3 +139,37 @@ fn bad_set_file_fails_before_starting_anything() {
     );
     assert!(!String::from_utf8_lossy(&out.stdout).contains("started"));
 }
+
+#[test]
+fn bad_references_and_mismatched_rates_are_refused_before_any_child_starts() {
+    let dir = temp_dir("precheck");
+    let set = write_sim_set(&dir, 50.0, 20.0);
+    let text = std::fs::read_to_string(&set).unwrap();
+    let run = |text: &str| {
+        std::fs::write(&set, text).unwrap();
+        let out = Command::new(holdfast())
+            .args(["sim", "--set"])
+            .arg(&set)
+            .args(["--ipc-prefix", &unique_prefix("precheck")])
+            .output()
+            .unwrap();
+        let all = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(!out.status.success(), "{all}");
+        assert!(!all.contains("started controller") && !all.contains("started plant-sim"), "a child started: {all}");
+        all
+    };
+    // A parameter file that does not exist.
+    let missing = text.replace(
+        "plant_config =",
+        "controller_params = \"/no/such/params.toml\"\nplant_config =",
+    );
+    let e = run(&missing);
+    assert!(e.contains("controller_params: no such file: /no/such/params.toml"), "{e}");
+    // The controller at 20 Hz with a 0.1 s step: vessel time would run twice as fast.
+    let e = run(&text.replace("args = [\"--step-s\", \"0.05\"]", ""));
+    assert!(e.contains("process[1].rate_hz") && e.contains("must be 10.0000 Hz"), "{e}");
+}

@@ -69,9 +69,11 @@ name = "controller"
 program = "controller"
 rate_hz = {controller_rate_hz}
 lock_memory = false
+args = ["--step-s", "{step}"]
 "#,
         vessel.display(),
-        repo("config/plant/shuttle_tanker.toml").display()
+        repo("config/plant/shuttle_tanker.toml").display(),
+        step = 1.0 / controller_rate_hz,
     );
     let file = dir.join("set.toml");
     std::fs::write(&file, text).unwrap();
