@@ -7,7 +7,7 @@ mod common;
 
 use controller::allocation::ThrusterGeometry;
 use controller::dp::{alarm, DpController};
-use controller::params::{ControllerParams, ParamInput, ParamTable};
+use controller::params::ParamInput;
 use shared_types::{command_flags, validity, InputState, VesselState};
 
 const H: f64 = 0.1;
@@ -16,14 +16,7 @@ const NS: u64 = 100_000_000;
 fn controller() -> DpController {
     let v = common::vessel_config();
     let g = ThrusterGeometry::from_vessel(&v).unwrap();
-    let mut p = ControllerParams::defaults(&g);
-    ParamTable::new(&g, common::observer_model(&v).inertia)
-        .load_file(
-            &mut p,
-            &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../config/controller/shuttle_tanker.toml"),
-        )
-        .unwrap();
+    let p = common::bundled_params("shuttle_tanker.toml");
     DpController::new(g, p, H, true, common::observer_model(&v)).unwrap()
 }
 

@@ -5,23 +5,11 @@
 
 mod common;
 
-use std::path::Path;
-
-use controller::allocation::ThrusterGeometry;
 use controller::observer::EstimatorKind;
-use controller::params::{ControllerParams, ParamTable};
+use controller::params::ControllerParams;
 
 fn load(file: &str) -> ControllerParams {
-    let v = common::vessel_config();
-    let g = ThrusterGeometry::from_vessel(&v).unwrap();
-    let mut p = ControllerParams::defaults(&g);
-    ParamTable::new(&g, common::observer_model(&v).inertia)
-        .load_file(
-            &mut p,
-            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/controller").join(file),
-        )
-        .unwrap();
-    p
+    common::bundled_params(file)
 }
 
 #[test]

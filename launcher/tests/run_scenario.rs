@@ -8,6 +8,20 @@ use std::time::{Duration, Instant};
 
 use common::*;
 
+/// `holdfast run SCENARIO --out OUT` on prefix `prefix` with the bundled vessel.
+fn run_command(scenario: &std::path::Path, out: &std::path::Path, prefix: &str) -> Command {
+    let mut cmd = Command::new(holdfast());
+    cmd.arg("run")
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .arg("--ipc-prefix")
+        .arg(prefix)
+        .arg("--vessel")
+        .arg(repo("config/vessels/shuttle_tanker.toml"));
+    cmd
+}
+
 #[test]
 fn scenario_runs_in_real_time_and_records_without_gaps() {
     let dir = temp_dir("run");
@@ -25,16 +39,7 @@ fn scenario_runs_in_real_time_and_records_without_gaps() {
     let out = dir.join("out");
     let prefix = unique_prefix("run");
     let t0 = Instant::now();
-    let mut cmd = Command::new(holdfast());
-    cmd.arg("run")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(&out)
-        .arg("--ipc-prefix")
-        .arg(&prefix)
-        .arg("--vessel")
-        .arg(repo("config/vessels/shuttle_tanker.toml"));
-    let mut w = Watched::spawn(cmd);
+    let mut w = Watched::spawn(run_command(&scenario, &out, &prefix));
     let status = w.wait_exit(Duration::from_secs(60)).expect("finishes");
     assert!(status.success(), "{}", w.output());
     assert!(
@@ -64,15 +69,7 @@ fn scenario_runs_in_real_time_and_records_without_gaps() {
     assert!(params.contains("kp_x = 500000") && params.contains("estimator = \"kalman\""), "{params}");
     assert!(r.telemetry.iter().skip(5).all(|t| t.estimator == 2));
     // The same output folder again: refused, the earlier recordings kept.
-    let again = Command::new(holdfast())
-        .arg("run")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(&out)
-        .arg("--ipc-prefix")
-        .arg(unique_prefix("run2"))
-        .arg("--vessel")
-        .arg(repo("config/vessels/shuttle_tanker.toml"))
+    let again = run_command(&scenario, &out, &unique_prefix("run2"))
         .output()
         .unwrap();
     assert!(!again.status.success());
@@ -91,16 +88,7 @@ fn an_interrupted_run_says_it_is_partial_and_keeps_no_final_recording() {
     .unwrap();
     let out = dir.join("out");
     let prefix = unique_prefix("runint");
-    let mut cmd = Command::new(holdfast());
-    cmd.arg("run")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(&out)
-        .arg("--ipc-prefix")
-        .arg(&prefix)
-        .arg("--vessel")
-        .arg(repo("config/vessels/shuttle_tanker.toml"));
-    let mut w = Watched::spawn(cmd);
+    let mut w = Watched::spawn(run_command(&scenario, &out, &prefix));
     w.wait_for_line("[controller] step h", Duration::from_secs(20))
         .unwrap_or_else(|| panic!("{}", w.output()));
     std::thread::sleep(Duration::from_secs(2));

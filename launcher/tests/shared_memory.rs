@@ -108,17 +108,22 @@ fn state_and_command_cross_between_processes() {
     assert!(plant.output().contains("rejected thrust commands: 0"));
 }
 
-#[test]
-fn plant_sim_gives_zero_thrust_when_commands_stop_like_the_basin() {
-    let prefix = unique_prefix("shmto");
+/// A plant-sim process at 50 Hz whose command timeout is 300 ms.
+fn plant_with_command_timeout(prefix: &str) -> Watched {
     let mut cmd = Command::new(holdfast());
     cmd.args(["proc", "plant-sim", "--name", "plant-sim", "--rate-hz", "50", "--vessel"])
         .arg(repo("config/vessels/shuttle_tanker.toml"))
         .arg("--plant-config")
         .arg(repo("config/plant/shuttle_tanker.toml"))
         .args(["--command-timeout-ms", "300"])
-        .env(ipc::PREFIX_ENV, &prefix);
-    let mut plant = Watched::spawn(cmd);
+        .env(ipc::PREFIX_ENV, prefix);
+    Watched::spawn(cmd)
+}
+
+#[test]
+fn plant_sim_gives_zero_thrust_when_commands_stop_like_the_basin() {
+    let prefix = unique_prefix("shmto");
+    let mut plant = plant_with_command_timeout(&prefix);
     let node = ipc::create_node("test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
     let mut feedback = THRUSTER_FEEDBACK.subscriber(&node).unwrap();
     let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
@@ -155,14 +160,7 @@ fn plant_sim_gives_zero_thrust_when_commands_stop_like_the_basin() {
 fn plant_sim_treats_a_frozen_controller_like_a_dead_one() {
     // Commands keep arriving (fresh host times) but the controller cycle stopped moving.
     let prefix = unique_prefix("shmfz");
-    let mut cmd = Command::new(holdfast());
-    cmd.args(["proc", "plant-sim", "--name", "plant-sim", "--rate-hz", "50", "--vessel"])
-        .arg(repo("config/vessels/shuttle_tanker.toml"))
-        .arg("--plant-config")
-        .arg(repo("config/plant/shuttle_tanker.toml"))
-        .args(["--command-timeout-ms", "300"])
-        .env(ipc::PREFIX_ENV, &prefix);
-    let mut plant = Watched::spawn(cmd);
+    let mut plant = plant_with_command_timeout(&prefix);
     let node = ipc::create_node("test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
     let mut feedback = THRUSTER_FEEDBACK.subscriber(&node).unwrap();
     let mut commands = THRUST_COMMAND.publisher(&node).unwrap();

@@ -663,19 +663,13 @@ pub fn run_files(
     plant: &Path,
     environment: Option<&Path>,
 ) -> anyhow::Result<PlantCheck> {
-    let vessel = VesselConfig::load(vessel)?;
-    let config = PlantConfig::load(plant)?;
-    let db = HydroDatabase::load(&config.hydrodynamics, config.base())?;
-    let env = match environment {
-        Some(f) => EnvironmentConfig::load(f)?,
-        None => EnvironmentConfig::default(),
-    };
-    let hull = HullMetadata::beside(&config.base().join(&config.hydrodynamics.wamit));
+    let f = crate::plant::PlantFiles::load(vessel, plant, environment)?;
+    let hull = HullMetadata::beside(&f.config.base().join(&f.config.hydrodynamics.wamit));
     run(&CheckInputs {
-        vessel: &vessel,
-        config: &config,
-        db: &db,
-        environment: &env,
+        vessel: &f.vessel,
+        config: &f.config,
+        db: &f.db,
+        environment: &f.environment,
         hull,
     })
     .map_err(anyhow::Error::msg)

@@ -28,6 +28,37 @@ use crate::thrusters::{Fault, ThrusterBank};
 /// leaves 4 % of the motion at 0.8 rad/s.
 pub const WAVE_PHASE_POSITION_FILTER_S: f64 = 30.0;
 
+/// What a plant is made from, loaded from its files: vessel, plant file and its BEM data, and
+/// the environment (calm water without one).
+pub struct PlantFiles {
+    pub vessel: VesselConfig,
+    pub config: PlantConfig,
+    pub db: HydroDatabase,
+    pub environment: EnvironmentConfig,
+}
+
+impl PlantFiles {
+    pub fn load(
+        vessel: &Path,
+        plant: &Path,
+        environment: Option<&Path>,
+    ) -> Result<Self, PlantError> {
+        let vessel = VesselConfig::load(vessel)?;
+        let config = PlantConfig::load(plant)?;
+        let db = HydroDatabase::load(&config.hydrodynamics, config.base())?;
+        let environment = match environment {
+            Some(f) => EnvironmentConfig::load(f)?,
+            None => EnvironmentConfig::default(),
+        };
+        Ok(Self {
+            vessel,
+            config,
+            db,
+            environment,
+        })
+    }
+}
+
 pub struct Plant {
     model: CumminsModel,
     /// Low-frequency (N, E) position for the wave phase.
@@ -146,14 +177,8 @@ impl Plant {
         environment: Option<&Path>,
         dt_s: f64,
     ) -> Result<Self, PlantError> {
-        let vessel = VesselConfig::load(vessel)?;
-        let config = PlantConfig::load(plant)?;
-        let db = HydroDatabase::load(&config.hydrodynamics, config.base())?;
-        let env = match environment {
-            Some(f) => EnvironmentConfig::load(f)?,
-            None => EnvironmentConfig::default(),
-        };
-        Self::new(&vessel, &config, &db, &env, dt_s)
+        let f = PlantFiles::load(vessel, plant, environment)?;
+        Self::new(&f.vessel, &f.config, &f.db, &f.environment, dt_s)
     }
 
     pub fn dt_s(&self) -> f64 {

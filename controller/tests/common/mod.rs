@@ -18,3 +18,16 @@ pub fn observer_model(v: &VesselConfig) -> ObserverModel {
 pub fn vessel_config() -> VesselConfig {
     VesselConfig::load(&config("vessels/shuttle_tanker.toml")).unwrap()
 }
+
+/// A bundled parameter file (`config/controller/<file>`) on top of the defaults, with the
+/// bundled vessel's ranges.
+#[allow(dead_code)]
+pub fn bundled_params(file: &str) -> controller::params::ControllerParams {
+    let v = vessel_config();
+    let g = controller::allocation::ThrusterGeometry::from_vessel(&v).unwrap();
+    let mut p = controller::params::ControllerParams::defaults(&g);
+    controller::params::ParamTable::new(&g, observer_model(&v).inertia)
+        .load_file(&mut p, &config("controller").join(file))
+        .unwrap();
+    p
+}
