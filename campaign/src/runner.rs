@@ -122,6 +122,7 @@ pub fn run_with(
         true,
         models.observer,
     )?;
+    dp.set_wind_model(models.plant.wind.clone());
     for (name, value) in &scenario.controller {
         let input = param_input(value)
             .map_err(|e| anyhow::anyhow!("scenario `{}`: controller.{name}: {e}", scenario.name))?;
@@ -175,6 +176,7 @@ pub fn run_with(
         let mut env = plant.truth();
         stamp.apply(5, &mut env, plant.vessel_time_s());
         rec.record(&env)?;
+        dp.apply_wind(env.wind_speed_m_s, env.wind_direction_rad, env.header.host_time_ns);
     }
     rec.finish()
         .with_context(|| format!("finishing {}", recording.display()))?;

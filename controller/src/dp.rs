@@ -134,6 +134,12 @@ pub struct DpController {
     capacity: [f64; 3],
     /// Whether the states' vessel time still moves.
     state_changes: shared_types::time::ChangeWatch,
+    /// The vessel's wind model, and the newest measured wind (speed m/s, direction it blows
+    /// towards in {n} rad, host time), for the wind feed-forward.
+    wind_model: Option<plant_sim::environment::wind::WindModel>,
+    wind: Option<(f64, f64, u64)>,
+    /// Host time of the cycle in progress.
+    now_ns: u64,
 }
 
 /// Flags a state must have to be used.
@@ -188,6 +194,9 @@ impl DpController {
             force_input: [0.0; 3],
             capacity,
             state_changes: Default::default(),
+            wind_model: None,
+            wind: None,
+            now_ns: 0,
         })
     }
 
@@ -199,6 +208,36 @@ impl DpController {
     /// Thrust capacity per DOF in pure X (N), Y (N) and N (N·m), as the allocator finds it.
     pub fn capacity(&self) -> [f64; 3] {
         self.capacity
+    }
+
+    /// The vessel's wind load model (for `control.wind_feedforward`).
+    pub fn set_wind_model(&mut self, model: plant_sim::environment::wind::WindModel) {
+        self.wind_model = Some(model);
+    }
+
+    /// A wind measurement: mean speed (m/s) and the direction it blows towards in {n} (rad),
+    /// taken at host time `host_ns`. Non-finite values are ignored.
+    pub fn apply_wind(&mut self, speed_m_s: f64, towards_rad: f64, host_ns: u64) {
+        if speed_m_s.is_finite() && speed_m_s >= 0.0 && towards_rad.is_finite() {
+            self.wind = Some((speed_m_s, towards_rad, host_ns));
+        }
+    }
+
+    /// The wind load to feed forward now: −ff × the model's load for the measured wind, while
+    /// the measurement is fresh (1 s); zero otherwise.
+    fn wind_feedforward(&self, now_ns: u64) -> [f64; 3] {
+        let ff = self.params.control.wind_feedforward;
+        let (Some(model), Some((speed, towards, at))) = (&self.wind_model, self.wind) else {
+            return [0.0; 3];
+        };
+        if ff == 0.0 || age_s(at, now_ns) > 1.0 {
+            return [0.0; 3];
+        }
+        let psi = self.estimate.eta[2];
+        let (wu, wv) = ned_to_body_planar(psi, speed * towards.cos(), speed * towards.sin());
+        let (u, v) = (self.estimate.nu[0], self.estimate.nu[1]);
+        let f = model.load(u - wu, v - wv);
+        [-ff * f[0], -ff * f[1], -ff * f[3]]
     }
 
     /// The newest thruster feedback (what the thrusters really deliver). While it is fresh
@@ -340,6 +379,7 @@ impl DpController {
     /// monotonic time, for its age.
     pub fn step(&mut self, state: Option<&VesselState>, now_ns: u64) -> CycleOutput {
         self.cycle += 1;
+        self.now_ns = now_ns;
         let h = self.h_s;
         let stale_after = self.params.stale.stale_after_s;
         let frozen = state.is_some_and(|s| {
@@ -473,6 +513,7 @@ impl DpController {
     /// Reference, motion control and allocation for one cycle at the pose `measured`
     /// (the measurement, or the prediction while dead reckoning).
     fn regulate(&mut self, measured: [f64; 3]) -> Option<([f64; 3], AllocationOutcome)> {
+        // A non-finite demand is counted by the allocator, which then holds.
         let h = self.h_s;
         match self.mode {
             SetpointMode::Standby => {
@@ -509,10 +550,9 @@ impl DpController {
                     tau[2] -= ff * e.bias[2];
                     tau
                 };
-                for t in tau.iter_mut() {
-                    if !t.is_finite() {
-                        *t = f64::NAN; // the allocator counts it and holds
-                    }
+                let wind = self.wind_feedforward(self.now_ns);
+                for k in 0..3 {
+                    tau[k] += wind[k];
                 }
                 let o = self.allocator.allocate(
                     self.params.allocator,

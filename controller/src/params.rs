@@ -54,6 +54,9 @@ pub struct ControlSettings {
     /// The estimator's force input is the thrusters' feedback while it is fresh (else the
     /// command through the thrusters' lag).
     pub feedback_force_input: bool,
+    /// Fraction of the wind load, computed from a measured wind with the vessel's wind model,
+    /// fed forward (0 = off). Needs a wind measurement: the sim publishes one, the basin none.
+    pub wind_feedforward: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -121,6 +124,7 @@ impl ControllerParams {
             control: ControlSettings {
                 bias_feedforward: 0.0,
                 feedback_force_input: false,
+                wind_feedforward: 0.0,
             },
             estimator: EstimatorKind::None,
             setpoint_max_distance_m: 300.0,
@@ -178,6 +182,7 @@ pub enum ParamId {
     KalmanVelocityNoise,
     Substeps,
     BiasFeedforward,
+    WindFeedforward,
     SetpointMaxDistance,
     ForceInput,
     Estimator,
@@ -521,6 +526,14 @@ impl ParamTable {
             "fraction of the estimated bias fed forward as integral action".into(),
         ));
         s.push(number(
+            ParamId::WindFeedforward,
+            "control.wind_feedforward".into(),
+            "-",
+            0.0,
+            1.0,
+            "fraction of the measured wind's load fed forward (needs a wind measurement)".into(),
+        ));
+        s.push(number(
             ParamId::SetpointMaxDistance,
             "setpoint.max_distance_m".into(),
             "m",
@@ -612,6 +625,7 @@ impl ParamTable {
             KalmanVelocityNoise => p.observer.kalman_velocity_noise,
             Substeps => p.observer.substeps as f64,
             BiasFeedforward => p.control.bias_feedforward,
+            WindFeedforward => p.control.wind_feedforward,
             SetpointMaxDistance => p.setpoint_max_distance_m,
             AdaptiveWaveOmega => {
                 return ParamValue::Choice(ON_OFF[p.observer.adaptive_wave_omega as usize])
@@ -726,6 +740,7 @@ impl ParamTable {
             KalmanVelocityNoise => p.observer.kalman_velocity_noise = v,
             Substeps => p.observer.substeps = v as u32,
             BiasFeedforward => p.control.bias_feedforward = v,
+            WindFeedforward => p.control.wind_feedforward = v,
             SetpointMaxDistance => p.setpoint_max_distance_m = v,
             Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController | Allocator => {
                 unreachable!("choices are handled above")

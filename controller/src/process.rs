@@ -1,6 +1,7 @@
 //! The controller process: the DP pipeline ([`crate::dp`]) in a deadline-monitored loop.
 //!
-//! Subscribes: `VESSEL_STATE`, `SETPOINT`, `THRUSTER_FEEDBACK`. Publishes: `THRUST_COMMAND`,
+//! Subscribes: `VESSEL_STATE`, `SETPOINT`, `THRUSTER_FEEDBACK`, `ENVIRONMENT_TRUTH` (the measured
+//! wind, for the optional wind feed-forward). Publishes: `THRUST_COMMAND`,
 //! `CONTROLLER_TELEMETRY`, `STATE_ESTIMATE`, `LOOP_HEALTH`. Serves: `CONTROLLER_PARAMETERS` (list, get, set,
 //! reset alarms), applied at the start of a cycle and answered in it.
 //!
@@ -67,6 +68,8 @@ pub struct ControllerModule {
     states: TopicSubscriber<VesselState>,
     setpoints: TopicSubscriber<Setpoint>,
     feedback: TopicSubscriber<ThrusterFeedback>,
+    /// The measured wind (the sim's environment truth stands for an anemometer).
+    wind: TopicSubscriber<shared_types::EnvironmentTruth>,
     commands: TopicPublisher<ThrustCommand>,
     telemetry: TopicPublisher<ControllerTelemetry>,
     estimates: TopicPublisher<StateEstimate>,
@@ -91,6 +94,10 @@ impl ControllerModule {
         if let Some(fb) = self.feedback.latest()? {
             self.dp.apply_feedback(&fb);
         }
+        if let Some(w) = self.wind.latest()? {
+            self.dp
+                .apply_wind(w.wind_speed_m_s, w.wind_direction_rad, w.header.host_time_ns);
+        }
         if let Some(s) = self.states.latest()? {
             self.latest_state = Some(s);
         }
@@ -114,18 +121,15 @@ pub fn build_controller(args: &ControllerArgs) -> anyhow::Result<DpController> {
     let geometry = ThrusterGeometry::from_vessel(&vessel)
         .with_context(|| format!("{}", args.vessel.display()))?;
     let model = observer_model(&vessel, &args.plant_config)?;
+    let wind = plant_sim::config::PlantConfig::load(&args.plant_config)?.wind;
     let mut params = ControllerParams::defaults(&geometry);
     let table = crate::params::ParamTable::new(&geometry, model.inertia);
     if let Some(file) = &args.params {
         table.load_file(&mut params, file)?;
     }
-    Ok(DpController::new(
-        geometry,
-        params,
-        args.step_s,
-        !args.standby,
-        model,
-    )?)
+    let mut dp = DpController::new(geometry, params, args.step_s, !args.standby, model)?;
+    dp.set_wind_model(wind);
+    Ok(dp)
 }
 
 /// The estimator's model of `vessel`: M_RB + A(0) from the BEM database named in `plant`.
@@ -152,6 +156,7 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         states: VESSEL_STATE.subscriber(&node)?,
         setpoints: SETPOINT.subscriber(&node)?,
         feedback: THRUSTER_FEEDBACK.subscriber(&node)?,
+        wind: ipc::ENVIRONMENT_TRUTH.subscriber(&node)?,
         commands: THRUST_COMMAND.publisher(&node)?,
         telemetry: CONTROLLER_TELEMETRY.publisher(&node)?,
         estimates: STATE_ESTIMATE.publisher(&node)?,

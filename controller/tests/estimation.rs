@@ -169,3 +169,35 @@ fn setpoints_too_far_away_or_with_absurd_headings_are_refused_with_the_reason() 
     dp.set_param("setpoint.max_distance_m", ParamInput::Number(5000.0)).unwrap();
     assert!(dp.apply_setpoint(&sp(2000.0, 10.0)));
 }
+
+#[test]
+fn wind_feedforward_cancels_the_measured_winds_load_while_it_is_fresh() {
+    let plant = plant_sim::config::PlantConfig::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/plant/shuttle_tanker.toml"),
+    )
+    .unwrap();
+    let run = |ff: f64, wind_age_ns: u64| {
+        let mut dp = controller();
+        dp.set_wind_model(plant.wind.clone());
+        dp.set_param("control.wind_feedforward", ParamInput::Number(ff)).unwrap();
+        let mut k = 100u64;
+        let mut tau = [0.0; 3];
+        for _ in 0..3 {
+            // 20 m/s blowing towards east: on a hull at heading 0, a load to starboard.
+            dp.apply_wind(20.0, std::f64::consts::FRAC_PI_2, (k * NS).saturating_sub(wind_age_ns));
+            let mut s = state(0.0, k * NS);
+            s.eta[5] = 0.0;
+            tau = dp.step(Some(&s), k * NS).telemetry.tau_demanded;
+            k += 1;
+        }
+        tau
+    };
+    // The independent number: the model's load for the hull at rest in that wind.
+    let load = plant.wind.load(0.0, -20.0);
+    assert!(load[1] > 50e3, "{load:?}");
+    let with = run(1.0, 0);
+    let without = run(0.0, 0);
+    let stale = run(1.0, 2_000_000_000);
+    assert!((with[1] - without[1] + load[1]).abs() < 0.02 * load[1], "{with:?} vs {without:?}, load {load:?}");
+    assert!((stale[1] - without[1]).abs() < 1.0, "a 2 s old wind is not fed forward: {stale:?}");
+}
