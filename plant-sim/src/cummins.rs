@@ -119,6 +119,20 @@ impl CumminsModel {
     ) -> Result<Self, String> {
         let mrb = rigid_body_mass(vessel);
         let mass = mrb + db.added_mass_infinite;
+        // A physical vessel: inertia positive definite, and it floats (heave stiffness > 0).
+        let sym = (mass + mass.transpose()) * 0.5;
+        if sym.cholesky().is_none() {
+            return Err(format!(
+                "M_RB + A(∞) is not positive definite (smallest eigenvalue {:.3e}): check the mass properties and the A(∞) rows (PER = 0) of the .1 file",
+                sym.symmetric_eigenvalues().min()
+            ));
+        }
+        if !(db.restoring[(2, 2)] > 0.0) {
+            return Err(format!(
+                "heave stiffness C33 = {:.3e} N/m must be > 0 (a floating hull has a waterplane): check the .hst file",
+                db.restoring[(2, 2)]
+            ));
+        }
         let kernel =
             RetardationKernel::from_damping(db, radiation.cutoff_s, radiation.taper_fraction, dt_s);
         let memory = Memory::new(kernel);

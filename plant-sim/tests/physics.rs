@@ -281,3 +281,22 @@ fn bad_data_and_bad_commands() {
     assert_eq!(p.rejected_commands(), rejected);
     assert!(rejected > 1000);
 }
+
+#[test]
+fn physically_impossible_data_is_refused_before_a_step() {
+    let s = setup();
+    // Negative added mass large enough to make M_RB + A(∞) indefinite in sway.
+    let mut db = s.db.clone();
+    db.added_mass_infinite[(1, 1)] = -5.0 * s.vessel.mass.mass_kg;
+    let e = CumminsModel::new(&s.vessel, &db, &s.config.radiation, &s.config.damping, 0.05)
+        .err()
+        .expect("refused");
+    assert!(e.contains("not positive definite"), "{e}");
+    // A hull that does not float.
+    let mut db = s.db.clone();
+    db.restoring[(2, 2)] = -1.0;
+    let e = CumminsModel::new(&s.vessel, &db, &s.config.radiation, &s.config.damping, 0.05)
+        .err()
+        .expect("refused");
+    assert!(e.contains("C33"), "{e}");
+}
