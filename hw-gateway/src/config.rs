@@ -147,6 +147,40 @@ impl GatewayConfig {
                 ));
             }
         }
+        for (key, host) in [("qtm.host", &c.qtm.host), ("plc.host", &c.plc.host)] {
+            if host.trim().is_empty() {
+                return Err(err(key, "must name a host (a name or an address)".into()));
+            }
+        }
+        for (key, ms) in [
+            ("qtm.connect_timeout_ms", c.qtm.connect_timeout_ms),
+            ("plc.timeout_ms", c.plc.timeout_ms),
+            ("plc.command_timeout_ms", c.plc.command_timeout_ms),
+        ] {
+            if ms == 0 {
+                return Err(err(key, "must be > 0 ms".into()));
+            }
+        }
+        // The command block is written and the feedback block read every cycle: they must not
+        // share a register.
+        let (cs, fs) = (
+            c.plc.map.command_start as u32,
+            c.plc.map.feedback_start as u32,
+        );
+        let (cl, fl) = (
+            crate::plc::map::COMMAND_LEN as u32,
+            crate::plc::map::FEEDBACK_LEN as u32,
+        );
+        if cs < fs + fl && fs < cs + cl {
+            return Err(err(
+                "plc.map",
+                format!(
+                    "the command block (HR {cs}..{}) and the feedback block (HR {fs}..{}) overlap",
+                    cs + cl - 1,
+                    fs + fl - 1
+                ),
+            ));
+        }
         if !(c.velocity.filter_s.is_finite() && c.velocity.filter_s >= 0.0) {
             return Err(err(
                 "velocity.filter_s",
@@ -154,5 +188,32 @@ impl GatewayConfig {
             ));
         }
         Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load_with(replace: (&str, &str)) -> Result<GatewayConfig, ConfigError> {
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/gateway/basin.toml");
+        let text = std::fs::read_to_string(&base).unwrap();
+        assert!(text.contains(replace.0), "{}", replace.0);
+        let dir = std::env::temp_dir().join(format!("hf_gw_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("gateway.toml");
+        std::fs::write(&f, text.replacen(replace.0, replace.1, 1)).unwrap();
+        GatewayConfig::load(&f)
+    }
+
+    #[test]
+    fn empty_hosts_zero_timeouts_and_overlapping_maps_are_refused() {
+        assert!(load_with(("command_start = 0", "command_start = 0")).is_ok());
+        let e = load_with(("host = \"plc.basin.lan\"", "host = \" \"")).unwrap_err();
+        assert_eq!(e.key, "plc.host", "{e}");
+        let e = load_with(("command_timeout_ms = 500", "command_timeout_ms = 0")).unwrap_err();
+        assert_eq!(e.key, "plc.command_timeout_ms", "{e}");
+        let e = load_with(("feedback_start = 100", "feedback_start = 5")).unwrap_err();
+        assert!(e.key == "plc.map" && e.reason.contains("overlap"), "{e}");
     }
 }
