@@ -76,7 +76,10 @@ pub fn measure(
 
 pub fn table(p: &PlantCost) -> String {
     let allocs = if p.allocation_counting {
-        format!("{} ({} at most in one step)", p.allocations, p.allocations_per_step_max)
+        format!(
+            "{} ({} at most in one step)",
+            p.allocations, p.allocations_per_step_max
+        )
     } else {
         "not counted (the counting allocator is not installed in this binary)".into()
     };

@@ -104,7 +104,10 @@ fn ipc() {
 fn controller() {
     let v = run("controller", &["controller", "--cycles", "2000"]);
     let rows = v.as_array().unwrap();
-    let names: Vec<&str> = rows.iter().map(|r| r["allocator"].as_str().unwrap()).collect();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["allocator"].as_str().unwrap())
+        .collect();
     assert_eq!(
         names,
         [

@@ -14,8 +14,8 @@ use crate::metrics::{self, meets_allocation_criterion, RunMetrics};
 use crate::recording::Recording;
 use crate::runner::{self, Models};
 use crate::scenario::{Scenario, Variant};
-use controller::params::ControllerParams;
 use crate::svg;
+use controller::params::ControllerParams;
 
 /// Recording file of the run towards `direction_deg`.
 pub fn recording_name(direction_deg: f64) -> String {

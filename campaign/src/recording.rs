@@ -10,8 +10,8 @@ use std::path::Path;
 use anyhow::{bail, Context};
 use shared_types::ipc::Stamped;
 use shared_types::{
-    ControllerTelemetry, EnvironmentTruth, Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback,
-    VesselState,
+    ControllerTelemetry, EnvironmentTruth, Setpoint, StateEstimate, ThrustCommand,
+    ThrusterFeedback, VesselState,
 };
 
 /// A message type that can be recorded: plain numbers only, no padding (checked in tests), so
@@ -125,7 +125,11 @@ impl Recorder {
             .finish()
             .with_context(|| format!("finishing {}", self.partial.display()))?;
         std::fs::rename(&self.partial, &self.path).with_context(|| {
-            format!("renaming {} to {}", self.partial.display(), self.path.display())
+            format!(
+                "renaming {} to {}",
+                self.partial.display(),
+                self.path.display()
+            )
         })?;
         Ok(())
     }
@@ -273,7 +277,10 @@ mod tests {
         let pairs: Vec<_> = r.telemetry_with_states().collect();
         assert_eq!(pairs.len(), 20);
         for (t, s) in pairs {
-            assert_eq!(s.header.vessel_time_s, t.header.vessel_time_s, "joined by time, not index");
+            assert_eq!(
+                s.header.vessel_time_s, t.header.vessel_time_s,
+                "joined by time, not index"
+            );
         }
         assert!(r.state_at(-1.0).is_none());
         assert_eq!(r.state_at(0.07).unwrap().eta[0], 1.0);
@@ -289,7 +296,11 @@ mod tests {
         assert!(!path.exists() && partial_path(&path).exists());
         let kept = rec.finish_partial().unwrap();
         assert!(!path.exists(), "an unfinished run never has the final name");
-        assert_eq!(Recording::read(&kept).unwrap().states.len(), 1, "but is readable");
+        assert_eq!(
+            Recording::read(&kept).unwrap().states.len(),
+            1,
+            "but is readable"
+        );
         let mut rec = Recorder::create(&path).unwrap();
         rec.record(&VesselState::default()).unwrap();
         rec.finish().unwrap();

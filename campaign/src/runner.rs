@@ -80,8 +80,9 @@ impl Models {
         let mut params = ControllerParams::defaults(&g);
         table.load_file(&mut params, &variant.controller_params)?;
         for (name, value) in &variant.controller {
-            let input = param_input(value)
-                .map_err(|e| anyhow::anyhow!("variant `{}`: controller.{name}: {e}", variant.name))?;
+            let input = param_input(value).map_err(|e| {
+                anyhow::anyhow!("variant `{}`: controller.{name}: {e}", variant.name)
+            })?;
             table.set(&mut params, name, input).map_err(|why| {
                 anyhow::anyhow!("variant `{}`: controller.{name}: {why}", variant.name)
             })?;
@@ -115,13 +116,7 @@ pub fn run_with(
     recording: &Path,
 ) -> anyhow::Result<u64> {
     let g = ThrusterGeometry::from_vessel(&models.vessel)?;
-    let mut dp = DpController::new(
-        g,
-        params.clone(),
-        CONTROLLER_STEP_S,
-        true,
-        models.observer,
-    )?;
+    let mut dp = DpController::new(g, params.clone(), CONTROLLER_STEP_S, true, models.observer)?;
     dp.set_wind_model(models.plant.wind.clone());
     for (name, value) in &scenario.controller {
         let input = param_input(value)
@@ -176,7 +171,11 @@ pub fn run_with(
         let mut env = plant.truth();
         stamp.apply(5, &mut env, plant.vessel_time_s());
         rec.record(&env)?;
-        dp.apply_wind(env.wind_speed_m_s, env.wind_direction_rad, env.header.host_time_ns);
+        dp.apply_wind(
+            env.wind_speed_m_s,
+            env.wind_direction_rad,
+            env.header.host_time_ns,
+        );
     }
     rec.finish()
         .with_context(|| format!("finishing {}", recording.display()))?;

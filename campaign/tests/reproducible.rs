@@ -36,7 +36,9 @@ fn the_same_run_under_load_gives_the_same_bytes() {
     let (quiet, loaded) = (dir.join("quiet.mcap"), dir.join("loaded.mcap"));
     campaign::runner::run_with(&models, &params, &sc, &quiet).unwrap();
     let stop = AtomicBool::new(false);
-    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2);
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(2);
     std::thread::scope(|s| {
         for _ in 0..cores {
             s.spawn(|| {
@@ -53,9 +55,17 @@ fn the_same_run_under_load_gives_the_same_bytes() {
         stop.store(true, Ordering::Relaxed);
         r.unwrap();
     });
-    let (a, b) = (std::fs::read(&quiet).unwrap(), std::fs::read(&loaded).unwrap());
+    let (a, b) = (
+        std::fs::read(&quiet).unwrap(),
+        std::fs::read(&loaded).unwrap(),
+    );
     assert!(a.len() > 100_000, "{} bytes", a.len());
-    assert!(a == b, "recordings differ ({} vs {} bytes)", a.len(), b.len());
+    assert!(
+        a == b,
+        "recordings differ ({} vs {} bytes)",
+        a.len(),
+        b.len()
+    );
     assert_eq!(
         campaign::campaign::checksum(&quiet).unwrap(),
         campaign::campaign::checksum(&loaded).unwrap()

@@ -236,12 +236,22 @@ fn a_thruster_lost_at_600_s_gives_zero_thrust_after_it() {
             .map(|f| f.thrust_n[2].abs())
             .fold(0.0, f64::max)
     };
-    assert!(t3(300.0, 599.0) > 20e3, "T3 works against the beam current before: {}", t3(300.0, 599.0));
+    assert!(
+        t3(300.0, 599.0) > 20e3,
+        "T3 works against the beam current before: {}",
+        t3(300.0, 599.0)
+    );
     assert_eq!(t3(600.1, 900.0), 0.0, "T3 gives nothing once lost");
-    let flagged = r.feedback.iter().filter(|f| f.flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
+    let flagged = r
+        .feedback
+        .iter()
+        .filter(|f| f.flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
     assert!(flagged.clone().all(|f| f.header.vessel_time_s >= 600.0));
     assert!(flagged.count() > 2900);
     // The controller keeps trying (it is not told): the command still asks T3 for thrust.
-    assert!(r.commands.iter().any(|c| c.header.vessel_time_s > 700.0 && c.thrust_n[2].abs() > 1e3));
+    assert!(r
+        .commands
+        .iter()
+        .any(|c| c.header.vessel_time_s > 700.0 && c.thrust_n[2].abs() > 1e3));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -46,7 +46,10 @@ pub mod alarm {
     /// Every alarm with its name, for the operator.
     pub const NAMES: [(u32, &str); 4] = [
         (POSITION_REFERENCE_LOST, "position reference lost"),
-        (NON_FINITE_OUTPUT, "non-finite output replaced by zero thrust"),
+        (
+            NON_FINITE_OUTPUT,
+            "non-finite output replaced by zero thrust",
+        ),
         (BAD_SETPOINT, "setpoint refused"),
         (STATE_FROZEN, "state source frozen"),
     ];
@@ -62,7 +65,11 @@ pub mod alarm {
         match (names.is_empty(), unknown) {
             (true, 0) => "none".into(),
             (_, 0) => names.join(", "),
-            _ => format!("{}{}unknown bits {unknown:#x}", names.join(", "), if names.is_empty() { "" } else { ", " }),
+            _ => format!(
+                "{}{}unknown bits {unknown:#x}",
+                names.join(", "),
+                if names.is_empty() { "" } else { ", " }
+            ),
         }
     }
 }
@@ -260,7 +267,8 @@ impl DpController {
     fn reference_limits(&self) -> [ReferenceDof; 3] {
         let m = self.estimator.model().inertia;
         let c = self.capacity;
-        let planar = (REFERENCE_THRUST_FRACTION * c[0] / m[0]).min(REFERENCE_THRUST_FRACTION * c[1] / m[1]);
+        let planar =
+            (REFERENCE_THRUST_FRACTION * c[0] / m[0]).min(REFERENCE_THRUST_FRACTION * c[1] / m[1]);
         let yaw = REFERENCE_THRUST_FRACTION * c[2] / m[2];
         let mut r = self.params.reference;
         for (k, cap) in [planar, planar, yaw].into_iter().enumerate() {
@@ -280,7 +288,8 @@ impl DpController {
             } else {
                 1.0
             };
-            self.delivered.thrust_n[i] += a * (self.command.thrust_n[i] - self.delivered.thrust_n[i]);
+            self.delivered.thrust_n[i] +=
+                a * (self.command.thrust_n[i] - self.delivered.thrust_n[i]);
             self.delivered.azimuth_rad[i] = self.command.azimuth_rad[i];
         }
         let use_feedback = self.params.control.feedback_force_input
@@ -391,9 +400,7 @@ impl DpController {
             self.alarms |= alarm::STATE_FROZEN;
         }
         let fresh = state.filter(|s| {
-            !frozen
-                && s.is_usable(NEEDED)
-                && age_s(s.header.host_time_ns, now_ns) <= stale_after
+            !frozen && s.is_usable(NEEDED) && age_s(s.header.host_time_ns, now_ns) <= stale_after
         });
         let kind = self.params.estimator;
         let tau_in = self.force_input(now_ns);
@@ -542,7 +549,9 @@ impl DpController {
                     let v = self.reference.velocity;
                     let (ur, vr) = ned_to_body_planar(psi, v[0], v[1]);
                     let rate = [e.nu[0] - ur, e.nu[1] - vr, e.nu[2] - v[2]];
-                    let mut tau = self.pid.step(h, error, Some(rate), &self.params.pid, saturated);
+                    let mut tau = self
+                        .pid
+                        .step(h, error, Some(rate), &self.params.pid, saturated);
                     let (bx, by) = ned_to_body_planar(psi, e.bias[0], e.bias[1]);
                     let ff = self.params.control.bias_feedforward;
                     tau[0] -= ff * bx;
@@ -554,13 +563,14 @@ impl DpController {
                 for k in 0..3 {
                     tau[k] += wind[k];
                 }
-                let o = self.allocator.allocate(
-                    self.params.allocator,
-                    tau,
-                    h,
-                    &self.params.allocation,
-                );
-                tau = if tau.iter().all(|t| t.is_finite()) { tau } else { o.achieved };
+                let o =
+                    self.allocator
+                        .allocate(self.params.allocator, tau, h, &self.params.allocation);
+                tau = if tau.iter().all(|t| t.is_finite()) {
+                    tau
+                } else {
+                    o.achieved
+                };
                 self.command = *self.allocator.actuation();
                 Some((tau, o))
             }

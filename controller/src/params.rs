@@ -478,23 +478,122 @@ impl ParamTable {
             "s",
             0.0,
             600.0,
-            "regulate on the estimator's prediction this long before the hold (estimator ≠ none)".into(),
+            "regulate on the estimator's prediction this long before the hold (estimator ≠ none)"
+                .into(),
         ));
         let obs: [(ParamId, &str, &str, f64, f64, &str); 14] = [
-            (ParamId::WaveOmega, "observer.wave_omega_rad_s", "rad/s", 0.1, 3.0, "ω₀, wave-model peak frequency (2π/Tp)"),
-            (ParamId::WaveDamping, "observer.wave_damping", "-", 0.01, 1.0, "λ, wave-model relative damping"),
-            (ParamId::NotchZeta, "observer.notch_zeta", "-", 0.1, 5.0, "ζₙ, notch relative damping (passive)"),
-            (ParamId::CutoffRatio, "observer.cutoff_ratio", "-", 0.1, 10.0, "ω_c / ω₀, kinematic cut-off (passive)"),
-            (ParamId::K4(0), "observer.k4_x", "-", 0.0, 10.0, "K₄ surge, × m·g/L (passive)"),
-            (ParamId::K4(1), "observer.k4_y", "-", 0.0, 10.0, "K₄ sway, × m·g/L (passive)"),
-            (ParamId::K4(2), "observer.k4_psi", "-", 0.0, 10.0, "K₄ yaw, × m·g·L (passive)"),
-            (ParamId::K3Ratio, "observer.k3_ratio", "-", 0.0, 10.0, "K₃ = ratio · K₄ / √(L/g), bias gain (passive)"),
-            (ParamId::BiasTimeConstant, "observer.bias_time_constant_s", "s", 10.0, 1e9, "T_b, bias time constant"),
-            (ParamId::KalmanPositionNoise, "observer.kalman_position_noise_m", "m", 1e-4, 10.0, "measurement noise, position (Kalman)"),
-            (ParamId::KalmanHeadingNoise, "observer.kalman_heading_noise_rad", "rad", 1e-5, 1.0, "measurement noise, heading (Kalman)"),
-            (ParamId::KalmanWaveNoise, "observer.kalman_wave_noise", "m/s^1.5", 1e-4, 100.0, "process noise of the wave model (Kalman; heading ÷ L)"),
-            (ParamId::KalmanBiasNoise, "observer.kalman_bias_noise", "N/s^0.5", 0.0, 1e7, "process noise of the bias (Kalman; yaw × L)"),
-            (ParamId::KalmanVelocityNoise, "observer.kalman_velocity_noise", "m/s^1.5", 1e-8, 1.0, "process noise of the LF velocity (Kalman; yaw ÷ L)"),
+            (
+                ParamId::WaveOmega,
+                "observer.wave_omega_rad_s",
+                "rad/s",
+                0.1,
+                3.0,
+                "ω₀, wave-model peak frequency (2π/Tp)",
+            ),
+            (
+                ParamId::WaveDamping,
+                "observer.wave_damping",
+                "-",
+                0.01,
+                1.0,
+                "λ, wave-model relative damping",
+            ),
+            (
+                ParamId::NotchZeta,
+                "observer.notch_zeta",
+                "-",
+                0.1,
+                5.0,
+                "ζₙ, notch relative damping (passive)",
+            ),
+            (
+                ParamId::CutoffRatio,
+                "observer.cutoff_ratio",
+                "-",
+                0.1,
+                10.0,
+                "ω_c / ω₀, kinematic cut-off (passive)",
+            ),
+            (
+                ParamId::K4(0),
+                "observer.k4_x",
+                "-",
+                0.0,
+                10.0,
+                "K₄ surge, × m·g/L (passive)",
+            ),
+            (
+                ParamId::K4(1),
+                "observer.k4_y",
+                "-",
+                0.0,
+                10.0,
+                "K₄ sway, × m·g/L (passive)",
+            ),
+            (
+                ParamId::K4(2),
+                "observer.k4_psi",
+                "-",
+                0.0,
+                10.0,
+                "K₄ yaw, × m·g·L (passive)",
+            ),
+            (
+                ParamId::K3Ratio,
+                "observer.k3_ratio",
+                "-",
+                0.0,
+                10.0,
+                "K₃ = ratio · K₄ / √(L/g), bias gain (passive)",
+            ),
+            (
+                ParamId::BiasTimeConstant,
+                "observer.bias_time_constant_s",
+                "s",
+                10.0,
+                1e9,
+                "T_b, bias time constant",
+            ),
+            (
+                ParamId::KalmanPositionNoise,
+                "observer.kalman_position_noise_m",
+                "m",
+                1e-4,
+                10.0,
+                "measurement noise, position (Kalman)",
+            ),
+            (
+                ParamId::KalmanHeadingNoise,
+                "observer.kalman_heading_noise_rad",
+                "rad",
+                1e-5,
+                1.0,
+                "measurement noise, heading (Kalman)",
+            ),
+            (
+                ParamId::KalmanWaveNoise,
+                "observer.kalman_wave_noise",
+                "m/s^1.5",
+                1e-4,
+                100.0,
+                "process noise of the wave model (Kalman; heading ÷ L)",
+            ),
+            (
+                ParamId::KalmanBiasNoise,
+                "observer.kalman_bias_noise",
+                "N/s^0.5",
+                0.0,
+                1e7,
+                "process noise of the bias (Kalman; yaw × L)",
+            ),
+            (
+                ParamId::KalmanVelocityNoise,
+                "observer.kalman_velocity_noise",
+                "m/s^1.5",
+                1e-8,
+                1.0,
+                "process noise of the LF velocity (Kalman; yaw ÷ L)",
+            ),
         ];
         for (id, name, unit, min, max, d) in obs {
             s.push(number(id, name.into(), unit, min, max, d.into()));
@@ -703,7 +802,9 @@ impl ParamTable {
             )));
         }
         if spec.id == Substeps && v.fract() != 0.0 {
-            return Err(reason(format_args!("`{name}` must be a whole number, got {v}")));
+            return Err(reason(format_args!(
+                "`{name}` must be a whole number, got {v}"
+            )));
         }
         match spec.id {
             Zeta(k) => p.reference[k].zeta = v,
@@ -742,7 +843,8 @@ impl ParamTable {
             BiasFeedforward => p.control.bias_feedforward = v,
             WindFeedforward => p.control.wind_feedforward = v,
             SetpointMaxDistance => p.setpoint_max_distance_m = v,
-            Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController | Allocator => {
+            Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController
+            | Allocator => {
                 unreachable!("choices are handled above")
             }
         }
@@ -895,8 +997,13 @@ mod tests {
         let e = t
             .set(&mut p, "pid.kp_x", ParamInput::Number(1e12))
             .unwrap_err();
-        assert!(e.contains("1e12 is out of range") && e.contains("[0, 2.26e7] N/m"), "{e}");
-        assert!(t.set(&mut p, "pid.kd_psi", ParamInput::Number(4e11)).is_err());
+        assert!(
+            e.contains("1e12 is out of range") && e.contains("[0, 2.26e7] N/m"),
+            "{e}"
+        );
+        assert!(t
+            .set(&mut p, "pid.kd_psi", ParamInput::Number(4e11))
+            .is_err());
         assert_eq!(p, before);
         t.set(
             &mut p,

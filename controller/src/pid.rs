@@ -222,7 +222,12 @@ mod tests {
         for k in 0..3 {
             // One cycle's new integration is all that may change: K_I' h e.
             let allowed = g[k].ki * 0.1 * e[k].abs() * 1.0001;
-            assert!((after[k] - before[k]).abs() <= allowed, "DOF {k}: {} → {}", before[k], after[k]);
+            assert!(
+                (after[k] - before[k]).abs() <= allowed,
+                "DOF {k}: {} → {}",
+                before[k],
+                after[k]
+            );
         }
     }
 

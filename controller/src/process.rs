@@ -95,8 +95,11 @@ impl ControllerModule {
             self.dp.apply_feedback(&fb);
         }
         if let Some(w) = self.wind.latest()? {
-            self.dp
-                .apply_wind(w.wind_speed_m_s, w.wind_direction_rad, w.header.host_time_ns);
+            self.dp.apply_wind(
+                w.wind_speed_m_s,
+                w.wind_direction_rad,
+                w.header.host_time_ns,
+            );
         }
         if let Some(s) = self.states.latest()? {
             self.latest_state = Some(s);

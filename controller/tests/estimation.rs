@@ -48,17 +48,32 @@ fn dead_reckoning_then_hold_then_ramp() {
         k += 1;
         // The same old state keeps arriving: stale after 0.5 s.
         let out = dp.step(Some(&last), k * NS);
-        seen.push((i, out.command.flags, out.telemetry.input_state, out.estimate.input_state));
+        seen.push((
+            i,
+            out.command.flags,
+            out.telemetry.input_state,
+            out.estimate.input_state,
+        ));
         assert!(out.command.thrust_n.iter().all(|t| t.is_finite()));
     }
     let state_of = |i: usize| InputState::from_raw(seen[i].2).unwrap();
     // 0.5 s until the state counts as stale, then dead reckoning for 10 s.
     assert_eq!(state_of(2), InputState::Measured);
-    let first_dr = seen.iter().position(|s| s.2 == InputState::DeadReckoning as u32).unwrap();
-    let last_dr = seen.iter().rposition(|s| s.2 == InputState::DeadReckoning as u32).unwrap();
+    let first_dr = seen
+        .iter()
+        .position(|s| s.2 == InputState::DeadReckoning as u32)
+        .unwrap();
+    let last_dr = seen
+        .iter()
+        .rposition(|s| s.2 == InputState::DeadReckoning as u32)
+        .unwrap();
     assert_eq!(last_dr - first_dr + 1, dr_cycles);
     assert!(seen[first_dr].1 & command_flags::DEAD_RECKONING != 0);
-    assert_eq!(seen[first_dr].3, InputState::DeadReckoning as u32, "the estimate says it too");
+    assert_eq!(
+        seen[first_dr].3,
+        InputState::DeadReckoning as u32,
+        "the estimate says it too"
+    );
     assert_eq!(state_of(last_dr + 1), InputState::Holding);
     assert!(seen[last_dr + 1].1 & command_flags::HOLDING != 0);
     assert!(seen.iter().any(|s| s.2 == InputState::RampingDown as u32));
@@ -83,7 +98,10 @@ fn a_short_dropout_keeps_the_integral_and_a_live_ki_change_does_not_kick() {
         dp.step(Some(&old), k * NS);
         k += 1;
     }
-    let back = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry.tau_demanded;
+    let back = dp
+        .step(Some(&state(1.0, k * NS)), k * NS)
+        .telemetry
+        .tau_demanded;
     k += 1;
     assert!(
         (back[0] - before[0]).abs() < 0.05 * before[0].abs() + 2e3,
@@ -92,12 +110,21 @@ fn a_short_dropout_keeps_the_integral_and_a_live_ki_change_does_not_kick() {
         back[0]
     );
     // Ki × 10 while running: the next command moves by one cycle's integration at most.
-    let t0 = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry.tau_demanded;
+    let t0 = dp
+        .step(Some(&state(1.0, k * NS)), k * NS)
+        .telemetry
+        .tau_demanded;
     k += 1;
     dp.set_param("pid.ki_x", ParamInput::Number(5e4)).unwrap();
-    let t1 = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry.tau_demanded;
+    let t1 = dp
+        .step(Some(&state(1.0, k * NS)), k * NS)
+        .telemetry
+        .tau_demanded;
     let step = (t1[0] - t0[0]).abs();
-    assert!(step < 5e4 * H * 1.5 + 1e3, "Ki change kicked the surge demand by {step:.0} N");
+    assert!(
+        step < 5e4 * H * 1.5 + 1e3,
+        "Ki change kicked the surge demand by {step:.0} N"
+    );
 }
 
 #[test]
@@ -110,7 +137,11 @@ fn a_jump_of_the_position_reference_restarts_the_estimator() {
     }
     // 40 m jump (a reference switched to another origin, or a glitch that passed the gateway).
     let out = dp.step(Some(&state(40.0, k * NS)), k * NS);
-    assert!((out.estimate.eta[0] - 40.0).abs() < 1e-9, "{:?}", out.estimate.eta);
+    assert!(
+        (out.estimate.eta[0] - 40.0).abs() < 1e-9,
+        "{:?}",
+        out.estimate.eta
+    );
     assert!(out.estimate.eta.iter().all(|v| v.is_finite()));
     assert_eq!(dp.estimator_resets(), 1);
 }
@@ -132,8 +163,16 @@ fn a_frozen_state_source_is_not_used_and_raises_an_alarm() {
         k += 1;
     }
     assert!(dp.alarms() & alarm::STATE_FROZEN != 0);
-    assert_eq!(flags[2], InputState::Measured as u32, "within stale.after_s it is still used");
-    assert_eq!(*flags.last().unwrap(), InputState::DeadReckoning as u32, "{flags:?}");
+    assert_eq!(
+        flags[2],
+        InputState::Measured as u32,
+        "within stale.after_s it is still used"
+    );
+    assert_eq!(
+        *flags.last().unwrap(),
+        InputState::DeadReckoning as u32,
+        "{flags:?}"
+    );
 }
 
 #[test]
@@ -153,10 +192,16 @@ fn setpoints_too_far_away_or_with_absurd_headings_are_refused_with_the_reason() 
         ..Default::default()
     };
     assert!(dp.apply_setpoint(&sp(50.0, 10.0)), "50 m away is fine");
-    assert!(!dp.apply_setpoint(&sp(2000.0, 10.0)), "2 km away is not (default 300 m)");
+    assert!(
+        !dp.apply_setpoint(&sp(2000.0, 10.0)),
+        "2 km away is not (default 300 m)"
+    );
     let t = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry;
     k += 1;
-    assert_eq!((t.rejected_setpoints, t.last_setpoint_refusal), (1, setpoint_refusal::TOO_FAR));
+    assert_eq!(
+        (t.rejected_setpoints, t.last_setpoint_refusal),
+        (1, setpoint_refusal::TOO_FAR)
+    );
     assert_eq!(t.setpoint[0], 50.0, "the previous setpoint stays");
     // 90 "degrees" typed into a radian field: 5157°.
     let mut bad = sp(10.0, 0.0);
@@ -166,25 +211,32 @@ fn setpoints_too_far_away_or_with_absurd_headings_are_refused_with_the_reason() 
     assert_eq!(t.last_setpoint_refusal, setpoint_refusal::ABSURD_HEADING);
     assert!(dp.alarms() & alarm::BAD_SETPOINT != 0);
     // The limit is a parameter.
-    dp.set_param("setpoint.max_distance_m", ParamInput::Number(5000.0)).unwrap();
+    dp.set_param("setpoint.max_distance_m", ParamInput::Number(5000.0))
+        .unwrap();
     assert!(dp.apply_setpoint(&sp(2000.0, 10.0)));
 }
 
 #[test]
 fn wind_feedforward_cancels_the_measured_winds_load_while_it_is_fresh() {
     let plant = plant_sim::config::PlantConfig::load(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/plant/shuttle_tanker.toml"),
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../config/plant/shuttle_tanker.toml"),
     )
     .unwrap();
     let run = |ff: f64, wind_age_ns: u64| {
         let mut dp = controller();
         dp.set_wind_model(plant.wind.clone());
-        dp.set_param("control.wind_feedforward", ParamInput::Number(ff)).unwrap();
+        dp.set_param("control.wind_feedforward", ParamInput::Number(ff))
+            .unwrap();
         let mut k = 100u64;
         let mut tau = [0.0; 3];
         for _ in 0..3 {
             // 20 m/s blowing towards east: on a hull at heading 0, a load to starboard.
-            dp.apply_wind(20.0, std::f64::consts::FRAC_PI_2, (k * NS).saturating_sub(wind_age_ns));
+            dp.apply_wind(
+                20.0,
+                std::f64::consts::FRAC_PI_2,
+                (k * NS).saturating_sub(wind_age_ns),
+            );
             let mut s = state(0.0, k * NS);
             s.eta[5] = 0.0;
             tau = dp.step(Some(&s), k * NS).telemetry.tau_demanded;
@@ -198,6 +250,12 @@ fn wind_feedforward_cancels_the_measured_winds_load_while_it_is_fresh() {
     let with = run(1.0, 0);
     let without = run(0.0, 0);
     let stale = run(1.0, 2_000_000_000);
-    assert!((with[1] - without[1] + load[1]).abs() < 0.02 * load[1], "{with:?} vs {without:?}, load {load:?}");
-    assert!((stale[1] - without[1]).abs() < 1.0, "a 2 s old wind is not fed forward: {stale:?}");
+    assert!(
+        (with[1] - without[1] + load[1]).abs() < 0.02 * load[1],
+        "{with:?} vs {without:?}, load {load:?}"
+    );
+    assert!(
+        (stale[1] - without[1]).abs() < 1.0,
+        "a 2 s old wind is not fed forward: {stale:?}"
+    );
 }

@@ -27,5 +27,8 @@ fn the_default_file_damps_every_dof_at_zeta_0_7() {
     let paper = load("paper_pid.toml");
     assert_eq!(paper.estimator, EstimatorKind::None);
     let yaw = paper.pid[2].kd / (2.0 * (paper.pid[2].kp * m[2]).sqrt());
-    assert!(yaw < 0.05, "the paper's yaw loop is almost undamped on this hull: ζ = {yaw:.3}");
+    assert!(
+        yaw < 0.05,
+        "the paper's yaw loop is almost undamped on this hull: ζ = {yaw:.3}"
+    );
 }

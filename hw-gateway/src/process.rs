@@ -238,7 +238,10 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
                             Ok(Some(f)) => {
                                 stream_port.get_or_insert(from.port());
                                 if body_missing_reported {
-                                    eprintln!("[hw-gateway] body `{}` is back in the frames", cfg.qtm.body);
+                                    eprintln!(
+                                        "[hw-gateway] body `{}` is back in the frames",
+                                        cfg.qtm.body
+                                    );
                                     body_missing_reported = false;
                                 }
                                 match tracker.update(f.timestamp_us, &f.body) {
@@ -255,7 +258,9 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
                                 }
                             }
                             Ok(None) => {
-                                if packet::header(&buf[..n]).is_ok_and(|(_, k)| k == packet::packet_type::DATA) {
+                                if packet::header(&buf[..n])
+                                    .is_ok_and(|(_, k)| k == packet::packet_type::DATA)
+                                {
                                     counters.body_missing.fetch_add(1, Ordering::Relaxed);
                                     if !body_missing_reported {
                                         eprintln!("[hw-gateway] frames arrive without body `{}` (index {}): not tracked, or the 6D component is not streamed", cfg.qtm.body, session.body_index);

@@ -261,6 +261,10 @@ fn several_6d_components_are_read_by_type_not_by_order() {
     let six_d: Vec<f32> = [1.0f32, 2.0, 3.0].iter().chain(&ROT).copied().collect();
     let p = data(5, 1, &[component(6, &[euler]), component(5, &[six_d])]);
     let got = find_body(&p, 0).unwrap().unwrap();
-    assert_eq!(got.body.position_mm, [1.0, 2.0, 3.0], "the rotation-matrix component wins");
+    assert_eq!(
+        got.body.position_mm,
+        [1.0, 2.0, 3.0],
+        "the rotation-matrix component wins"
+    );
     assert!(got.body.rotation.is_some());
 }

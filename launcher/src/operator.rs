@@ -38,7 +38,11 @@ fn thruster_state(r: &shared_types::ThrusterControlResponse) -> String {
         } else {
             ""
         },
-        if st & (1 << 9) != 0 { ", EMERGENCY STOP" } else { "" },
+        if st & (1 << 9) != 0 {
+            ", EMERGENCY STOP"
+        } else {
+            ""
+        },
         if st & (1 << 10) != 0 {
             ", commands clamped"
         } else {
@@ -303,7 +307,8 @@ impl Operator {
             bail!("no vessel state within {ANSWER_TIMEOUT:?}: is the set running (same --ipc-prefix)?")
         };
         use shared_types::validity;
-        let age = shared_types::time::age_s(s.header.host_time_ns, shared_types::time::monotonic_ns());
+        let age =
+            shared_types::time::age_s(s.header.host_time_ns, shared_types::time::monotonic_ns());
         let usable = s.is_usable(validity::POSITION | validity::ATTITUDE);
         let state = if !usable {
             "INVALID"
@@ -355,7 +360,10 @@ impl Operator {
             let n = c.thruster_count as usize;
             let thrust: Vec<String> = (0..n)
                 .map(|i| {
-                    let name = names.get(i).cloned().unwrap_or_else(|| format!("T{}", i + 1));
+                    let name = names
+                        .get(i)
+                        .cloned()
+                        .unwrap_or_else(|| format!("T{}", i + 1));
                     format!(
                         "{name} {:.0} kN@{:.0}°",
                         c.thrust_n[i] / 1e3,

@@ -37,7 +37,10 @@ mod tests {
         prepare(&out, false).unwrap();
         std::fs::write(out.join("recordings/towards_000.0.mcap"), b"x").unwrap();
         let e = prepare(&out, false).unwrap_err().to_string();
-        assert!(e.contains("already holds recordings") && e.contains("--replace"), "{e}");
+        assert!(
+            e.contains("already holds recordings") && e.contains("--replace"),
+            "{e}"
+        );
         assert!(out.join("recordings/towards_000.0.mcap").exists());
         prepare(&out, true).unwrap();
         assert!(!out.join("recordings/towards_000.0.mcap").exists());

@@ -11,8 +11,8 @@ use anyhow::{bail, Context};
 use campaign::recording::Recorder;
 use campaign::scenario::Scenario;
 use shared_types::ipc::{
-    self, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, STATE_ESTIMATE, SETPOINT, THRUSTER_FEEDBACK, THRUST_COMMAND,
-    VESSEL_STATE,
+    self, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, SETPOINT, STATE_ESTIMATE, THRUSTER_FEEDBACK,
+    THRUST_COMMAND, VESSEL_STATE,
 };
 
 use crate::supervisor::default_set_file;
@@ -103,11 +103,14 @@ fn write_overridden_params(
             toml::Value::Float(f) => ParamInput::Number(*f),
             toml::Value::Integer(i) => ParamInput::Number(*i as f64),
             toml::Value::String(s) => ParamInput::Text(s),
-            other => bail!("scenario `{}`: controller.{name}: expected a number or a name, got {other}", scenario.name),
+            other => bail!(
+                "scenario `{}`: controller.{name}: expected a number or a name, got {other}",
+                scenario.name
+            ),
         };
-        table
-            .set(&mut p, name, input)
-            .map_err(|why| anyhow::anyhow!("scenario `{}`: controller.{name}: {why}", scenario.name))?;
+        table.set(&mut p, name, input).map_err(|why| {
+            anyhow::anyhow!("scenario `{}`: controller.{name}: {why}", scenario.name)
+        })?;
     }
     let values: Vec<_> = table
         .specs()

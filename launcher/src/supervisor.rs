@@ -258,7 +258,10 @@ pub fn run_set(
     }
 
     // Alarms as they latch and clear, one line each (the controller's loop does no I/O).
-    let watch_node = ipc::create_node(&format!("holdfast-launcher-{}", std::process::id()), &ipc_config)?;
+    let watch_node = ipc::create_node(
+        &format!("holdfast-launcher-{}", std::process::id()),
+        &ipc_config,
+    )?;
     let mut telemetry = ipc::CONTROLLER_TELEMETRY.subscriber(&watch_node)?;
     let mut alarms = 0u32;
     let mut outcome = None;

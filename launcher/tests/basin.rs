@@ -104,14 +104,21 @@ fn control(
 fn reset_and_enable(node: &iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>) {
     let ready = |r: &shared_types::ThrusterControlResponse| r.link_up != 0;
     assert!(
-        wait_until(Duration::from_secs(5), || ready(&control(node, thruster_op::STATUS))),
+        wait_until(Duration::from_secs(5), || ready(&control(
+            node,
+            thruster_op::STATUS
+        ))),
         "the PLC link never came up"
     );
     let r = control(node, thruster_op::STATUS);
     if r.plc_status & status::WATCHDOG_TRIPPED as u32 != 0 {
         control(node, thruster_op::RESET);
         assert!(
-            wait_until(Duration::from_secs(3), || control(node, thruster_op::STATUS).plc_status
+            wait_until(Duration::from_secs(3), || control(
+                node,
+                thruster_op::STATUS
+            )
+            .plc_status
                 & status::WATCHDOG_TRIPPED as u32
                 == 0),
             "the reset did not clear the watchdog"
@@ -587,11 +594,19 @@ fn after_a_watchdog_trip_reset_alone_never_restarts_the_thrusters() {
         .unwrap();
     let node = ipc::create_node("trip-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
     let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
-    assert!(wait_until(Duration::from_secs(5), || control(&node, thruster_op::STATUS).link_up != 0));
+    assert!(wait_until(Duration::from_secs(5), || control(
+        &node,
+        thruster_op::STATUS
+    )
+    .link_up
+        != 0));
     // The PLC starts tripped: enable is refused, with the reason.
     let r = control(&node, thruster_op::ENABLE);
     let why = shared_types::read_fixed_str(&r.detail).to_string();
-    assert!(r.status != 0 && why.contains("watchdog is tripped"), "{why}");
+    assert!(
+        r.status != 0 && why.contains("watchdog is tripped"),
+        "{why}"
+    );
     // The CLI waits for the PLC and prints the state after the action.
     let (ok, text) = thrusters_cli(&prefix, "reset");
     assert!(ok && !text.contains("WATCHDOG TRIPPED"), "{text}");
@@ -610,8 +625,11 @@ fn after_a_watchdog_trip_reset_alone_never_restarts_the_thrusters() {
     unsafe { libc::kill(gw.child.id() as i32, libc::SIGCONT) };
     // The gateway sees the trip and drops the enable request; a reset clears the trip but
     // the thrusters stay off until a fresh enable.
-    assert!(wait_until(Duration::from_secs(2), || control(&node, thruster_op::STATUS)
-        .enable_requested
+    assert!(wait_until(Duration::from_secs(2), || control(
+        &node,
+        thruster_op::STATUS
+    )
+    .enable_requested
         == 0));
     let (ok, text) = thrusters_cli(&prefix, "reset");
     assert!(ok, "{text}");
@@ -621,13 +639,23 @@ fn after_a_watchdog_trip_reset_alone_never_restarts_the_thrusters() {
             .publish(command([150.0, 150.0, 150.0, 150.0], [90.0, 0.0, 0.0, 0.0]))
             .unwrap();
         let (cmd, fb) = read_plc(emu.plc);
-        assert_eq!(cmd[1] & map::control::SYS_ENABLE, 0, "reset re-enabled: {cmd:?}");
+        assert_eq!(
+            cmd[1] & map::control::SYS_ENABLE,
+            0,
+            "reset re-enabled: {cmd:?}"
+        );
         assert!(fb[2] & status::SYS_ENABLED == 0, "{fb:?}");
-        assert!((0..4).all(|i| map::decode_rpm(cmd[2 + 2 * i]) == 0.0), "zero rpm while disabled: {cmd:?}");
+        assert!(
+            (0..4).all(|i| map::decode_rpm(cmd[2 + 2 * i]) == 0.0),
+            "zero rpm while disabled: {cmd:?}"
+        );
         std::thread::sleep(Duration::from_millis(50));
     }
     let (_, text) = thrusters_cli(&prefix, "status");
-    assert!(text.contains("enable was dropped: the PLC watchdog tripped"), "{text}");
+    assert!(
+        text.contains("enable was dropped: the PLC watchdog tripped"),
+        "{text}"
+    );
     let (ok, text) = thrusters_cli(&prefix, "enable");
     assert!(ok && text.contains("ENABLED"), "{text}");
     unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
@@ -653,10 +681,17 @@ fn an_orderly_stop_writes_zero_rpm_and_clears_every_enable_bit() {
     }));
     unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
     assert!(gw.wait_exit(Duration::from_secs(5)).unwrap().success());
-    assert!(gw.output().contains("orderly stop: zero rpm written"), "{}", gw.output());
+    assert!(
+        gw.output().contains("orderly stop: zero rpm written"),
+        "{}",
+        gw.output()
+    );
     let (cmd, _) = read_plc(emu.plc);
     assert_eq!(cmd[1], 0, "control word after the stop: {cmd:?}");
-    assert!((0..4).all(|i| map::decode_rpm(cmd[2 + 2 * i]) == 0.0), "{cmd:?}");
+    assert!(
+        (0..4).all(|i| map::decode_rpm(cmd[2 + 2 * i]) == 0.0),
+        "{cmd:?}"
+    );
 }
 
 #[test]
@@ -672,10 +707,17 @@ fn enable_is_refused_while_the_plc_link_is_lost() {
     gw.wait_for_line("QTM session with", Duration::from_secs(10))
         .unwrap();
     let (ok, text) = thrusters_cli(&prefix, "enable");
-    assert!(!ok && text.contains("refused: the PLC link is lost"), "{text}");
+    assert!(
+        !ok && text.contains("refused: the PLC link is lost"),
+        "{text}"
+    );
     let (_, text) = thrusters_cli(&prefix, "status");
     assert!(text.contains("PLC link LOST"), "{text}");
     unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
     assert!(gw.wait_exit(Duration::from_secs(5)).unwrap().success());
-    assert!(gw.output().contains("could not write zero rpm"), "{}", gw.output());
+    assert!(
+        gw.output().contains("could not write zero rpm"),
+        "{}",
+        gw.output()
+    );
 }

@@ -186,7 +186,11 @@ fn status_while(prefix: &str, mut feed: impl FnMut()) -> String {
     }
     let _ = pid;
     let out = waiter.join().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
@@ -203,18 +207,34 @@ fn status_tells_live_from_invalid_and_names_alarms_and_thrusters() {
         states.publish(state([0.0; 6], 0)).unwrap();
     });
     assert!(lost.contains("INVALID: no position"), "{lost}");
-    assert!(!lost.contains(" x ") && !lost.contains("offset"), "a lost position shows no numbers: {lost}");
+    assert!(
+        !lost.contains(" x ") && !lost.contains("offset"),
+        "a lost position shows no numbers: {lost}"
+    );
     let end = Instant::now() + Duration::from_millis(1500);
     while Instant::now() < end {
-        states.publish(state([3.0, 4.0, 0.0, 0.0, 0.0, 0.1], validity::ALL)).unwrap();
+        states
+            .publish(state([3.0, 4.0, 0.0, 0.0, 0.0, 0.1], validity::ALL))
+            .unwrap();
         std::thread::sleep(Duration::from_millis(10));
     }
     let live = status_while(&prefix, || {
-        states.publish(state([3.0, 4.0, 0.0, 0.0, 0.0, 0.1], validity::ALL)).unwrap();
+        states
+            .publish(state([3.0, 4.0, 0.0, 0.0, 0.0, 0.1], validity::ALL))
+            .unwrap();
     });
-    assert!(live.contains("state live") && live.contains("x     3.00 m"), "{live}");
-    assert!(live.contains("controller on: measured") && live.contains("heading error"), "{live}");
-    assert!(live.contains("T1 bow tunnel") && live.contains("T4 main propeller"), "{live}");
+    assert!(
+        live.contains("state live") && live.contains("x     3.00 m"),
+        "{live}"
+    );
+    assert!(
+        live.contains("controller on: measured") && live.contains("heading error"),
+        "{live}"
+    );
+    assert!(
+        live.contains("T1 bow tunnel") && live.contains("T4 main propeller"),
+        "{live}"
+    );
     assert!(live.contains("alarms: none"), "{live}");
     unsafe { libc::kill(ctrl.child.id() as i32, libc::SIGTERM) };
     assert!(ctrl.wait_exit(Duration::from_secs(5)).unwrap().success());

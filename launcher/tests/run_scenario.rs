@@ -66,7 +66,10 @@ fn scenario_runs_in_real_time_and_records_without_gaps() {
     // The scenario's overrides reached the controller (through the parameter file of the run),
     // and the telemetry says the Kalman filter ran.
     let params = std::fs::read_to_string(out.join("controller_params.toml")).unwrap();
-    assert!(params.contains("kp_x = 500000") && params.contains("estimator = \"kalman\""), "{params}");
+    assert!(
+        params.contains("kp_x = 500000") && params.contains("estimator = \"kalman\""),
+        "{params}"
+    );
     assert!(r.telemetry.iter().skip(5).all(|t| t.estimator == 2));
     // The same output folder again: refused, the earlier recordings kept.
     let again = run_command(&scenario, &out, &unique_prefix("run2"))

@@ -111,12 +111,20 @@ fn state_and_command_cross_between_processes() {
 /// A plant-sim process at 50 Hz whose command timeout is 300 ms.
 fn plant_with_command_timeout(prefix: &str) -> Watched {
     let mut cmd = Command::new(holdfast());
-    cmd.args(["proc", "plant-sim", "--name", "plant-sim", "--rate-hz", "50", "--vessel"])
-        .arg(repo("config/vessels/shuttle_tanker.toml"))
-        .arg("--plant-config")
-        .arg(repo("config/plant/shuttle_tanker.toml"))
-        .args(["--command-timeout-ms", "300"])
-        .env(ipc::PREFIX_ENV, prefix);
+    cmd.args([
+        "proc",
+        "plant-sim",
+        "--name",
+        "plant-sim",
+        "--rate-hz",
+        "50",
+        "--vessel",
+    ])
+    .arg(repo("config/vessels/shuttle_tanker.toml"))
+    .arg("--plant-config")
+    .arg(repo("config/plant/shuttle_tanker.toml"))
+    .args(["--command-timeout-ms", "300"])
+    .env(ipc::PREFIX_ENV, prefix);
     Watched::spawn(cmd)
 }
 
@@ -145,15 +153,25 @@ fn plant_sim_gives_zero_thrust_when_commands_stop_like_the_basin() {
         std::thread::sleep(Duration::from_millis(20));
     }
     let running = latest(&mut feedback).expect("feedback");
-    assert!(running.thrust_n[0] > 50e3 && running.commanded_thrust_n[0] == 200e3, "{running:?}");
+    assert!(
+        running.thrust_n[0] > 50e3 && running.commanded_thrust_n[0] == 200e3,
+        "{running:?}"
+    );
     // Commands stop: after the timeout the plant commands zero and the thrust decays.
     std::thread::sleep(Duration::from_millis(3000));
     let stopped = latest(&mut feedback).expect("feedback");
     assert_eq!(stopped.commanded_thrust_n[0], 0.0, "{stopped:?}");
-    assert!(stopped.thrust_n[0] < 0.5 * running.thrust_n[0], "{stopped:?}");
+    assert!(
+        stopped.thrust_n[0] < 0.5 * running.thrust_n[0],
+        "{stopped:?}"
+    );
     unsafe { libc::kill(plant.child.id() as i32, libc::SIGTERM) };
     assert!(plant.wait_exit(Duration::from_secs(3)).unwrap().success());
-    assert!(plant.output().contains("thrust commands stopped or froze"), "{}", plant.output());
+    assert!(
+        plant.output().contains("thrust commands stopped or froze"),
+        "{}",
+        plant.output()
+    );
 }
 
 #[test]
@@ -181,5 +199,9 @@ fn plant_sim_treats_a_frozen_controller_like_a_dead_one() {
     assert_eq!(f.commanded_thrust_n[0], 0.0, "{f:?}");
     unsafe { libc::kill(plant.child.id() as i32, libc::SIGTERM) };
     assert!(plant.wait_exit(Duration::from_secs(3)).unwrap().success());
-    assert!(plant.output().contains("stopped or froze"), "{}", plant.output());
+    assert!(
+        plant.output().contains("stopped or froze"),
+        "{}",
+        plant.output()
+    );
 }

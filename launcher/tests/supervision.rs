@@ -159,7 +159,10 @@ fn bad_references_and_mismatched_rates_are_refused_before_any_child_starts() {
             String::from_utf8_lossy(&out.stderr)
         );
         assert!(!out.status.success(), "{all}");
-        assert!(!all.contains("started controller") && !all.contains("started plant-sim"), "a child started: {all}");
+        assert!(
+            !all.contains("started controller") && !all.contains("started plant-sim"),
+            "a child started: {all}"
+        );
         all
     };
     // A parameter file that does not exist.
@@ -168,8 +171,14 @@ fn bad_references_and_mismatched_rates_are_refused_before_any_child_starts() {
         "controller_params = \"/no/such/params.toml\"\nplant_config =",
     );
     let e = run(&missing);
-    assert!(e.contains("controller_params: no such file: /no/such/params.toml"), "{e}");
+    assert!(
+        e.contains("controller_params: no such file: /no/such/params.toml"),
+        "{e}"
+    );
     // The controller at 20 Hz with a 0.1 s step: vessel time would run twice as fast.
     let e = run(&text.replace("args = [\"--step-s\", \"0.05\"]", ""));
-    assert!(e.contains("process[1].rate_hz") && e.contains("must be 10.0000 Hz"), "{e}");
+    assert!(
+        e.contains("process[1].rate_hz") && e.contains("must be 10.0000 Hz"),
+        "{e}"
+    );
 }

@@ -68,7 +68,10 @@ impl PlantCheck {
         );
         for r in &self.rows {
             let diff = if r.reference != 0.0 {
-                format!("{:+.1} %", 100.0 * (r.model - r.reference) / r.reference.abs())
+                format!(
+                    "{:+.1} %",
+                    100.0 * (r.model - r.reference) / r.reference.abs()
+                )
             } else {
                 "-".into()
             };
@@ -101,11 +104,7 @@ impl PlantCheck {
                 f(&l.wave_drift_kn)
             );
         }
-        s += &format!(
-            "\n{} checks, {} failed\n",
-            self.rows.len(),
-            self.failures()
-        );
+        s += &format!("\n{} checks, {} failed\n", self.rows.len(), self.failures());
         s
     }
 }
@@ -443,7 +442,10 @@ pub fn regular_wave_response(
     }
     let t0 = (start / dt).ceil() * dt;
     let heading = all[5].iter().sum::<f64>() / all[5].len().max(1) as f64;
-    (std::array::from_fn(|d| amplitude(&all[d], t0, dt, w)), heading)
+    (
+        std::array::from_fn(|d| amplitude(&all[d], t0, dt, w)),
+        heading,
+    )
 }
 
 fn raos(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) -> Result<(), String> {
@@ -493,7 +495,11 @@ fn raos(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) -> Re
             ));
         }
         let want = rao(inp.vessel, inp.db, model, w, beta, springs).ok_or("singular RAO system")?;
-        for (dof, name, unit) in [(2usize, "heave", "m/m"), (3, "roll", "rad/m"), (4, "pitch", "rad/m")] {
+        for (dof, name, unit) in [
+            (2usize, "heave", "m/m"),
+            (3, "roll", "rad/m"),
+            (4, "pitch", "rad/m"),
+        ] {
             out.rows.push(row(
                 "RAO 135°",
                 format!("{name} at {w} rad/s, regular-wave run"),
@@ -549,7 +555,8 @@ fn drift(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
         waves: Some(c.clone()),
         ..Default::default()
     };
-    let mut p = Plant::new(inp.vessel, inp.config, inp.db, &env, DT_S).map_err(|e| e.to_string())?;
+    let mut p =
+        Plant::new(inp.vessel, inp.config, inp.db, &env, DT_S).map_err(|e| e.to_string())?;
     let springs = mooring(inp.vessel, inp.db);
     let n = (3600.0 / DT_S) as usize;
     let mut mean_sway = 0.0;
@@ -643,7 +650,9 @@ fn loads(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
         let (s, c) = d.to_radians().sin_cos();
         // At heading 0, {b} = {n}: the hull moves through air and water at −(velocity).
         let wl = p.wind_model().load(-wind * c, -wind * s);
-        let cl = p.current_model().load(inp.db.rho, -current * c, -current * s, 0.0);
+        let cl = p
+            .current_model()
+            .load(inp.db.rho, -current * c, -current * s, 0.0);
         let mut wc = waves.clone();
         wc.direction_deg = d;
         let drift = WaveField::new(&wc, inp.db).spectral_mean_drift(inp.db, 0.0);

@@ -12,9 +12,9 @@ use shared_types::{
 use crate::config::PlantConfig;
 use crate::cummins::CumminsModel;
 use crate::environment::current::CurrentModel;
+use crate::environment::gust::Gust;
 use crate::environment::waves::WaveField;
 use crate::environment::wind::WindModel;
-use crate::environment::gust::Gust;
 use crate::environment::{
     CurrentConditions, EnvironmentConfig, FaultKind, GustKind, WindConditions,
 };
@@ -122,7 +122,11 @@ impl Plant {
         let mut pending_faults = Vec::new();
         for (i, f) in env.thruster_faults.iter().enumerate() {
             if f.thruster > vessel.thrusters.len() {
-                return Err(PlantError::NoSuchThruster(i, f.thruster, vessel.thrusters.len()));
+                return Err(PlantError::NoSuchThruster(
+                    i,
+                    f.thruster,
+                    vessel.thrusters.len(),
+                ));
             }
             let fault = match f.kind {
                 FaultKind::Lost => Fault::Lost,
@@ -152,7 +156,9 @@ impl Plant {
             wind: env.wind.clone(),
             current_model: CurrentModel {
                 munk_added_mass_kg: {
-                    let a0 = db.added_mass_zero.unwrap_or_else(|| db.added_mass_at(db.omegas[0]));
+                    let a0 = db
+                        .added_mass_zero
+                        .unwrap_or_else(|| db.added_mass_at(db.omegas[0]));
                     a0[(1, 1)] - a0[(0, 0)]
                 },
                 ..config.current.clone()

@@ -108,8 +108,9 @@ impl ThrusterBank {
                     continue;
                 }
                 Some(Fault::Stuck) => continue,
-                Some(Fault::Degraded(f)) => self.commanded_thrust_n[i]
-                    .clamp(-f * t.max_astern_thrust_n, f * t.max_thrust_n),
+                Some(Fault::Degraded(f)) => {
+                    self.commanded_thrust_n[i].clamp(-f * t.max_astern_thrust_n, f * t.max_thrust_n)
+                }
                 None => self.commanded_thrust_n[i],
             };
             let lag = (target - self.thrust_n[i]) * (1.0 - (-dt_s / t.time_constant_s).exp());
@@ -295,10 +296,21 @@ mod fault_tests {
         }
         let fb = b.feedback(30.0);
         assert_eq!(fb.thrust_n[0], 0.0, "lost");
-        assert_eq!((fb.thrust_n[1], fb.azimuth_rad[1]), (before.thrust_n[1], before.azimuth_rad[1]), "stuck");
-        assert!((fb.thrust_n[2] - 0.25 * 275e3).abs() < 1.0, "degraded: {}", fb.thrust_n[2]);
+        assert_eq!(
+            (fb.thrust_n[1], fb.azimuth_rad[1]),
+            (before.thrust_n[1], before.azimuth_rad[1]),
+            "stuck"
+        );
+        assert!(
+            (fb.thrust_n[2] - 0.25 * 275e3).abs() < 1.0,
+            "degraded: {}",
+            fb.thrust_n[2]
+        );
         assert!(fb.thrust_n[3] > 390e3, "healthy");
-        assert_eq!(fb.commanded_thrust_n[2], 275e3, "the command is reported as received");
+        assert_eq!(
+            fb.commanded_thrust_n[2], 275e3,
+            "the command is reported as received"
+        );
         assert!(fb.flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
         assert!(b.feedback(0.0).flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
         assert!(bank().feedback(0.0).flags & shared_types::feedback_flags::THRUSTER_FAULT == 0);

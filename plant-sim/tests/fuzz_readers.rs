@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use plant_sim::hydro::wamit::{read_excitation, read_mean_drift, read_radiation, read_restoring, Scales};
+use plant_sim::hydro::wamit::{
+    read_excitation, read_mean_drift, read_radiation, read_restoring, Scales,
+};
 use proptest::prelude::*;
 
 const S: Scales = Scales {

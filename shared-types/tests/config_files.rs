@@ -271,10 +271,20 @@ fn physically_impossible_vessels_are_refused_naming_the_key() {
     let good = std::fs::read_to_string(repo("config/vessels/shuttle_tanker.toml")).unwrap();
     // Displacement in tonnes instead of kg.
     let e = vessel_err(&good.replace("displacement_kg = 21.402e6", "displacement_kg = 21402"));
-    assert_names(&e, "bad_vessel.toml", "main_dimensions.displacement_kg", "block coefficient");
+    assert_names(
+        &e,
+        "bad_vessel.toml",
+        "main_dimensions.displacement_kg",
+        "block coefficient",
+    );
     // Mass that does not float at this displacement.
     let e = vessel_err(&good.replace("mass_kg = 21.402e6", "mass_kg = 40e6"));
-    assert_names(&e, "bad_vessel.toml", "mass.mass_kg", "weighs what it displaces");
+    assert_names(
+        &e,
+        "bad_vessel.toml",
+        "mass.mass_kg",
+        "weighs what it displaces",
+    );
     // Model-scale length given for a full-scale vessel file.
     let e = vessel_err(&good.replace("lpp_m = 134.6", "lpp_m = 2.692"));
     assert_eq!(e.key, "main_dimensions.lpp_m", "{e}");
@@ -284,6 +294,9 @@ fn physically_impossible_vessels_are_refused_naming_the_key() {
     let e = vessel_err(&good.replace("max_thrust_n = 480e3", "max_thrust_n = 5e7"));
     assert_eq!(e.key, "thruster[3].max_thrust_n", "{e}");
     // A gyration radius in the wrong unit.
-    let e = vessel_err(&good.replace("radii_of_gyration_m = [7.98, 33.65, 33.65]", "radii_of_gyration_m = [7.98, 3365.0, 33.65]"));
+    let e = vessel_err(&good.replace(
+        "radii_of_gyration_m = [7.98, 33.65, 33.65]",
+        "radii_of_gyration_m = [7.98, 3365.0, 33.65]",
+    ));
     assert_eq!(e.key, "mass.radii_of_gyration_m[1]", "{e}");
 }

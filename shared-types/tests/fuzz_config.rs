@@ -27,7 +27,9 @@ fn value() -> impl Strategy<Value = String> {
 /// `text` with the value of its `line`-th `key = value` line replaced, or the line dropped.
 fn mutate(text: &str, line: usize, drop: bool, v: &str) -> String {
     let lines: Vec<&str> = text.lines().collect();
-    let assigns: Vec<usize> = (0..lines.len()).filter(|&i| lines[i].contains(" = ")).collect();
+    let assigns: Vec<usize> = (0..lines.len())
+        .filter(|&i| lines[i].contains(" = "))
+        .collect();
     let target = assigns[line % assigns.len()];
     lines
         .iter()

@@ -60,7 +60,8 @@ impl KalmanObserver {
             self.p[(XI1 + k, XI1 + k)] = (INITIAL_SD[0] * yaw).powi(2);
             self.p[(XI2 + k, XI2 + k)] = (INITIAL_SD[0] * yaw).powi(2);
             self.p[(ETA + k, ETA + k)] = (INITIAL_SD[1] * yaw).powi(2);
-            self.p[(BIAS + k, BIAS + k)] = (INITIAL_SD[2] * if k == 2 { 100.0 } else { 1.0 }).powi(2);
+            self.p[(BIAS + k, BIAS + k)] =
+                (INITIAL_SD[2] * if k == 2 { 100.0 } else { 1.0 }).powi(2);
             self.p[(NU + k, NU + k)] = (INITIAL_SD[3] * yaw).powi(2);
         }
     }

@@ -351,15 +351,10 @@ impl StateEstimator {
         let d = self.model.damping(&settings.damping_time_constants_s);
         let previous = self.last;
         self.last = match kind {
-            EstimatorKind::Passive => self.passive.update(
-                h_s,
-                y,
-                tau,
-                &self.model,
-                &d,
-                self.omega0,
-                settings,
-            ),
+            EstimatorKind::Passive => {
+                self.passive
+                    .update(h_s, y, tau, &self.model, &d, self.omega0, settings)
+            }
             EstimatorKind::Kalman => {
                 self.kalman
                     .update(h_s, y, tau, &self.model, &d, self.omega0, settings)

@@ -36,7 +36,8 @@ impl TrueVessel {
         for _ in 0..n {
             let b = to_body(self.eta[2], bias_ned);
             for k in 0..3 {
-                self.nu[k] += dt * (-self.damping[k] * self.nu[k] + b[k] + tau[k]) / self.inertia[k];
+                self.nu[k] +=
+                    dt * (-self.damping[k] * self.nu[k] + b[k] + tau[k]) / self.inertia[k];
             }
             let d = to_ned(self.eta[2], self.nu);
             for k in 0..3 {
@@ -61,7 +62,11 @@ fn wave_frequency_motion_is_notched() {
         let (mut lo, mut hi) = ([f64::MAX; 3], [f64::MIN; 3]);
         for i in 0..6000 {
             let t = i as f64 * H;
-            let y = [amp[0] * (w0 * t).sin(), amp[1] * (w0 * t + 1.0).sin(), 0.3 + amp[2] * (w0 * t + 2.0).sin()];
+            let y = [
+                amp[0] * (w0 * t).sin(),
+                amp[1] * (w0 * t + 1.0).sin(),
+                0.3 + amp[2] * (w0 * t + 2.0).sin(),
+            ];
             let e = est.update(kind, H, Some(&y), [0.0; 3], &s);
             if t > 300.0 {
                 for k in 0..3 {
@@ -72,7 +77,11 @@ fn wave_frequency_motion_is_notched() {
         }
         for k in 0..3 {
             swing[k] = (hi[k] - lo[k]) / (2.0 * amp[k]);
-            assert!(swing[k] < 0.2, "{kind:?} DOF {k}: LF estimate swings {:.1} % of the WF input", 100.0 * swing[k]);
+            assert!(
+                swing[k] < 0.2,
+                "{kind:?} DOF {k}: LF estimate swings {:.1} % of the WF input",
+                100.0 * swing[k]
+            );
         }
         println!("{kind:?}: LF estimate swing / WF input = {swing:?}");
     }
@@ -97,9 +106,19 @@ fn a_constant_bias_is_found() {
         }
         for k in 0..3 {
             let err = (e.bias[k] - bias[k]).abs() / bias[k].abs();
-            assert!(err < 0.05, "{kind:?} DOF {k}: bias {:.0} vs {:.0}", e.bias[k], bias[k]);
+            assert!(
+                err < 0.05,
+                "{kind:?} DOF {k}: bias {:.0} vs {:.0}",
+                e.bias[k],
+                bias[k]
+            );
         }
-        assert!(e.eta.iter().zip(&v.eta).all(|(a, b)| (a - b).abs() < 0.05), "{kind:?}: {:?} vs {:?}", e.eta, v.eta);
+        assert!(
+            e.eta.iter().zip(&v.eta).all(|(a, b)| (a - b).abs() < 0.05),
+            "{kind:?}: {:?} vs {:?}",
+            e.eta,
+            v.eta
+        );
     }
 }
 
@@ -110,7 +129,13 @@ fn predicts_through_a_ten_second_dropout() {
     for kind in kinds() {
         let mut v = TrueVessel::new(&model(), &s);
         let mut est = StateEstimator::new(model(), &s);
-        let tau_at = |t: f64| [80e3 * (0.02 * t).sin(), 50e3 * (0.015 * t).cos(), 3e6 * (0.01 * t).sin()];
+        let tau_at = |t: f64| {
+            [
+                80e3 * (0.02 * t).sin(),
+                50e3 * (0.015 * t).cos(),
+                3e6 * (0.01 * t).sin(),
+            ]
+        };
         let mut t = 0.0;
         while t < 1500.0 {
             let tau = tau_at(t);
@@ -126,11 +151,15 @@ fn predicts_through_a_ten_second_dropout() {
             for k in 0..2 {
                 worst[k] = worst[k].max((e.eta[k] - v.eta[k]).abs());
             }
-            worst[2] = worst[2].max(shared_types::frames::angle_difference(e.eta[2], v.eta[2]).abs());
+            worst[2] =
+                worst[2].max(shared_types::frames::angle_difference(e.eta[2], v.eta[2]).abs());
             t += H;
         }
         println!("{kind:?}: dead-reckoning error after 10 s: {worst:?}");
-        assert!(worst[0] < 0.1 && worst[1] < 0.1 && worst[2] < 0.1f64.to_radians(), "{kind:?}: {worst:?}");
+        assert!(
+            worst[0] < 0.1 && worst[1] < 0.1 && worst[2] < 0.1f64.to_radians(),
+            "{kind:?}: {worst:?}"
+        );
     }
 }
 
@@ -145,7 +174,12 @@ fn switching_estimators_keeps_the_estimate() {
     }
     let next = est.update(EstimatorKind::Kalman, H, Some(&y), [0.0; 3], &s);
     for k in 0..3 {
-        assert!((next.eta[k] - last.eta[k]).abs() < 0.01, "{:?} vs {:?}", next.eta, last.eta);
+        assert!(
+            (next.eta[k] - last.eta[k]).abs() < 0.01,
+            "{:?} vs {:?}",
+            next.eta,
+            last.eta
+        );
     }
 }
 
@@ -163,8 +197,19 @@ fn adaptive_wave_frequency_finds_the_wave_period() {
         for (j, f) in [0.9, 0.95, 1.0, 1.05, 1.12].iter().enumerate() {
             x += 0.2 * (wp * f * t + j as f64 * 1.7).sin();
         }
-        e = est.update(EstimatorKind::Passive, H, Some(&[0.0, x, 0.0]), [0.0; 3], &s);
+        e = est.update(
+            EstimatorKind::Passive,
+            H,
+            Some(&[0.0, x, 0.0]),
+            [0.0; 3],
+            &s,
+        );
     }
     let ratio = e.wave_omega_rad_s / wp;
-    assert!((ratio - 1.0).abs() < 0.25, "ω₀ estimate {:.3} vs ωp {:.3}", e.wave_omega_rad_s, wp);
+    assert!(
+        (ratio - 1.0).abs() < 0.25,
+        "ω₀ estimate {:.3} vs ωp {:.3}",
+        e.wave_omega_rad_s,
+        wp
+    );
 }

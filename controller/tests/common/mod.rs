@@ -6,7 +6,9 @@ use controller::observer::ObserverModel;
 use shared_types::config::VesselConfig;
 
 fn config(file: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../config").join(file)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../config")
+        .join(file)
 }
 
 /// M_RB + A(0) of the bundled BEM database.

@@ -45,9 +45,14 @@ pub enum DropReason {
 
 impl DropReason {
     pub fn from_raw(raw: u32) -> Option<Self> {
-        [Self::WatchdogTripped, Self::EmergencyStop, Self::LinkLost, Self::Stopping]
-            .into_iter()
-            .find(|r| *r as u32 == raw)
+        [
+            Self::WatchdogTripped,
+            Self::EmergencyStop,
+            Self::LinkLost,
+            Self::Stopping,
+        ]
+        .into_iter()
+        .find(|r| *r as u32 == raw)
     }
 
     pub fn text(&self) -> &'static str {

@@ -111,7 +111,10 @@ mod tests {
         let want = npd_variance(u0, 10.0, F_MIN_HZ, F_MAX_HZ);
         // Components with periods near the record length make any one record's variance
         // uncertain by several per cent; 15 % catches a wrong amplitude (× √2 is 100 %).
-        assert!((var / want - 1.0).abs() < 0.15, "variance {var:.3} vs ∫S df {want:.3}");
+        assert!(
+            (var / want - 1.0).abs() < 0.15,
+            "variance {var:.3} vs ∫S df {want:.3}"
+        );
         // NPD at 15 m/s: the turbulence intensity σ/U is of order 0.1.
         let ti = want.sqrt() / u0;
         assert!((0.05..0.2).contains(&ti), "turbulence intensity {ti:.3}");

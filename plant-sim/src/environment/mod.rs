@@ -104,7 +104,11 @@ pub struct EnvironmentConfig {
     pub waves: Option<WaveConditions>,
     pub wind: Option<WindConditions>,
     pub current: Option<CurrentConditions>,
-    #[serde(default, rename = "thruster_fault", skip_serializing_if = "Vec::is_empty")]
+    #[serde(
+        default,
+        rename = "thruster_fault",
+        skip_serializing_if = "Vec::is_empty"
+    )]
     pub thruster_faults: Vec<ThrusterFault>,
 }
 
@@ -166,10 +170,16 @@ impl EnvironmentConfig {
         for (i, f) in self.thruster_faults.iter().enumerate() {
             let key = |k: &str| format!("thruster_fault[{i}].{k}");
             if !(f.at_s.is_finite() && f.at_s >= 0.0) {
-                return Err(bad(&key("at_s"), format!("must be a time ≥ 0 s, got {}", f.at_s)));
+                return Err(bad(
+                    &key("at_s"),
+                    format!("must be a time ≥ 0 s, got {}", f.at_s),
+                ));
             }
             if f.thruster == 0 {
-                return Err(bad(&key("thruster"), "thrusters are numbered from 1".into()));
+                return Err(bad(
+                    &key("thruster"),
+                    "thrusters are numbered from 1".into(),
+                ));
             }
             match (f.kind, f.fraction) {
                 (FaultKind::Degraded, Some(x)) if (0.0..=1.0).contains(&x) => {}

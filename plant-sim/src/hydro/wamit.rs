@@ -468,7 +468,10 @@ mod tests {
                     1 => read_mean_drift(&p, S).map(|_| ()).unwrap_err(),
                     _ => read_radiation(&p, S).map(|_| ()).unwrap_err(),
                 };
-                assert!(e.reason.contains("incomplete") && e.reason.contains("lacks mode"), ".{ext} cut at {cut}: {e}");
+                assert!(
+                    e.reason.contains("incomplete") && e.reason.contains("lacks mode"),
+                    ".{ext} cut at {cut}: {e}"
+                );
             }
             // Intact, it reads.
             let p = tmp(&format!("whole.{ext}"), &text);

@@ -156,7 +156,10 @@ impl ProcessSetConfig {
             return Err(c.err("plant_config", "a set with a plant-sim process needs plant_config (e.g. \"../plant/shuttle_tanker.toml\")"));
         }
         if raw.plant_config.is_none()
-            && raw.processes.iter().any(|p| p.program == Program::Controller)
+            && raw
+                .processes
+                .iter()
+                .any(|p| p.program == Program::Controller)
         {
             return Err(c.err("plant_config", "a set with a controller needs plant_config: its state estimator reads the vessel's low-frequency inertia from the BEM database named there (e.g. \"../plant/shuttle_tanker.toml\")"));
         }

@@ -151,18 +151,35 @@ impl VesselConfig {
         if !(0.9..=1.1).contains(&ratio) {
             return Err(c.err(
                 "mass.mass_kg",
-                format!("is {ratio:.2} × the displacement: a floating ship weighs what it displaces"),
+                format!(
+                    "is {ratio:.2} × the displacement: a floating ship weighs what it displaces"
+                ),
             ));
         }
         for (i, v) in raw.mass.cog_m.iter().enumerate() {
             c.finite(format!("mass.cog_m[{i}]"), *v)?;
         }
-        c.in_range("mass.cog_m[0]", raw.mass.cog_m[0], -0.5 * d.lpp_m, 0.5 * d.lpp_m)?;
-        c.in_range("mass.cog_m[1]", raw.mass.cog_m[1], -0.5 * d.beam_m, 0.5 * d.beam_m)?;
+        c.in_range(
+            "mass.cog_m[0]",
+            raw.mass.cog_m[0],
+            -0.5 * d.lpp_m,
+            0.5 * d.lpp_m,
+        )?;
+        c.in_range(
+            "mass.cog_m[1]",
+            raw.mass.cog_m[1],
+            -0.5 * d.beam_m,
+            0.5 * d.beam_m,
+        )?;
         for (i, v) in raw.mass.radii_of_gyration_m.iter().enumerate() {
             c.positive(format!("mass.radii_of_gyration_m[{i}]"), *v)?;
         }
-        c.in_range("mass.radii_of_gyration_m[0]", raw.mass.radii_of_gyration_m[0], 0.1 * d.beam_m, d.beam_m)?;
+        c.in_range(
+            "mass.radii_of_gyration_m[0]",
+            raw.mass.radii_of_gyration_m[0],
+            0.1 * d.beam_m,
+            d.beam_m,
+        )?;
         for i in 1..3 {
             c.in_range(
                 format!("mass.radii_of_gyration_m[{i}]"),
@@ -198,8 +215,18 @@ impl VesselConfig {
             c.finite(key("position_m[0]"), t.position_m[0])?;
             c.finite(key("position_m[1]"), t.position_m[1])?;
             // On the hull: within the length and beam (plus a little for a stern propeller).
-            c.in_range(key("position_m[0]"), t.position_m[0], -0.6 * d.lpp_m, 0.6 * d.lpp_m)?;
-            c.in_range(key("position_m[1]"), t.position_m[1], -0.5 * d.beam_m, 0.5 * d.beam_m)?;
+            c.in_range(
+                key("position_m[0]"),
+                t.position_m[0],
+                -0.6 * d.lpp_m,
+                0.6 * d.lpp_m,
+            )?;
+            c.in_range(
+                key("position_m[1]"),
+                t.position_m[1],
+                -0.5 * d.beam_m,
+                0.5 * d.beam_m,
+            )?;
             c.positive(key("max_thrust_n"), t.max_thrust_n)?;
             // The largest DP thrusters give a few MN; more is a unit mix-up.
             c.in_range(key("max_thrust_n"), t.max_thrust_n, 1.0, 1e7)?;
