@@ -8,3 +8,4 @@ pub mod plc;
 pub mod pose;
 pub mod process;
 pub mod qtm;
+pub mod test_peers;

@@ -360,12 +360,13 @@ fn killed_gateway_trips_the_plc_watchdog_and_restart_stays_disabled() {
 
 #[test]
 fn pymodbus_plc_receives_commands_and_feedback_is_read_back() {
-    let mut server = Command::new("python3")
+    hw_gateway::test_peers::require("pymodbus", "pymodbus");
+    let mut server = Command::new(hw_gateway::test_peers::python())
         .arg(repo("hw-gateway/tests/peers/pymodbus_plc.py"))
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
-        .expect("python3");
+        .expect("the test peers' python runs");
     let mut line = String::new();
     std::io::BufRead::read_line(
         &mut std::io::BufReader::new(server.stdout.take().unwrap()),
