@@ -91,7 +91,8 @@ impl Models {
     }
 }
 
-fn param_input(value: &toml::Value) -> Result<ParamInput<'_>, String> {
+/// A parameter value as a TOML file writes it (number or name).
+pub fn param_input(value: &toml::Value) -> Result<ParamInput<'_>, String> {
     match value {
         toml::Value::Float(f) => Ok(ParamInput::Number(*f)),
         toml::Value::Integer(i) => Ok(ParamInput::Number(*i as f64)),

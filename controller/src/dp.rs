@@ -145,8 +145,6 @@ pub struct DpController {
     /// towards in {n} rad, host time), for the wind feed-forward.
     wind_model: Option<plant_sim::environment::wind::WindModel>,
     wind: Option<(f64, f64, u64)>,
-    /// Host time of the cycle in progress.
-    now_ns: u64,
 }
 
 /// Flags a state must have to be used.
@@ -203,7 +201,6 @@ impl DpController {
             state_changes: Default::default(),
             wind_model: None,
             wind: None,
-            now_ns: 0,
         })
     }
 
@@ -388,7 +385,6 @@ impl DpController {
     /// monotonic time, for its age.
     pub fn step(&mut self, state: Option<&VesselState>, now_ns: u64) -> CycleOutput {
         self.cycle += 1;
-        self.now_ns = now_ns;
         let h = self.h_s;
         let stale_after = self.params.stale.stale_after_s;
         let frozen = state.is_some_and(|s| {
@@ -439,7 +435,7 @@ impl DpController {
                     self.reference.reset(eta);
                     self.restart_reference = false;
                 }
-                outcome = self.regulate(eta);
+                outcome = self.regulate(eta, now_ns);
             }
             None => {
                 let dr_cycles = (self.params.stale.dead_reckoning_s / h).round() as u64;
@@ -479,7 +475,7 @@ impl DpController {
                 match self.input {
                     Input::DeadReckoning { .. } => {
                         flags |= command_flags::DEAD_RECKONING;
-                        outcome = self.regulate(self.estimate.eta);
+                        outcome = self.regulate(self.estimate.eta, now_ns);
                     }
                     Input::Holding { .. } => flags |= command_flags::HOLDING,
                     Input::Ramping { cycles, from } => {
@@ -519,7 +515,11 @@ impl DpController {
 
     /// Reference, motion control and allocation for one cycle at the pose `measured`
     /// (the measurement, or the prediction while dead reckoning).
-    fn regulate(&mut self, measured: [f64; 3]) -> Option<([f64; 3], AllocationOutcome)> {
+    fn regulate(
+        &mut self,
+        measured: [f64; 3],
+        now_ns: u64,
+    ) -> Option<([f64; 3], AllocationOutcome)> {
         // A non-finite demand is counted by the allocator, which then holds.
         let h = self.h_s;
         match self.mode {
@@ -559,7 +559,7 @@ impl DpController {
                     tau[2] -= ff * e.bias[2];
                     tau
                 };
-                let wind = self.wind_feedforward(self.now_ns);
+                let wind = self.wind_feedforward(now_ns);
                 for k in 0..3 {
                     tau[k] += wind[k];
                 }

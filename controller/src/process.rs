@@ -123,15 +123,15 @@ pub fn build_controller(args: &ControllerArgs) -> anyhow::Result<DpController> {
     let vessel = VesselConfig::load(&args.vessel)?;
     let geometry = ThrusterGeometry::from_vessel(&vessel)
         .with_context(|| format!("{}", args.vessel.display()))?;
-    let model = observer_model(&vessel, &args.plant_config)?;
-    let wind = plant_sim::config::PlantConfig::load(&args.plant_config)?.wind;
+    let plant = plant_sim::config::PlantConfig::load(&args.plant_config)?;
+    let model = model_from_plant(&vessel, &plant, &args.plant_config)?;
     let mut params = ControllerParams::defaults(&geometry);
     let table = crate::params::ParamTable::new(&geometry, model.inertia);
     if let Some(file) = &args.params {
         table.load_file(&mut params, file)?;
     }
     let mut dp = DpController::new(geometry, params, args.step_s, !args.standby, model)?;
-    dp.set_wind_model(wind);
+    dp.set_wind_model(plant.wind);
     Ok(dp)
 }
 
@@ -141,8 +141,17 @@ pub fn observer_model(
     plant: &std::path::Path,
 ) -> anyhow::Result<ObserverModel> {
     let config = plant_sim::config::PlantConfig::load(plant)?;
+    model_from_plant(vessel, &config, plant)
+}
+
+/// The estimator's model from a loaded plant file (`file` for messages).
+fn model_from_plant(
+    vessel: &VesselConfig,
+    config: &plant_sim::config::PlantConfig,
+    file: &std::path::Path,
+) -> anyhow::Result<ObserverModel> {
     let db = plant_sim::hydro::HydroDatabase::load(&config.hydrodynamics, config.base())
-        .with_context(|| format!("{}: hydrodynamic database", plant.display()))?;
+        .with_context(|| format!("{}: hydrodynamic database", file.display()))?;
     ObserverModel::from_database(vessel, &db).map_err(anyhow::Error::msg)
 }
 

@@ -89,7 +89,7 @@ fn write_overridden_params(
     scenario: &Scenario,
     file: &Path,
 ) -> anyhow::Result<()> {
-    use controller::params::{ControllerParams, ParamInput, ParamTable};
+    use controller::params::{ControllerParams, ParamTable};
     let v = shared_types::config::VesselConfig::load(vessel)?;
     let g = controller::allocation::ThrusterGeometry::from_vessel(&v)?;
     let model = controller::process::observer_model(&v, plant)?;
@@ -99,15 +99,8 @@ fn write_overridden_params(
         table.load_file(&mut p, b)?;
     }
     for (name, value) in &scenario.controller {
-        let input = match value {
-            toml::Value::Float(f) => ParamInput::Number(*f),
-            toml::Value::Integer(i) => ParamInput::Number(*i as f64),
-            toml::Value::String(s) => ParamInput::Text(s),
-            other => bail!(
-                "scenario `{}`: controller.{name}: expected a number or a name, got {other}",
-                scenario.name
-            ),
-        };
+        let input = campaign::runner::param_input(value)
+            .map_err(|e| anyhow::anyhow!("scenario `{}`: controller.{name}: {e}", scenario.name))?;
         table.set(&mut p, name, input).map_err(|why| {
             anyhow::anyhow!("scenario `{}`: controller.{name}: {why}", scenario.name)
         })?;
