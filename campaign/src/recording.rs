@@ -76,7 +76,8 @@ impl Recorder {
         let partial = partial_path(path);
         let file = std::fs::File::create(&partial)
             .with_context(|| format!("creating {}", partial.display()))?;
-        let writer = mcap::Writer::new(BufWriter::new(file))?;
+        let writer = mcap::Writer::new(BufWriter::new(file))
+            .with_context(|| format!("writing {}", partial.display()))?;
         Ok(Self {
             writer,
             channels: BTreeMap::new(),
@@ -88,6 +89,11 @@ impl Recorder {
 
     /// Records `m` (its header must already carry sequence and times).
     pub fn record<T: Recordable>(&mut self, m: &T) -> anyhow::Result<()> {
+        self.write(m)
+            .with_context(|| format!("writing {}", self.partial.display()))
+    }
+
+    fn write<T: Recordable>(&mut self, m: &T) -> anyhow::Result<()> {
         let channel = match self.channels.get(T::TOPIC) {
             Some(c) => *c,
             None => {
@@ -117,6 +123,14 @@ impl Recorder {
         };
         self.writer.write_to_known_channel(&header, bytes_of(m))?;
         Ok(())
+    }
+
+    /// Writes everything recorded so far to the file, so that a full disk is found now and
+    /// not at the end of a chunk minutes later.
+    pub fn flush(&mut self) -> anyhow::Result<()> {
+        self.writer
+            .flush()
+            .with_context(|| format!("writing {}", self.partial.display()))
     }
 
     /// Completes the file and gives it its final name.
@@ -251,7 +265,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<EnvironmentTruth>(), 24 + 7 * 8 + 4 * 48);
         assert_eq!(
             std::mem::size_of::<ControllerTelemetry>(),
-            24 + 8 + 5 * 24 + 8 + 3 * 8 + 16 + 8 + 24 + 8 + 8 + 8 + 8
+            24 + 8 + 5 * 24 + 8 + 3 * 8 + 16 + 8 + 24 + 8 + 8 + 8 + 8 + 64
         );
         assert_eq!(
             std::mem::size_of::<StateEstimate>(),
@@ -305,6 +319,30 @@ mod tests {
         rec.record(&VesselState::default()).unwrap();
         rec.finish().unwrap();
         assert!(path.exists() && !partial_path(&path).exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_full_disk_is_an_error_naming_the_file_by_the_next_flush() {
+        let dir = std::env::temp_dir().join(format!("hf_full_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("r.mcap");
+        // /dev/full answers every write with ENOSPC, like a full disk.
+        let _ = std::fs::remove_file(partial_path(&path));
+        std::os::unix::fs::symlink("/dev/full", partial_path(&path)).unwrap();
+        let e = match Recorder::create(&path) {
+            Err(e) => e,
+            Ok(mut rec) => rec
+                .record(&VesselState::default())
+                .and_then(|_| rec.flush())
+                .expect_err("the disk is full"),
+        };
+        let text = format!("{e:#}");
+        assert!(
+            text.contains("r.mcap.partial") && text.contains("No space left"),
+            "{text}"
+        );
+        assert!(!path.exists());
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -123,11 +123,15 @@ pub struct DpController {
     hold_position_on_start: bool,
     input: Input,
     alarms: u32,
+    /// Vessel time at which each alarm bit latched (NaN while it is not latched).
+    alarm_latched_at_s: [f64; shared_types::ALARM_SLOTS],
     last_outcome: Option<AllocationOutcome>,
     command: Actuation,
     cycle: u64,
     rejected_setpoints: u64,
     last_refusal: u32,
+    /// Vessel time of the newest state seen (0 before the first).
+    vessel_time_s: f64,
     /// Start the reference filter from the measured pose at the next fresh state.
     restart_reference: bool,
     estimator: StateEstimator,
@@ -186,11 +190,13 @@ impl DpController {
             hold_position_on_start,
             input: Input::NeverHad,
             alarms: 0,
+            alarm_latched_at_s: [f64::NAN; shared_types::ALARM_SLOTS],
             last_outcome: None,
             command,
             cycle: 0,
             rejected_setpoints: 0,
             last_refusal: 0,
+            vessel_time_s: 0.0,
             restart_reference: true,
             estimator,
             estimate: Estimate::default(),
@@ -342,6 +348,17 @@ impl DpController {
 
     pub fn reset_alarms(&mut self) {
         self.alarms = 0;
+        self.alarm_latched_at_s = [f64::NAN; shared_types::ALARM_SLOTS];
+    }
+
+    /// Latches `bits`, noting the vessel time of those not latched already.
+    fn latch(&mut self, bits: u32, vessel_time_s: f64) {
+        for (i, at) in self.alarm_latched_at_s.iter_mut().enumerate() {
+            if bits & !self.alarms & (1 << i) != 0 {
+                *at = vessel_time_s;
+            }
+        }
+        self.alarms |= bits;
     }
 
     /// Takes an operator setpoint. A non-finite one, an unknown mode, a heading beyond ±720°
@@ -367,7 +384,7 @@ impl DpController {
         let Some(mode) = mode.filter(|_| refusal == why::NONE) else {
             self.rejected_setpoints += 1;
             self.last_refusal = refusal;
-            self.alarms |= alarm::BAD_SETPOINT;
+            self.latch(alarm::BAD_SETPOINT, self.vessel_time_s);
             return false;
         };
         if mode != self.mode {
@@ -385,6 +402,12 @@ impl DpController {
     /// monotonic time, for its age.
     pub fn step(&mut self, state: Option<&VesselState>, now_ns: u64) -> CycleOutput {
         self.cycle += 1;
+        if let Some(t) = state
+            .map(|s| s.header.vessel_time_s)
+            .filter(|t| t.is_finite())
+        {
+            self.vessel_time_s = t;
+        }
         let h = self.h_s;
         let stale_after = self.params.stale.stale_after_s;
         let frozen = state.is_some_and(|s| {
@@ -393,7 +416,7 @@ impl DpController {
                 > stale_after
         });
         if frozen {
-            self.alarms |= alarm::STATE_FROZEN;
+            self.latch(alarm::STATE_FROZEN, self.vessel_time_s);
         }
         let fresh = state.filter(|s| {
             !frozen && s.is_usable(NEEDED) && age_s(s.header.host_time_ns, now_ns) <= stale_after
@@ -454,7 +477,7 @@ impl DpController {
                         Input::Holding { cycles: cycles + 1 }
                     }
                     Input::Holding { .. } => {
-                        self.alarms |= alarm::POSITION_REFERENCE_LOST;
+                        self.latch(alarm::POSITION_REFERENCE_LOST, self.vessel_time_s);
                         Input::Ramping {
                             cycles: 0,
                             from: self.command,
@@ -502,7 +525,7 @@ impl DpController {
         }
         if !self.command.is_finite() {
             // Defensive: the allocator holds on bad input, so this should never happen.
-            self.alarms |= alarm::NON_FINITE_OUTPUT;
+            self.latch(alarm::NON_FINITE_OUTPUT, self.vessel_time_s);
             self.command = Actuation::idle(self.allocator.thrusters());
             self.allocator.set_actuation(self.command);
         }
@@ -622,6 +645,7 @@ impl DpController {
             eta_desired_rate: self.reference.velocity,
             tau_achieved: achieved,
             alarms: self.alarms,
+            alarm_latched_at_s: self.alarm_latched_at_s,
             parameter_revision: self.revision,
             reference_filter: self.params.reference_filter as u32,
             motion_controller: self.params.motion_controller as u32,

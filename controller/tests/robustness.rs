@@ -206,8 +206,22 @@ fn stale_state_holds_then_ramps_to_zero_with_a_latched_alarm() {
     }
     assert!(resumed > 10e3, "control resumed: {resumed}");
     assert!(dp.alarms() & alarm::POSITION_REFERENCE_LOST != 0);
+    // Telemetry says when it latched: the vessel time of the newest state then (the stale one).
+    now += NS_PER_CYCLE;
+    let t = dp
+        .step(Some(&state([0.0; 6], validity::ALL, now)), now)
+        .telemetry;
+    let bit = alarm::POSITION_REFERENCE_LOST.trailing_zeros() as usize;
+    assert_eq!(t.alarm_latched_at_s[bit], stale.header.vessel_time_s);
+    let unlatched = alarm::NON_FINITE_OUTPUT.trailing_zeros() as usize;
+    assert!(t.alarm_latched_at_s[unlatched].is_nan());
     dp.reset_alarms();
     assert_eq!(dp.alarms(), 0);
+    now += NS_PER_CYCLE;
+    let t = dp
+        .step(Some(&state([0.0; 6], validity::ALL, now)), now)
+        .telemetry;
+    assert!(t.alarm_latched_at_s.iter().all(|v| v.is_nan()), "{t:?}");
 }
 
 #[test]

@@ -215,5 +215,10 @@ mod tests {
         assert_eq!(e.key, "plc.command_timeout_ms", "{e}");
         let e = load_with(("feedback_start = 100", "feedback_start = 5")).unwrap_err();
         assert!(e.key == "plc.map" && e.reason.contains("overlap"), "{e}");
+        let e = load_with(("origin_mm = [0.0, 0.0, 0.0]", "origin_mm = [0.0, 0.0]")).unwrap_err();
+        assert!(
+            e.key.ends_with("origin_mm") && e.reason.contains("exactly 3"),
+            "{e}"
+        );
     }
 }

@@ -42,7 +42,7 @@ pub struct BasinFrame {
     pub north_axis: String,
     pub east_axis: String,
     /// QTM coordinates (mm) of the basin NED origin.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "shared_types::config::exact::array")]
     pub origin_mm: [f64; 3],
     /// Rigid-body local axes pointing to the model's bow and starboard.
     pub body_forward_axis: String,

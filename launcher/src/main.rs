@@ -107,6 +107,8 @@ enum Emulate {
 
 #[derive(Subcommand)]
 enum AlarmCmd {
+    /// The latched alarms with the vessel time each latched at.
+    List,
     /// Clear the controller's latched alarms.
     Reset,
 }
@@ -403,6 +405,13 @@ fn main() -> ExitCode {
                         return Ok(());
                     }
                 }
+            }),
+        ),
+        Cmd::Alarms { attach, cmd: AlarmCmd::List } => exit_with(
+            "holdfast alarms",
+            Operator::attach(&attach.ipc_prefix).and_then(|op| {
+                println!("{}", op.alarms()?);
+                Ok(())
             }),
         ),
         Cmd::Alarms { attach, cmd: AlarmCmd::Reset } => exit_with(

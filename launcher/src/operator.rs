@@ -166,6 +166,23 @@ impl Operator {
         Ok(())
     }
 
+    /// The controller's latched alarms, one line each with the vessel time it latched at
+    /// ("no alarms" when none), as of its newest telemetry.
+    pub fn alarms(&self) -> anyhow::Result<String> {
+        let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&self.node)?;
+        let end = Instant::now() + ANSWER_TIMEOUT;
+        let t = loop {
+            if let Some(t) = telemetry.latest()? {
+                break t;
+            }
+            if Instant::now() >= end {
+                bail!("no controller telemetry within {ANSWER_TIMEOUT:?}: is a set running on this prefix?");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        };
+        Ok(describe_alarms(&t))
+    }
+
     pub fn save(&self, file: &Path) -> anyhow::Result<usize> {
         let list = self.list()?;
         let values: Vec<_> = list
@@ -391,4 +408,37 @@ pub fn format_param(p: &ParamReport) -> String {
             p.detail
         ),
     }
+}
+
+/// The latched alarms of `t`, one line each: name, bit and the vessel time it latched at.
+pub fn describe_alarms(t: &shared_types::ControllerTelemetry) -> String {
+    if t.alarms == 0 {
+        return format!(
+            "no alarms (controller cycle {}, vessel time {:.1} s)",
+            t.cycle, t.header.vessel_time_s
+        );
+    }
+    let mut lines = Vec::new();
+    for i in 0..32 {
+        let bit = 1u32 << i;
+        if t.alarms & bit == 0 {
+            continue;
+        }
+        let at = t
+            .alarm_latched_at_s
+            .get(i)
+            .copied()
+            .filter(|v| v.is_finite());
+        lines.push(format!(
+            "ALARM {:<45} latched at vessel time {}",
+            controller::dp::alarm::describe(bit),
+            at.map(|v| format!("{v:.1} s"))
+                .unwrap_or_else(|| "unknown".into())
+        ));
+    }
+    lines.push(format!(
+        "(now: controller cycle {}, vessel time {:.1} s; `holdfast alarms reset` clears them)",
+        t.cycle, t.header.vessel_time_s
+    ));
+    lines.join("\n")
 }

@@ -127,6 +127,19 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
         .arg(prefix)
         .spawn()?;
     let config = ipc::config_for_prefix(prefix)?;
+    // The set refuses a prefix with live nodes, so this process attaches only once the set's
+    // first process is up (the set's check is then behind it).
+    let attach_by = Instant::now() + Duration::from_secs(20);
+    while ipc::remove_dead_nodes(&config)?.1 == 0 {
+        if let Some(status) = child.try_wait()? {
+            bail!("the sim set did not start: {status}");
+        }
+        if Instant::now() > attach_by {
+            let _ = child.kill();
+            bail!("the sim set did not start within 20 s");
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
     let node = ipc::create_node(&format!("holdfast-run-{}", std::process::id()), &config)?;
     let mut states = VESSEL_STATE.subscriber(&node)?;
     let mut commands = THRUST_COMMAND.subscriber(&node)?;
@@ -148,6 +161,7 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
     let mut next_setpoint = 0;
     let mut vessel_time = 0.0;
     let mut last_progress = Instant::now();
+    let mut last_flush = Instant::now();
     let started = Instant::now();
     let result = loop {
         if fixed_rate::signals::stop_requested() {
@@ -177,6 +191,11 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
         telemetry.drain(|m| keep(rec.record(m)))?;
         estimates.drain(|m| keep(rec.record(m)))?;
         truth.drain(|m| keep(rec.record(m)))?;
+        if last_flush.elapsed() >= Duration::from_secs(1) {
+            // A full disk stops the run within a second, not at the end of a chunk.
+            last_flush = Instant::now();
+            keep(rec.flush());
+        }
         if let Some(e) = err {
             break Err(e.context(format!("recording {}", file.display())));
         }

@@ -225,7 +225,15 @@ pub fn run_set(
     let exe = std::env::current_exe().context("locating the holdfast executable")?;
     let ipc_config = ipc::config_for_prefix(prefix)?;
     // A previous run that was killed may have left files behind.
-    let stale = ipc::remove_dead_nodes(&ipc_config)?;
+    let (stale, alive) = ipc::remove_dead_nodes(&ipc_config)?;
+    if alive > 0 {
+        bail!(
+            "a process set is already running on iceoryx2 prefix `{prefix}` ({alive} live node(s)): \
+             stop it first (Ctrl-C where it runs), or start this one on another prefix \
+             (--ipc-prefix or {})",
+            ipc::PREFIX_ENV
+        );
+    }
     if stale > 0 {
         println!("[holdfast] removed the resources of {stale} dead node(s) of an earlier run");
     }

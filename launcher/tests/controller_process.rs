@@ -169,10 +169,30 @@ fn lock_step_runs_one_cycle_per_state() {
 }
 
 /// `holdfast status` run while `feed` keeps publishing (status waits for fresh messages).
-fn status_while(prefix: &str, mut feed: impl FnMut()) -> String {
+fn status_while(prefix: &str, feed: impl FnMut()) -> String {
+    let vessel = repo("config/vessels/shuttle_tanker.toml");
+    let out = cli_while(
+        &[
+            "status",
+            "--ipc-prefix",
+            prefix,
+            "--vessel",
+            vessel.to_str().unwrap(),
+        ],
+        feed,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// A `holdfast` operator command run while `feed` keeps publishing.
+fn cli_while(args: &[&str], mut feed: impl FnMut()) -> std::process::Output {
     let child = Command::new(holdfast())
-        .args(["status", "--ipc-prefix", prefix, "--vessel"])
-        .arg(repo("config/vessels/shuttle_tanker.toml"))
+        .args(args)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -185,13 +205,7 @@ fn status_while(prefix: &str, mut feed: impl FnMut()) -> String {
         std::thread::sleep(Duration::from_millis(10));
     }
     let _ = pid;
-    let out = waiter.join().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    waiter.join().unwrap()
 }
 
 #[test]
@@ -236,6 +250,38 @@ fn status_tells_live_from_invalid_and_names_alarms_and_thrusters() {
         "{live}"
     );
     assert!(live.contains("alarms: none"), "{live}");
+    // A setpoint 10 km away is refused and latches an alarm; `alarms list` says when.
+    let live_state = || state([3.0, 4.0, 0.0, 0.0, 0.0, 0.1], validity::ALL);
+    let out = cli_while(
+        &["setpoint", "--ipc-prefix", &prefix, "10000", "0", "0"],
+        || {
+            states.publish(live_state()).unwrap();
+        },
+    );
+    assert!(!out.status.success(), "a far setpoint must be refused");
+    let list = |states: &mut ipc::TopicPublisher<VesselState>| {
+        let out = cli_while(&["alarms", "--ipc-prefix", &prefix, "list"], || {
+            states.publish(live_state()).unwrap();
+        });
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let alarms = list(&mut states);
+    assert!(
+        alarms.contains("ALARM setpoint refused") && alarms.contains("latched at vessel time "),
+        "{alarms}"
+    );
+    assert!(!alarms.contains("unknown"), "{alarms}");
+    let out = cli_while(&["alarms", "--ipc-prefix", &prefix, "reset"], || {
+        states.publish(live_state()).unwrap();
+    });
+    assert!(out.status.success());
+    let alarms = list(&mut states);
+    assert!(alarms.starts_with("no alarms"), "{alarms}");
     unsafe { libc::kill(ctrl.child.id() as i32, libc::SIGTERM) };
     assert!(ctrl.wait_exit(Duration::from_secs(5)).unwrap().success());
 }

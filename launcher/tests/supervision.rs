@@ -182,3 +182,137 @@ fn bad_references_and_mismatched_rates_are_refused_before_any_child_starts() {
         "{e}"
     );
 }
+
+fn launch(set: &std::path::Path, prefix: &str) -> Watched {
+    let mut cmd = Command::new(holdfast());
+    cmd.arg("sim")
+        .arg("--set")
+        .arg(set)
+        .arg("--ipc-prefix")
+        .arg(prefix)
+        .process_group(0);
+    Watched::spawn(cmd)
+}
+
+#[test]
+fn children_killed_during_start_up_leave_nothing_and_the_set_starts_afterwards() {
+    let dir = temp_dir("startfail");
+    let set = write_sim_set(&dir, 50.0, 20.0);
+    let prefix = unique_prefix("startfail");
+    for (round, victim) in ["controller", "plant-sim", "controller"].iter().enumerate() {
+        let mut w = launch(&set, &prefix);
+        let line = w
+            .wait_for_line(&format!("started {victim}"), Duration::from_secs(10))
+            .unwrap_or_else(|| panic!("{}", w.output()));
+        // At once: the child is still creating its node and services.
+        // SAFETY: killing a process this test started (through the launcher).
+        unsafe { libc::kill(pid_in(&line), libc::SIGKILL) };
+        let status = w.wait_exit(Duration::from_secs(5)).expect("launcher exits");
+        let out = w.output();
+        assert!(!status.success(), "round {round}: the set must fail\n{out}");
+        assert!(out.contains("exited unexpectedly"), "{out}");
+        let left = leftover_files(&prefix);
+        assert!(
+            left.is_empty(),
+            "round {round}: half-made files {left:?}\n{out}"
+        );
+    }
+    let mut w = launch(&set, &prefix);
+    w.wait_for_line("started controller", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("{}", w.output()));
+    std::thread::sleep(Duration::from_millis(800));
+    // SAFETY: signalling our own child's process group.
+    unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
+    let status = w.wait_exit(Duration::from_secs(5)).expect("launcher exits");
+    let out = w.output();
+    assert!(status.success(), "{out}");
+    assert!(out.contains("[controller] loop summary:"), "{out}");
+    assert!(leftover_files(&prefix).is_empty());
+}
+
+#[test]
+fn a_second_set_or_a_second_state_source_on_a_running_prefix_is_refused() {
+    let (mut w, prefix, pids) = start_set("second");
+    let dir = temp_dir("second2");
+    let set = write_sim_set(&dir, 50.0, 20.0);
+    let mut second = launch(&set, &prefix);
+    let status = second
+        .wait_exit(Duration::from_secs(10))
+        .expect("refused at once");
+    let out = second.output();
+    assert!(!status.success(), "{out}");
+    assert!(
+        out.contains(&format!("already running on iceoryx2 prefix `{prefix}`"))
+            && out.contains("--ipc-prefix"),
+        "{out}"
+    );
+    assert!(!out.contains("started plant-sim"), "{out}");
+    assert!(
+        pids.iter().all(|&p| process_alive(p)),
+        "the first set was disturbed"
+    );
+    // A second source of vessel states or thrust commands cannot attach.
+    let config = shared_types::ipc::config_for_prefix(&prefix).unwrap();
+    let node = shared_types::ipc::create_node("second-source", &config).unwrap();
+    let e = shared_types::ipc::VESSEL_STATE
+        .publisher(&node)
+        .err()
+        .expect("a second vessel-state publisher is refused")
+        .to_string();
+    assert!(
+        e.contains("holdfast/vessel_state") && e.contains("already publishes"),
+        "{e}"
+    );
+    let e = shared_types::ipc::THRUST_COMMAND
+        .publisher(&node)
+        .err()
+        .expect("a second thrust-command publisher is refused")
+        .to_string();
+    assert!(e.contains("holdfast/thrust_command"), "{e}");
+    drop(node);
+    // SAFETY: signalling our own child's process group.
+    unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
+    assert!(
+        w.wait_exit(Duration::from_secs(5)).unwrap().success(),
+        "{}",
+        w.output()
+    );
+    assert!(leftover_files(&prefix).is_empty());
+}
+
+#[test]
+fn another_users_files_are_named_with_the_fix() {
+    // Needs a second user: as root, the operator command runs as `nobody` against the set's
+    // root-owned files. As an ordinary user the case cannot be set up.
+    if unsafe { libc::geteuid() } != 0 {
+        eprintln!("skipped: needs root to run a command as another user");
+        return;
+    }
+    let (mut w, prefix, _) = start_set("perm");
+    // A copy of the binary `nobody` may execute (the build tree may be under /root).
+    let dir = temp_dir("perm_bin");
+    let exe = dir.join("holdfast");
+    std::fs::copy(holdfast(), &exe).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    for p in [&dir, &exe] {
+        std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let out = Command::new("setpriv")
+        .args(["--reuid=65534", "--regid=65534", "--clear-groups"])
+        .arg(&exe)
+        .args(["status", "--ipc-prefix", &prefix])
+        .output()
+        .expect("setpriv (util-linux) runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("may not write")
+            && err.contains("iceoryx2")
+            && err.contains("Run as the user"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    // SAFETY: signalling our own child's process group.
+    unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
+    assert!(w.wait_exit(Duration::from_secs(5)).unwrap().success());
+}

@@ -97,3 +97,30 @@ impl PlantConfig {
         self.source.parent().unwrap_or(Path::new("."))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_time_constant_vector_of_the_wrong_length_is_refused() {
+        let base =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/plant/shuttle_tanker.toml");
+        let text = std::fs::read_to_string(&base).unwrap();
+        let old = "low_frequency_time_constants_s = [2000.0, 1000.0, 1000.0]";
+        assert!(text.contains(old));
+        let dir = std::env::temp_dir().join(format!("hf_plantcfg_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("plant.toml");
+        std::fs::write(
+            &f,
+            text.replace(old, &format!("{}, 500.0]", &old[..old.len() - 1])),
+        )
+        .unwrap();
+        let e = PlantConfig::load(&f).unwrap_err();
+        assert!(
+            e.key.ends_with("low_frequency_time_constants_s") && e.reason.contains("exactly 3"),
+            "{e}"
+        );
+    }
+}

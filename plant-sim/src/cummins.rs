@@ -24,6 +24,7 @@ pub struct DampingConfig {
     pub roll_viscous_fraction: f64,
     /// Time constants of the linear low-frequency damping in surge, sway, yaw (s): D = M/T with
     /// M the low-frequency inertia (M_RB + A(0)).
+    #[serde(deserialize_with = "shared_types::config::exact::array")]
     pub low_frequency_time_constants_s: [f64; 3],
 }
 

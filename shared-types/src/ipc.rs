@@ -36,12 +36,57 @@ pub struct IpcError {
 
 impl IpcError {
     fn new(action: &'static str, target: &str, reason: impl Debug) -> Self {
+        let mut reason = format!("{reason:?}");
+        // iceoryx2 says "InsufficientPermissions" (or, for a node, "InternalError") when another
+        // user's files are in the way; say which files and what to do.
+        if reason.contains("InsufficientPermissions")
+            || (action == "create node" && reason.contains("InternalError"))
+        {
+            if let Some(why) = permission_problem() {
+                reason = format!("{reason}: {why}");
+            }
+        }
         Self {
             action,
             target: target.to_string(),
-            reason: format!("{reason:?}"),
+            reason,
         }
     }
+}
+
+/// The iceoryx2 locations this process cannot write, with the fix, or None when all are
+/// writable (the problem is elsewhere).
+fn permission_problem() -> Option<String> {
+    let root = Config::default().global.root_path().to_string();
+    let root = std::path::PathBuf::from(root.trim_end_matches('/'));
+    let mut blocked = Vec::new();
+    for dir in [
+        root.clone(),
+        root.join("nodes"),
+        root.join("services"),
+        "/dev/shm".into(),
+    ] {
+        let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_encoded_bytes()) else {
+            continue;
+        };
+        // SAFETY: access(2) on a valid NUL-terminated path.
+        let denied = unsafe { libc::access(c.as_ptr(), libc::W_OK | libc::X_OK) } != 0
+            && std::io::Error::last_os_error().raw_os_error() == Some(libc::EACCES);
+        if denied {
+            blocked.push(dir.display().to_string());
+        }
+    }
+    if blocked.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "this user may not write {}: iceoryx2's files there belong to another user (every \
+         process of a set, and the operator commands, must run as one user). Run as the user \
+         that started the set, or, with no set running, have that user remove {} and the \
+         /dev/shm files of the prefix",
+        blocked.join(", "),
+        root.display()
+    ))
 }
 
 /// The prefix from [`PREFIX_ENV`], or [`DEFAULT_PREFIX`].
@@ -71,13 +116,8 @@ pub fn create_node(name: &str, config: &Config) -> Result<Node<ipc::Service>, Ip
 }
 
 /// Removes the files of dead nodes under `config`'s prefix (after a peer was killed).
-/// Returns how many dead nodes were cleaned.
-pub fn remove_dead_nodes(config: &Config) -> Result<usize, IpcError> {
-    Ok(clean_nodes(config)?.0)
-}
-
-/// Removes dead nodes' files (see [`remove_dead_nodes`]) and returns (dead cleaned, alive).
-fn clean_nodes(config: &Config) -> Result<(usize, usize), IpcError> {
+/// Returns (dead nodes cleaned, nodes alive).
+pub fn remove_dead_nodes(config: &Config) -> Result<(usize, usize), IpcError> {
     let mut dead = Vec::new();
     let mut alive = 0;
     Node::<ipc::Service>::list(config, |state| {
@@ -102,7 +142,7 @@ fn clean_nodes(config: &Config) -> Result<(usize, usize), IpcError> {
 /// prefix's persistent node-counter segment too, so that a finished run leaves nothing behind.
 /// Returns how many dead nodes were cleaned.
 pub fn remove_run_leftovers(config: &Config) -> Result<usize, IpcError> {
-    let (dead, alive) = clean_nodes(config)?;
+    let (dead, alive) = remove_dead_nodes(config)?;
     if alive == 0 {
         // SAFETY: iceoryx2 requires that no process uses the domain; no node of it is alive.
         unsafe { iceoryx2::testing::remove_global_mgmt_segment::<ipc::Service>(config) }
@@ -140,6 +180,9 @@ stamped!(
 /// A publish-subscribe service name bound to its payload type.
 pub struct Topic<T> {
     pub name: &'static str,
+    /// Publishers the service admits: 1 for the topics a set must have exactly one source of
+    /// (two plants, or a plant and a gateway, would fight over the vessel state).
+    pub max_publishers: usize,
     /// Samples a late subscriber receives on connection (the latest state, setpoint, …).
     pub history: usize,
     /// Samples a subscriber can queue before the oldest is overwritten.
@@ -151,15 +194,26 @@ impl<T> Topic<T> {
     pub const fn new(name: &'static str, history: usize, buffer: usize) -> Self {
         Self {
             name,
+            max_publishers: MAX_PUBLISHERS,
             history,
             buffer,
             _payload: PhantomData,
         }
     }
+
+    /// The same topic admitting a single publisher.
+    pub const fn single_source(self) -> Self {
+        Self {
+            max_publishers: 1,
+            ..self
+        }
+    }
 }
 
-pub const VESSEL_STATE: Topic<VesselState> = Topic::new("holdfast/vessel_state", 1, 64);
-pub const THRUST_COMMAND: Topic<ThrustCommand> = Topic::new("holdfast/thrust_command", 1, 64);
+pub const VESSEL_STATE: Topic<VesselState> =
+    Topic::new("holdfast/vessel_state", 1, 64).single_source();
+pub const THRUST_COMMAND: Topic<ThrustCommand> =
+    Topic::new("holdfast/thrust_command", 1, 64).single_source();
 pub const THRUSTER_FEEDBACK: Topic<ThrusterFeedback> =
     Topic::new("holdfast/thruster_feedback", 1, 64);
 pub const SETPOINT: Topic<Setpoint> = Topic::new("holdfast/setpoint", 1, 16);
@@ -216,7 +270,7 @@ impl<T: Debug + Copy + ZeroCopySend + Stamped + 'static> Topic<T> {
             .publish_subscribe::<T>()
             .history_size(self.history)
             .subscriber_max_buffer_size(self.buffer)
-            .max_publishers(MAX_PUBLISHERS)
+            .max_publishers(self.max_publishers)
             .max_subscribers(MAX_SUBSCRIBERS)
             .max_nodes(MAX_NODES)
             .enable_safe_overflow(true)
@@ -239,10 +293,24 @@ impl<T: Debug + Copy + ZeroCopySend + Stamped + 'static> Topic<T> {
     /// A publisher that stamps every message and wakes the topic's listeners.
     pub fn publisher(&self, node: &Node<ipc::Service>) -> Result<TopicPublisher<T>, IpcError> {
         let (data, event) = self.open(node)?;
-        let publisher = data
-            .publisher_builder()
-            .create()
-            .map_err(|e| IpcError::new("create publisher", self.name, e))?;
+        let publisher = data.publisher_builder().create().map_err(|e| {
+            if matches!(
+                e,
+                iceoryx2::port::publisher::PublisherCreateError::ExceedsMaxSupportedPublishers
+            ) {
+                IpcError::new(
+                    "create publisher",
+                    self.name,
+                    format!(
+                        "{e:?}: another process already publishes it and a set may have only {} \
+                         (is a second plant, gateway or controller running on this prefix?)",
+                        self.max_publishers
+                    ),
+                )
+            } else {
+                IpcError::new("create publisher", self.name, e)
+            }
+        })?;
         let notifier = event
             .notifier_builder()
             .create()

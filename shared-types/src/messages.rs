@@ -11,6 +11,9 @@ use iceoryx2::prelude::ZeroCopySend;
 /// capacity; `thruster_count` says how many entries are in use.
 pub const MAX_THRUSTERS: usize = 8;
 
+/// Alarm bits whose latch time telemetry carries ([`ControllerTelemetry::alarm_latched_at_s`]).
+pub const ALARM_SLOTS: usize = 8;
+
 /// Carried by every message: who-when stamps so that any reader can compute age and latency.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
@@ -225,6 +228,8 @@ pub struct ControllerTelemetry {
     /// Setpoints refused since start, and why the last one was (a [`setpoint_refusal`] code).
     pub rejected_setpoints: u32,
     pub last_setpoint_refusal: u32,
+    /// Vessel time (s) at which alarm bit i latched; NaN while bit i is clear.
+    pub alarm_latched_at_s: [f64; ALARM_SLOTS],
 }
 
 /// Why the controller refused a setpoint ([`ControllerTelemetry::last_setpoint_refusal`]).

@@ -300,3 +300,34 @@ fn physically_impossible_vessels_are_refused_naming_the_key() {
     ));
     assert_eq!(e.key, "mass.radii_of_gyration_m[1]", "{e}");
 }
+
+#[test]
+fn extra_or_missing_vector_elements_are_refused_naming_the_key() {
+    let good = std::fs::read_to_string(repo("config/vessels/shuttle_tanker.toml")).unwrap();
+    let e = vessel_err(&good.replace(
+        "cog_m = [0.0, 0.0, 1.4915]",
+        "cog_m = [0.0, 0.0, 1.4915, 9.0]",
+    ));
+    assert_names(&e, "bad_vessel.toml", "mass.cog_m", "exactly 3 elements");
+    // A z coordinate for a thruster whose position is x, y.
+    let e = vessel_err(&good.replace(
+        "position_m = [60.59, 0.0]",
+        "position_m = [60.59, 0.0, 3.0]",
+    ));
+    assert_names(
+        &e,
+        "bad_vessel.toml",
+        "thruster[0].position_m",
+        "exactly 2 elements",
+    );
+    let e = vessel_err(&good.replace(
+        "radii_of_gyration_m = [7.98, 33.65, 33.65]",
+        "radii_of_gyration_m = [7.98, 33.65]",
+    ));
+    assert_names(
+        &e,
+        "bad_vessel.toml",
+        "mass.radii_of_gyration_m",
+        "exactly 3",
+    );
+}

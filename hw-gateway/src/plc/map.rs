@@ -70,7 +70,7 @@ pub struct Calibration {
     pub max_rpm: f64,
     /// Optional measured table of (model thrust N, rpm), ascending in thrust, for thrust ≥ 0;
     /// negative thrust mirrors it. Replaces K_T when given.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "shared_types::config::exact::arrays")]
     pub table: Vec<[f64; 2]>,
 }
 

@@ -2,6 +2,7 @@
 //! reason (design §2). Units are SI unless a key's suffix says otherwise (`_deg`, `_deg_per_s`
 //! are converted to radians at load).
 
+pub mod exact;
 mod process_set;
 mod vessel;
 

@@ -32,8 +32,10 @@ pub struct MainDimensions {
 pub struct MassProperties {
     pub mass_kg: f64,
     /// Centre of gravity relative to the reference point, in {b} (m).
+    #[serde(deserialize_with = "super::exact::array")]
     pub cog_m: [f64; 3],
     /// Radii of gyration about the CoG: roll, pitch, yaw (m).
+    #[serde(deserialize_with = "super::exact::array")]
     pub radii_of_gyration_m: [f64; 3],
 }
 
@@ -44,6 +46,7 @@ struct ThrusterFile {
     name: String,
     kind: ThrusterKind,
     /// Position of the thrust's point of action in {b} relative to the reference point: x, y (m).
+    #[serde(deserialize_with = "super::exact::array")]
     position_m: [f64; 2],
     max_thrust_n: f64,
     /// Largest thrust astern (N, ≥ 0). Tunnels and propellers: default = max_thrust_n;
@@ -62,7 +65,7 @@ struct ThrusterFile {
     slew_rate_deg_per_s: Option<f64>,
     /// Azimuth only: sectors [from, to] (deg, counter-clockwise from `from`) where thrust is
     /// not allowed (e.g. wash onto a neighbour or the hull).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::exact::arrays")]
     forbidden_sectors_deg: Vec<[f64; 2]>,
 }
 
