@@ -11,11 +11,11 @@ use anyhow::Context;
 use shared_types::config::VesselConfig;
 
 use crate::metrics::{self, meets_allocation_criterion, RunMetrics};
-use crate::recording::Recording;
 use crate::runner::{self, Models};
 use crate::scenario::{Scenario, Variant};
 use crate::svg;
 use controller::params::ControllerParams;
+use recorder::Recording;
 
 /// Recording file of the run towards `direction_deg`.
 pub fn recording_name(direction_deg: f64) -> String {

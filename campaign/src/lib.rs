@@ -4,7 +4,7 @@
 
 pub mod campaign;
 pub mod metrics;
-pub mod recording;
+
 pub mod runner;
 pub mod scenario;
 pub mod svg;

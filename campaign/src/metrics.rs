@@ -3,7 +3,7 @@
 use serde::Serialize;
 use shared_types::frames::angle_difference;
 
-use crate::recording::Recording;
+use recorder::Recording;
 
 /// The seed paper's allocation criterion, per sample: max(|e_X|, |e_Y|) ≤ 5 % of the demanded
 /// horizontal force and |e_N| ≤ 10 % of the demanded moment, each demand floored (10 kN,

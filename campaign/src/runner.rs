@@ -15,11 +15,14 @@ use plant_sim::hydro::HydroDatabase;
 use plant_sim::plant::Plant;
 use shared_types::config::VesselConfig;
 
-use crate::recording::{Recordable, Recorder};
 use crate::scenario::{Scenario, Variant};
+use recorder::{Recordable, Recorder, RecordingMeta, TimeBase};
 
 /// Everything a run needs that does not change between runs (loaded once per campaign).
 pub struct Models {
+    /// The files they were loaded from (named and attached in every recording).
+    pub vessel_file: std::path::PathBuf,
+    pub plant_file: std::path::PathBuf,
     pub vessel: VesselConfig,
     pub plant: PlantConfig,
     pub hydro: HydroDatabase,
@@ -29,12 +32,12 @@ pub struct Models {
 
 impl Models {
     pub fn load(
-        vessel: &Path,
-        plant: &Path,
+        vessel_file: &Path,
+        plant_file: &Path,
         controller_params: Option<&Path>,
     ) -> anyhow::Result<Self> {
-        let vessel = VesselConfig::load(vessel)?;
-        let plant = PlantConfig::load(plant)?;
+        let vessel = VesselConfig::load(vessel_file)?;
+        let plant = PlantConfig::load(plant_file)?;
         let hydro = HydroDatabase::load(&plant.hydrodynamics, plant.base())?;
         let g = ThrusterGeometry::from_vessel(&vessel)?;
         let observer = ObserverModel::from_database(&vessel, &hydro).map_err(anyhow::Error::msg)?;
@@ -43,6 +46,8 @@ impl Models {
             ParamTable::new(&g, observer.inertia).load_file(&mut params, f)?;
         }
         Ok(Self {
+            vessel_file: vessel_file.to_path_buf(),
+            plant_file: plant_file.to_path_buf(),
             vessel,
             plant,
             hydro,
@@ -117,6 +122,7 @@ pub fn run_with(
     recording: &Path,
 ) -> anyhow::Result<u64> {
     let g = ThrusterGeometry::from_vessel(&models.vessel)?;
+    let parameters = ParamTable::new(&g, models.observer.inertia).file_text(params);
     let mut dp = DpController::new(g, params.clone(), CONTROLLER_STEP_S, true, models.observer)?;
     dp.set_wind_model(models.plant.wind.clone());
     for (name, value) in &scenario.controller {
@@ -133,7 +139,21 @@ pub fn run_with(
         &scenario.environment,
         PLANT_STEP_S,
     )?;
-    let mut rec = Recorder::create(recording)?;
+    let meta = RecordingMeta::new(TimeBase::Vessel)
+        .with("scenario", scenario.name.clone())
+        .with("duration_s", scenario.duration_s.to_string())
+        .with("environment", "environment.toml (attached)")
+        .with("controller_step_s", CONTROLLER_STEP_S.to_string())
+        .with("plant_step_s", PLANT_STEP_S.to_string())
+        .with(
+            "parameter_file",
+            "parameters.toml (attached: every parameter in force)",
+        )
+        .with_file("vessel", &models.vessel_file)
+        .with_file("plant_config", &models.plant_file)
+        .with_text("parameters.toml", parameters)
+        .with_text("environment.toml", toml::to_string(&scenario.environment)?);
+    let mut rec = Recorder::create(recording, &meta)?;
     let mut stamp = Stamp { seq: [0; 7] };
     let substeps = (CONTROLLER_STEP_S / PLANT_STEP_S).round() as usize;
     let cycles = (scenario.duration_s / CONTROLLER_STEP_S).round() as u64;

@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 
 use campaign::campaign::{recording_name, report, run_sweep};
-use campaign::recording::Recording;
 use campaign::runner::Models;
 use campaign::scenario::{Scenario, Variant};
+use recorder::Recording;
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)

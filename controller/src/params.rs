@@ -904,6 +904,16 @@ impl ParamTable {
         out
     }
 
+    /// A parameter file holding every value of `p`, loadable with [`Self::load_file`].
+    pub fn file_text(&self, p: &ControllerParams) -> String {
+        let values: Vec<_> = self
+            .specs()
+            .iter()
+            .map(|s| (s.name.clone(), Self::file_value(&self.get(p, s.id))))
+            .collect();
+        Self::to_file_text(&values)
+    }
+
     /// `value` as it is written in a parameter file.
     pub fn file_value(value: &ParamValue) -> toml::Value {
         match value {
@@ -1037,15 +1047,10 @@ mod tests {
             ParamInput::Text("power-cone"),
         )
         .unwrap();
-        let values: Vec<_> = t
-            .specs()
-            .iter()
-            .map(|s| (s.name.clone(), ParamTable::file_value(&t.get(&p, s.id))))
-            .collect();
         let dir = std::env::temp_dir().join(format!("hf_params_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join("p.toml");
-        std::fs::write(&file, ParamTable::to_file_text(&values)).unwrap();
+        std::fs::write(&file, t.file_text(&p)).unwrap();
         let mut q = ControllerParams::defaults(&g);
         t.load_file(&mut q, &file).unwrap();
         assert_eq!(q, p);

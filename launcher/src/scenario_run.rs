@@ -8,8 +8,8 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
-use campaign::recording::Recorder;
 use campaign::scenario::Scenario;
+use recorder::Recorder;
 use shared_types::ipc::{
     self, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, SETPOINT, STATE_ESTIMATE, THRUSTER_FEEDBACK,
     THRUST_COMMAND, VESSEL_STATE,
@@ -105,13 +105,7 @@ fn write_overridden_params(
             anyhow::anyhow!("scenario `{}`: controller.{name}: {why}", scenario.name)
         })?;
     }
-    let values: Vec<_> = table
-        .specs()
-        .iter()
-        .map(|s| (s.name.clone(), ParamTable::file_value(&table.get(&p, s.id))))
-        .collect();
-    std::fs::write(file, ParamTable::to_file_text(&values))
-        .with_context(|| format!("writing {}", file.display()))
+    std::fs::write(file, table.file_text(&p)).with_context(|| format!("writing {}", file.display()))
 }
 
 pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> anyhow::Result<()> {
@@ -157,7 +151,10 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
     let file = out
         .join("recordings")
         .join(campaign::campaign::recording_name(direction));
-    let mut rec = Recorder::create(&file)?;
+    let meta = recorder::set_meta(&shared_types::config::ProcessSetConfig::load(&set)?, &set)
+        .with("scenario", scenario.name.clone())
+        .with_file("scenario_file", scenario_file);
+    let mut rec = Recorder::create(&file, &meta)?;
     let mut next_setpoint = 0;
     let mut vessel_time = 0.0;
     let mut last_progress = Instant::now();

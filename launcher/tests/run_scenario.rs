@@ -47,7 +47,7 @@ fn scenario_runs_in_real_time_and_records_without_gaps() {
         "real time: took {:?}",
         t0.elapsed()
     );
-    let r = campaign::recording::Recording::read(
+    let r = recorder::Recording::read(
         &out.join("recordings")
             .join(campaign::campaign::recording_name(90.0)),
     )
@@ -105,6 +105,6 @@ fn an_interrupted_run_says_it_is_partial_and_keeps_no_final_recording() {
         .collect();
     assert!(names.iter().all(|n| n.ends_with(".partial")), "{names:?}");
     assert_eq!(names.len(), 1, "{names:?}");
-    let r = campaign::recording::Recording::read(&out.join("recordings").join(&names[0])).unwrap();
+    let r = recorder::Recording::read(&out.join("recordings").join(&names[0])).unwrap();
     assert!(r.states.len() > 10, "the partial recording is readable");
 }

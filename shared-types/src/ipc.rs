@@ -19,7 +19,10 @@ use iceoryx2::prelude::*;
 use thiserror::Error;
 
 use crate::messages::*;
+
 use crate::time::monotonic_ns;
+/// The bound of every payload type (so that other crates can be generic over topics).
+pub use iceoryx2::prelude::ZeroCopySend;
 
 /// Environment variable holding the iceoryx2 file prefix of a run.
 pub const PREFIX_ENV: &str = "HOLDFAST_IPC_PREFIX";

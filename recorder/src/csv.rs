@@ -1,0 +1,60 @@
+//! One CSV per topic for pandas and MATLAB users: named columns with units in brackets
+//! (`eta[0] [m]`), one row per message, read through the same decoder as the report.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+use crate::json::Recordable;
+use crate::reader::Recording;
+
+fn write_topic<T: Recordable>(dir: &Path, rows: &[T]) -> anyhow::Result<Option<PathBuf>> {
+    if rows.is_empty() {
+        return Ok(None);
+    }
+    let path = dir.join(format!("{}.csv", T::TOPIC));
+    let file =
+        std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+    let mut out = std::io::BufWriter::new(file);
+    let header: Vec<String> = T::csv_columns().iter().map(|c| quote(c)).collect();
+    let mut cells = Vec::new();
+    (|| -> std::io::Result<()> {
+        writeln!(out, "{}", header.join(","))?;
+        for m in rows {
+            cells.clear();
+            m.csv_cells(&mut cells);
+            writeln!(out, "{}", cells.join(","))?;
+        }
+        out.flush()
+    })()
+    .with_context(|| format!("writing {}", path.display()))?;
+    Ok(Some(path))
+}
+
+/// A cell quoted when it holds a comma or a quote.
+fn quote(s: &str) -> String {
+    if s.contains(',') || s.contains('"') {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Writes `<topic>.csv` into `dir` for every topic of the recording `mcap` that has messages.
+/// Returns the files written.
+pub fn export_csv(mcap: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let r = Recording::read(mcap)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let written = [
+        write_topic(dir, &r.states)?,
+        write_topic(dir, &r.commands)?,
+        write_topic(dir, &r.feedback)?,
+        write_topic(dir, &r.setpoints)?,
+        write_topic(dir, &r.telemetry)?,
+        write_topic(dir, &r.estimates)?,
+        write_topic(dir, &r.environment)?,
+        write_topic(dir, &r.loop_health)?,
+    ];
+    Ok(written.into_iter().flatten().collect())
+}

@@ -1,0 +1,225 @@
+//! The recorder process of a set: every topic, from shared memory to MCAP files in `--record`.
+//!
+//! Subscribes: every topic. Publishes: `LOOP_HEALTH`. Not a real-time loop: it runs unpinned
+//! under SCHED_OTHER (the launcher refuses FIFO or a core for it), drains its subscribers each
+//! cycle — their buffers hold several cycles of every topic — and may block on the disk without
+//! delaying any real-time loop, which never waits for it. Files rotate by size or time; each is
+//! written as `<name>.partial` and renamed when complete. A write error (a full disk) ends the
+//! process at once, naming the file; the launcher then stops the set.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use fixed_rate::health::HealthReporter;
+use fixed_rate::{FixedRateLoop, LoopArgs};
+use shared_types::config::ProcessSetConfig;
+use shared_types::ipc::{
+    self, TopicSubscriber, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, LOOP_HEALTH, SETPOINT,
+    STATE_ESTIMATE, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
+};
+
+use crate::json::Recordable;
+use crate::writer::Recorder;
+
+/// Default cycle rate (Hz): every subscriber is drained 10 times a second.
+pub const DEFAULT_RATE_HZ: f64 = 10.0;
+
+#[derive(Debug, Clone, Args)]
+pub struct RecorderArgs {
+    #[command(flatten)]
+    pub loop_args: LoopArgs,
+    /// Folder for the recordings (created if missing).
+    #[arg(long)]
+    pub record: PathBuf,
+    /// The set file: its name and files go into each recording's metadata and attachments.
+    #[arg(long)]
+    pub set_file: PathBuf,
+    /// Start a new file when this one reaches this many MB on disk.
+    #[arg(long, default_value_t = 512.0)]
+    pub rotate_mb: f64,
+    /// Start a new file after this many minutes.
+    #[arg(long, default_value_t = 60.0)]
+    pub rotate_minutes: f64,
+}
+
+/// `YYYYmmddTHHMMSSZ` of a Unix time (UTC; days to civil date after H. Hinnant).
+pub fn utc_stamp(unix_s: u64) -> String {
+    let days = (unix_s / 86_400) as i64;
+    let secs = unix_s % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
+        secs / 3600,
+        secs / 60 % 60,
+        secs % 60
+    )
+}
+
+struct Subscribers {
+    states: TopicSubscriber<shared_types::VesselState>,
+    commands: TopicSubscriber<shared_types::ThrustCommand>,
+    feedback: TopicSubscriber<shared_types::ThrusterFeedback>,
+    setpoints: TopicSubscriber<shared_types::Setpoint>,
+    telemetry: TopicSubscriber<shared_types::ControllerTelemetry>,
+    estimates: TopicSubscriber<shared_types::StateEstimate>,
+    truth: TopicSubscriber<shared_types::EnvironmentTruth>,
+    health: TopicSubscriber<shared_types::LoopHealth>,
+}
+
+fn drain<T: Recordable + std::fmt::Debug + shared_types::ipc::ZeroCopySend>(
+    sub: &mut TopicSubscriber<T>,
+    rec: &mut Recorder,
+) -> anyhow::Result<()> {
+    let mut result = Ok(());
+    sub.drain(|m| {
+        if result.is_ok() {
+            result = rec.record(m);
+        }
+    })?;
+    result
+}
+
+impl Subscribers {
+    fn drain_into(&mut self, rec: &mut Recorder) -> anyhow::Result<()> {
+        drain(&mut self.setpoints, rec)?;
+        drain(&mut self.states, rec)?;
+        drain(&mut self.commands, rec)?;
+        drain(&mut self.feedback, rec)?;
+        drain(&mut self.telemetry, rec)?;
+        drain(&mut self.estimates, rec)?;
+        drain(&mut self.truth, rec)?;
+        drain(&mut self.health, rec)
+    }
+}
+
+pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
+    let options = args
+        .loop_args
+        .options("recorder", DEFAULT_RATE_HZ)
+        .map_err(anyhow::Error::msg)?;
+    if options.priority.is_some() || options.core.is_some() {
+        anyhow::bail!(
+            "the recorder is not a real-time loop: give it no priority and no core (it would take them from the controller)"
+        );
+    }
+    if !(args.rotate_mb > 0.0 && args.rotate_minutes > 0.0) {
+        anyhow::bail!("--rotate-mb and --rotate-minutes must be > 0");
+    }
+    let set = ProcessSetConfig::load(&args.set_file)?;
+    let meta = crate::writer::set_meta(&set, &args.set_file);
+    std::fs::create_dir_all(&args.record)
+        .with_context(|| format!("creating {}", args.record.display()))?;
+    let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
+    let node = ipc::create_node(&options.name, &ipc_config)?;
+    let mut subs = Subscribers {
+        states: VESSEL_STATE.subscriber(&node)?,
+        commands: THRUST_COMMAND.subscriber(&node)?,
+        feedback: THRUSTER_FEEDBACK.subscriber(&node)?,
+        setpoints: SETPOINT.subscriber(&node)?,
+        telemetry: CONTROLLER_TELEMETRY.subscriber(&node)?,
+        estimates: STATE_ESTIMATE.subscriber(&node)?,
+        truth: ENVIRONMENT_TRUTH.subscriber(&node)?,
+        health: LOOP_HEALTH.subscriber(&node)?,
+    };
+    let health_pub = LOOP_HEALTH.publisher(&node)?;
+    let started_s = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    let stem = format!("{}_{}", set.name, utc_stamp(started_s));
+    let mut index = 0u32;
+    let open = |index: u32| -> anyhow::Result<(Recorder, PathBuf)> {
+        let path = args.record.join(format!("{stem}_{index:03}.mcap"));
+        Ok((Recorder::create(&path, &meta)?, path))
+    };
+    let (mut rec, mut path) = open(index)?;
+    println!(
+        "[{}] recording every topic to {} (new file every {} MB or {} min)",
+        options.name,
+        args.record.display(),
+        args.rotate_mb,
+        args.rotate_minutes
+    );
+    let mut rt = FixedRateLoop::start(&options)?;
+    let mut health = HealthReporter::new(health_pub, rt.period_ns(), 1.0);
+    let mut file_started = std::time::Instant::now();
+    let mut last_flush = std::time::Instant::now();
+    let max_bytes = (args.rotate_mb * 1e6) as u64;
+    let max_age = std::time::Duration::from_secs_f64(args.rotate_minutes * 60.0);
+    let mut result = Ok(());
+    let mut files = Vec::new();
+    while let Some(_tick) = rt.wait() {
+        let cycle = (|| -> anyhow::Result<()> {
+            subs.drain_into(&mut rec)?;
+            if last_flush.elapsed() >= std::time::Duration::from_secs(1) {
+                last_flush = std::time::Instant::now();
+                rec.flush()?;
+            }
+            if rec.bytes_on_disk() >= max_bytes || file_started.elapsed() >= max_age {
+                index += 1;
+                let (next, next_path) = open(index)?;
+                let done = std::mem::replace(&mut rec, next);
+                files.push(done.finish()?);
+                path = next_path;
+                file_started = std::time::Instant::now();
+            }
+            health.cycle(&rt, 0.0)?;
+            Ok(())
+        })();
+        if let Err(e) = cycle {
+            result = Err(e.context("recorder cycle"));
+            break;
+        }
+    }
+    rt.finish_cycle();
+    // What arrived since the last cycle is kept too.
+    let last = subs.drain_into(&mut rec);
+    let messages = rec.messages();
+    match (&result, last) {
+        (Ok(()), Ok(())) => files.push(rec.finish()?),
+        (_, last) => {
+            let kept = rec.finish_partial();
+            eprintln!(
+                "[{}] the recording stopped early; what was written is kept as {}",
+                options.name,
+                kept.as_ref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_else(|e| format!("(not even that: {e:#})"))
+            );
+            if result.is_ok() {
+                result = last;
+            }
+        }
+    }
+    println!("{}", rt.summary());
+    println!(
+        "[{}] {} file(s), last {}; {messages} messages in the last",
+        options.name,
+        files.len(),
+        path.display()
+    );
+    for f in &files {
+        println!("[{}] recorded {}", options.name, f.display());
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn utc_stamps_match_known_dates() {
+        assert_eq!(super::utc_stamp(0), "19700101T000000Z");
+        assert_eq!(super::utc_stamp(1_767_225_600), "20260101T000000Z");
+        // 2024-02-29T12:34:56Z, a leap day.
+        assert_eq!(super::utc_stamp(1_709_210_096), "20240229T123456Z");
+    }
+}

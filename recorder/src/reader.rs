@@ -1,0 +1,140 @@
+//! Reading a recording back: every channel decoded through its JSON Schema's type, the one
+//! decoder path of the report, replay and export. Sequence numbers are checked per channel.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::{bail, Context};
+use shared_types::{
+    ControllerTelemetry, EnvironmentTruth, LoopHealth, Setpoint, StateEstimate, ThrustCommand,
+    ThrusterFeedback, VesselState,
+};
+
+use crate::json::Recordable;
+
+/// A recording read back, by topic.
+#[derive(Debug, Default)]
+pub struct Recording {
+    pub states: Vec<VesselState>,
+    pub commands: Vec<ThrustCommand>,
+    pub feedback: Vec<ThrusterFeedback>,
+    pub setpoints: Vec<Setpoint>,
+    pub telemetry: Vec<ControllerTelemetry>,
+    pub estimates: Vec<StateEstimate>,
+    pub environment: Vec<EnvironmentTruth>,
+    pub loop_health: Vec<LoopHealth>,
+    /// The `holdfast` metadata record (scenario, parameter file, vessel, version, …).
+    pub metadata: BTreeMap<String, String>,
+    /// Attached files: name and contents.
+    pub attachments: Vec<(String, Vec<u8>)>,
+    /// Missing sequence numbers, by topic (message headers' own numbering).
+    pub sequence_gaps: BTreeMap<String, u64>,
+}
+
+/// Decodes one message of `T` from its JSON bytes.
+pub fn decode<T: Recordable>(data: &[u8]) -> anyhow::Result<T> {
+    let v: serde_json::Value = serde_json::from_slice(data)
+        .map_err(|e| anyhow::anyhow!("{}: not JSON: {e}", T::SCHEMA))?;
+    T::from_json(&v).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+fn push<T: Recordable>(v: &mut Vec<T>, schema: &str, data: &[u8]) -> anyhow::Result<()> {
+    if schema != T::SCHEMA {
+        bail!(
+            "channel `{}` has schema `{schema}`, `{}` expected",
+            T::TOPIC,
+            T::SCHEMA
+        );
+    }
+    v.push(decode::<T>(data)?);
+    Ok(())
+}
+
+fn gaps<T: Recordable>(v: &[T]) -> u64 {
+    v.windows(2)
+        .map(|w| w[1].header().seq.saturating_sub(w[0].header().seq + 1))
+        .sum()
+}
+
+impl Recording {
+    pub fn read(path: &Path) -> anyhow::Result<Self> {
+        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        Self::parse(&bytes).with_context(|| format!("reading {}", path.display()))
+    }
+
+    fn parse(bytes: &[u8]) -> anyhow::Result<Self> {
+        let mut r = Recording::default();
+        for m in mcap::MessageStream::new(bytes)? {
+            let m = m.context("corrupt MCAP")?;
+            let schema = m
+                .channel
+                .schema
+                .as_ref()
+                .map(|s| s.name.as_str())
+                .unwrap_or("");
+            let data = &m.data[..];
+            match m.channel.topic.as_str() {
+                "vessel_state" => push(&mut r.states, schema, data)?,
+                "thrust_command" => push(&mut r.commands, schema, data)?,
+                "thruster_feedback" => push(&mut r.feedback, schema, data)?,
+                "setpoint" => push(&mut r.setpoints, schema, data)?,
+                "controller_telemetry" => push(&mut r.telemetry, schema, data)?,
+                "state_estimate" => push(&mut r.estimates, schema, data)?,
+                "environment_truth" => push(&mut r.environment, schema, data)?,
+                "loop_health" => push(&mut r.loop_health, schema, data)?,
+                // Viewer-only channels (the pose as a Foxglove transform) repeat other data.
+                _ if schema.starts_with("foxglove.") => {}
+                other => bail!("unknown topic `{other}` (schema `{schema}`)"),
+            }
+        }
+        for rec in mcap::read::LinearReader::new(bytes)? {
+            match rec.context("corrupt MCAP")? {
+                mcap::records::Record::Metadata(m) if m.name == "holdfast" => {
+                    r.metadata = m.metadata
+                }
+                mcap::records::Record::Attachment { header, data, .. } => {
+                    r.attachments.push((header.name, data.into_owned()))
+                }
+                _ => {}
+            }
+        }
+        r.sequence_gaps
+            .insert("vessel_state".into(), gaps(&r.states));
+        r.sequence_gaps
+            .insert("thrust_command".into(), gaps(&r.commands));
+        r.sequence_gaps
+            .insert("controller_telemetry".into(), gaps(&r.telemetry));
+        r.sequence_gaps
+            .insert("thruster_feedback".into(), gaps(&r.feedback));
+        if !r.estimates.is_empty() {
+            r.sequence_gaps
+                .insert("state_estimate".into(), gaps(&r.estimates));
+        }
+        r.sequence_gaps
+            .insert("environment_truth".into(), gaps(&r.environment));
+        Ok(r)
+    }
+
+    pub fn total_gaps(&self) -> u64 {
+        self.sequence_gaps.values().sum()
+    }
+
+    /// The newest state at or before vessel time `t` (states are in time order). States and
+    /// telemetry come at different rates in a real-time run, so they are joined by time, never
+    /// by index.
+    pub fn state_at(&self, t: f64) -> Option<&VesselState> {
+        let i = self
+            .states
+            .partition_point(|s| s.header.vessel_time_s <= t + 1e-9);
+        i.checked_sub(1).map(|i| &self.states[i])
+    }
+
+    /// Each telemetry sample with the state of its vessel time.
+    pub fn telemetry_with_states(
+        &self,
+    ) -> impl Iterator<Item = (&ControllerTelemetry, &VesselState)> {
+        self.telemetry
+            .iter()
+            .filter_map(|t| self.state_at(t.header.vessel_time_s).map(|s| (t, s)))
+    }
+}

@@ -1,0 +1,370 @@
+//! Writing a recording: one MCAP file, zstd-compressed chunks, a JSON-Schema channel per topic,
+//! the vessel's pose also as Foxglove's `foxglove.FrameTransform` (so the 3D panel shows it), a
+//! `holdfast` metadata record and the run's input files as attachments.
+
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde_json::json;
+use shared_types::VesselState;
+
+use crate::json::Recordable;
+
+/// 2026-01-01T00:00:00Z: log time zero of a recording in vessel time (a campaign runs faster
+/// than real time, so wall time means nothing there; a fixed origin keeps its bytes the same
+/// from run to run).
+pub const VESSEL_TIME_ORIGIN_UNIX_NS: u64 = 1_767_225_600_000_000_000;
+
+/// What a message's MCAP log time is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeBase {
+    /// The wall clock when it was recorded: live sets (the vessel time is in the message).
+    Wall,
+    /// [`VESSEL_TIME_ORIGIN_UNIX_NS`] + the message's vessel time: campaigns.
+    Vessel,
+}
+
+/// What a recording says about itself: the `holdfast` metadata record, and files attached
+/// whole (scenario, parameters, vessel, environment) so the run can be repeated from it alone.
+#[derive(Debug, Clone)]
+pub struct RecordingMeta {
+    pub time_base: TimeBase,
+    pub entries: BTreeMap<String, String>,
+    /// Files attached whole, read when the recording is created.
+    pub files: Vec<PathBuf>,
+    /// Texts attached under a name (e.g. the parameters in force, as a parameter file).
+    pub texts: Vec<(String, String)>,
+}
+
+impl RecordingMeta {
+    pub fn new(time_base: TimeBase) -> Self {
+        let mut entries = BTreeMap::new();
+        entries.insert("holdfast_version".into(), env!("CARGO_PKG_VERSION").into());
+        entries.insert(
+            "log_time".into(),
+            match time_base {
+                TimeBase::Wall => "wall clock (UTC) when recorded".into(),
+                TimeBase::Vessel => {
+                    "vessel time after 2026-01-01T00:00:00Z (a campaign runs faster than real time)"
+                        .into()
+                }
+            },
+        );
+        Self {
+            time_base,
+            entries,
+            files: Vec::new(),
+            texts: Vec::new(),
+        }
+    }
+
+    /// Adds `key = value` to the metadata record.
+    pub fn with(mut self, key: &str, value: impl Into<String>) -> Self {
+        self.entries.insert(key.into(), value.into());
+        self
+    }
+
+    /// Names `file` under `key` and attaches it.
+    pub fn with_file(mut self, key: &str, file: &Path) -> Self {
+        self.entries.insert(key.into(), file.display().to_string());
+        if !self.files.iter().any(|a| a == file) {
+            self.files.push(file.to_path_buf());
+        }
+        self
+    }
+
+    /// Attaches `text` as a file called `name`.
+    pub fn with_text(mut self, name: &str, text: impl Into<String>) -> Self {
+        self.texts.push((name.into(), text.into()));
+        self
+    }
+}
+
+/// The metadata of a live set's recording: its name, and its set file and every file it names,
+/// attached. Log time is the wall clock.
+pub fn set_meta(set: &shared_types::config::ProcessSetConfig, set_file: &Path) -> RecordingMeta {
+    let mut meta = RecordingMeta::new(TimeBase::Wall)
+        .with("set", set.name.clone())
+        .with_file("set_file", set_file)
+        .with_file("vessel", &set.vessel);
+    for (key, file) in [
+        ("parameter_file", &set.controller_params),
+        ("plant_config", &set.plant_config),
+        ("environment", &set.environment),
+        ("gateway_config", &set.gateway_config),
+    ] {
+        if let Some(f) = file {
+            meta = meta.with_file(key, f);
+        }
+    }
+    meta
+}
+
+/// Where a recording lives while it is being written.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
+}
+
+fn wall_clock_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0)
+}
+
+const FRAME_TRANSFORM_TOPIC: &str = "tf";
+
+/// Foxglove's well-known schema for a transform between two frames (JSON Schema form).
+fn frame_transform_schema() -> serde_json::Value {
+    let vec3 = json!({"type": "object", "properties": {
+        "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}}});
+    json!({
+        "title": "foxglove.FrameTransform",
+        "type": "object",
+        "properties": {
+            "timestamp": {"type": "object", "properties": {
+                "sec": {"type": "integer", "minimum": 0},
+                "nsec": {"type": "integer", "minimum": 0}}},
+            "parent_frame_id": {"type": "string"},
+            "child_frame_id": {"type": "string"},
+            "translation": vec3,
+            "rotation": {"type": "object", "properties": {
+                "x": {"type": "number"}, "y": {"type": "number"},
+                "z": {"type": "number"}, "w": {"type": "number"}}},
+        }
+    })
+}
+
+/// Writes a recording under `<name>.partial` and gives it its final name only when it is
+/// complete ([`Recorder::finish`]), so an interrupted run never leaves a partial file under the
+/// name of a complete one.
+pub struct Recorder {
+    writer: mcap::Writer<BufWriter<std::fs::File>>,
+    time_base: TimeBase,
+    channels: BTreeMap<&'static str, u16>,
+    sequence: BTreeMap<&'static str, u32>,
+    path: PathBuf,
+    partial: PathBuf,
+    /// Reused text buffer: one message's JSON.
+    text: String,
+    messages: u64,
+}
+
+impl Recorder {
+    pub fn create(path: &Path, meta: &RecordingMeta) -> anyhow::Result<Self> {
+        let partial = partial_path(path);
+        let mut r = Self::open(path, &partial, meta.time_base)
+            .with_context(|| format!("writing {}", partial.display()))?;
+        r.write_meta(meta)
+            .with_context(|| format!("writing {}", partial.display()))?;
+        Ok(r)
+    }
+
+    fn open(path: &Path, partial: &Path, time_base: TimeBase) -> anyhow::Result<Self> {
+        let file = std::fs::File::create(partial)?;
+        let options = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("holdfast");
+        let writer = options.create(BufWriter::new(file))?;
+        Ok(Self {
+            writer,
+            time_base,
+            channels: BTreeMap::new(),
+            sequence: BTreeMap::new(),
+            path: path.to_path_buf(),
+            partial: partial.to_path_buf(),
+            text: String::with_capacity(4096),
+            messages: 0,
+        })
+    }
+
+    fn write_meta(&mut self, meta: &RecordingMeta) -> anyhow::Result<()> {
+        self.writer.write_metadata(&mcap::records::Metadata {
+            name: "holdfast".into(),
+            metadata: meta.entries.clone(),
+        })?;
+        let at = match self.time_base {
+            TimeBase::Wall => wall_clock_ns(),
+            TimeBase::Vessel => VESSEL_TIME_ORIGIN_UNIX_NS,
+        };
+        for file in &meta.files {
+            let data =
+                std::fs::read(file).with_context(|| format!("attaching {}", file.display()))?;
+            self.attach(at, &file.display().to_string(), data)?;
+        }
+        for (name, text) in &meta.texts {
+            self.attach(at, name, text.as_bytes().to_vec())?;
+        }
+        Ok(())
+    }
+
+    fn attach(&mut self, at: u64, name: &str, data: Vec<u8>) -> anyhow::Result<()> {
+        let media_type = if name.ends_with(".toml") {
+            "application/toml"
+        } else {
+            "text/plain"
+        };
+        self.writer.attach(&mcap::Attachment {
+            log_time: at,
+            create_time: at,
+            name: name.into(),
+            media_type: media_type.into(),
+            data: data.into(),
+        })?;
+        Ok(())
+    }
+
+    /// Records `m` (its header must already carry sequence and times).
+    pub fn record<T: Recordable>(&mut self, m: &T) -> anyhow::Result<()> {
+        self.write(m)
+            .with_context(|| format!("writing {}", self.partial.display()))
+    }
+
+    fn channel(
+        &mut self,
+        topic: &'static str,
+        schema_name: &str,
+        schema: serde_json::Value,
+    ) -> anyhow::Result<u16> {
+        if let Some(c) = self.channels.get(topic) {
+            return Ok(*c);
+        }
+        let s = self
+            .writer
+            .add_schema(schema_name, "jsonschema", schema.to_string().as_bytes())?;
+        let c = self
+            .writer
+            .add_channel(s, topic, "json", &BTreeMap::new())?;
+        self.channels.insert(topic, c);
+        Ok(c)
+    }
+
+    fn log_time(&self, vessel_time_s: f64) -> u64 {
+        match self.time_base {
+            TimeBase::Wall => wall_clock_ns(),
+            TimeBase::Vessel => {
+                VESSEL_TIME_ORIGIN_UNIX_NS + (vessel_time_s.max(0.0) * 1e9).round() as u64
+            }
+        }
+    }
+
+    fn put(&mut self, channel: u16, topic: &'static str, log_time: u64) -> anyhow::Result<()> {
+        let seq = self.sequence.entry(topic).or_insert(0);
+        *seq += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: *seq,
+            log_time,
+            publish_time: log_time,
+        };
+        self.writer
+            .write_to_known_channel(&header, self.text.as_bytes())?;
+        self.messages += 1;
+        Ok(())
+    }
+
+    fn write<T: Recordable>(&mut self, m: &T) -> anyhow::Result<()> {
+        let channel = self.channel(T::TOPIC, T::SCHEMA, T::json_schema())?;
+        let log_time = self.log_time(m.header().vessel_time_s);
+        self.text.clear();
+        m.to_json(&mut self.text);
+        self.put(channel, T::TOPIC, log_time)?;
+        if let Some(state) = (m as &dyn std::any::Any).downcast_ref::<VesselState>() {
+            self.write_transform(state, log_time)?;
+        }
+        Ok(())
+    }
+
+    /// The pose as `foxglove.FrameTransform` from frame `ned` to `vessel` (x north, y east,
+    /// z down; rotation from roll, pitch, yaw). A lost (non-finite) pose has no transform.
+    fn write_transform(&mut self, s: &VesselState, log_time: u64) -> anyhow::Result<()> {
+        if !s.eta.iter().all(|v| v.is_finite()) {
+            return Ok(());
+        }
+        let channel = self.channel(
+            FRAME_TRANSFORM_TOPIC,
+            "foxglove.FrameTransform",
+            frame_transform_schema(),
+        )?;
+        let (phi, theta, psi) = (s.eta[3] / 2.0, s.eta[4] / 2.0, s.eta[5] / 2.0);
+        let (cr, sr, cp, sp, cy, sy) = (
+            phi.cos(),
+            phi.sin(),
+            theta.cos(),
+            theta.sin(),
+            psi.cos(),
+            psi.sin(),
+        );
+        let q = [
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy,
+        ];
+        self.text.clear();
+        use std::fmt::Write;
+        let _ = write!(
+            self.text,
+            "{{\"timestamp\":{{\"sec\":{},\"nsec\":{}}},\"parent_frame_id\":\"ned\",\"child_frame_id\":\"vessel\",\
+             \"translation\":{{\"x\":{:?},\"y\":{:?},\"z\":{:?}}},\"rotation\":{{\"x\":{:?},\"y\":{:?},\"z\":{:?},\"w\":{:?}}}}}",
+            log_time / 1_000_000_000,
+            log_time % 1_000_000_000,
+            s.eta[0],
+            s.eta[1],
+            s.eta[2],
+            q[0],
+            q[1],
+            q[2],
+            q[3]
+        );
+        self.put(channel, FRAME_TRANSFORM_TOPIC, log_time)
+    }
+
+    /// Messages written so far (the pose transforms included).
+    pub fn messages(&self) -> u64 {
+        self.messages
+    }
+
+    /// Bytes of the file on disk so far (compressed chunks; the open chunk is not counted).
+    pub fn bytes_on_disk(&self) -> u64 {
+        std::fs::metadata(&self.partial)
+            .map(|m| m.len())
+            .unwrap_or(0)
+    }
+
+    /// Writes everything recorded so far to the file, so that a full disk is found now and
+    /// not at the end of a chunk minutes later.
+    pub fn flush(&mut self) -> anyhow::Result<()> {
+        self.writer
+            .flush()
+            .with_context(|| format!("writing {}", self.partial.display()))
+    }
+
+    /// Completes the file and gives it its final name.
+    pub fn finish(mut self) -> anyhow::Result<PathBuf> {
+        self.writer
+            .finish()
+            .with_context(|| format!("finishing {}", self.partial.display()))?;
+        std::fs::rename(&self.partial, &self.path).with_context(|| {
+            format!(
+                "renaming {} to {}",
+                self.partial.display(),
+                self.path.display()
+            )
+        })?;
+        Ok(self.path.clone())
+    }
+
+    /// Completes the file (readable, with its index) but keeps the `.partial` name: the run did
+    /// not finish. Returns where it is.
+    pub fn finish_partial(mut self) -> anyhow::Result<PathBuf> {
+        self.writer
+            .finish()
+            .with_context(|| format!("finishing {}", self.partial.display()))?;
+        Ok(self.partial.clone())
+    }
+}
