@@ -8,4 +8,3 @@ pub mod plc;
 pub mod pose;
 pub mod process;
 pub mod qtm;
-pub mod test_peers;

@@ -22,8 +22,8 @@ fn qtm_rt_connects_negotiates_reads_parameters_and_receives_frames() {
     let s = stop.clone();
     let server = std::thread::spawn(move || qtm::run(listener, cfg, s));
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/peers/qtm_rt_client.py");
-    hw_gateway::test_peers::require("qtm_rt", "qtm-rt");
-    let out = Command::new(hw_gateway::test_peers::python())
+    shared_types::test_peers::require("qtm_rt", "qtm-rt");
+    let out = Command::new(shared_types::test_peers::python())
         .arg(&script)
         .arg("127.0.0.1")
         .arg(port.to_string())

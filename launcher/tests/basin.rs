@@ -360,8 +360,8 @@ fn killed_gateway_trips_the_plc_watchdog_and_restart_stays_disabled() {
 
 #[test]
 fn pymodbus_plc_receives_commands_and_feedback_is_read_back() {
-    hw_gateway::test_peers::require("pymodbus", "pymodbus");
-    let mut server = Command::new(hw_gateway::test_peers::python())
+    shared_types::test_peers::require("pymodbus", "pymodbus");
+    let mut server = Command::new(shared_types::test_peers::python())
         .arg(repo("hw-gateway/tests/peers/pymodbus_plc.py"))
         .stdout(Stdio::piped())
         .stderr(Stdio::null())

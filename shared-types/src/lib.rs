@@ -13,6 +13,7 @@ pub mod frames;
 pub mod froude;
 pub mod ipc;
 pub mod messages;
+pub mod test_peers;
 pub mod thrust;
 pub mod time;
 

@@ -1,5 +1,5 @@
 //! The Python programs the integration tests talk to as independent peers (the official QTM
-//! client, a pymodbus PLC). `scripts/test` installs them in a project virtualenv and names its
+//! client, a pymodbus PLC, the mcap reader). `scripts/test` installs them in a project virtualenv and names its
 //! interpreter in `HOLDFAST_TEST_PYTHON`.
 
 use std::process::Command;
