@@ -25,6 +25,9 @@ struct SetArgs {
     /// iceoryx2 file prefix of this run; other tools attach with the same prefix.
     #[arg(long, env = shared_types::ipc::PREFIX_ENV, default_value = shared_types::ipc::DEFAULT_PREFIX)]
     ipc_prefix: String,
+    /// Record every topic into this folder (MCAP files, rotated; the set's recorder process).
+    #[arg(long)]
+    record: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -227,6 +230,13 @@ enum Cmd {
         #[arg(long, default_value = "Holdfast campaign report")]
         title: String,
     },
+    /// Write one CSV per topic of a recording (named columns, units in brackets).
+    Export {
+        recording: PathBuf,
+        /// Folder for the CSV files.
+        #[arg(long)]
+        csv: PathBuf,
+    },
     /// Run one process of a set (used by the launcher itself).
     #[command(hide = true, subcommand)]
     Proc(Proc),
@@ -237,6 +247,7 @@ enum Proc {
     Controller(controller::process::ControllerArgs),
     PlantSim(plant_sim::process::PlantArgs),
     HwGateway(hw_gateway::process::GatewayArgs),
+    Recorder(recorder::process::RecorderArgs),
 }
 
 fn exit_with(name: &str, r: anyhow::Result<()>) -> ExitCode {
@@ -253,7 +264,12 @@ fn run_set(name: &str, args: SetArgs, extra_gateway_args: &[String]) -> ExitCode
     let file = args
         .set
         .unwrap_or_else(|| supervisor::default_set_file(name));
-    match supervisor::launch(&file, &args.ipc_prefix, extra_gateway_args) {
+    let run = supervisor::RunOptions {
+        prefix: args.ipc_prefix,
+        extra_gateway_args: extra_gateway_args.to_vec(),
+        record: args.record,
+    };
+    match supervisor::launch(&file, &run) {
         Ok(Outcome::Stopped) => {
             println!("[holdfast] set `{name}` stopped");
             ExitCode::SUCCESS
@@ -463,5 +479,14 @@ fn main() -> ExitCode {
         Cmd::Proc(Proc::Controller(a)) => exit_with("controller", controller::process::run(&a)),
         Cmd::Proc(Proc::PlantSim(a)) => exit_with("plant-sim", plant_sim::process::run(&a)),
         Cmd::Proc(Proc::HwGateway(a)) => exit_with("hw-gateway", hw_gateway::process::run(&a)),
+        Cmd::Proc(Proc::Recorder(a)) => exit_with("recorder", recorder::process::run(&a)),
+        Cmd::Export { recording, csv } => exit_with(
+            "holdfast export",
+            recorder::export_csv(&recording, &csv).map(|files| {
+                for f in files {
+                    println!("{}", f.display());
+                }
+            }),
+        ),
     }
 }

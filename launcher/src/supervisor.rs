@@ -161,20 +161,32 @@ pub fn check_for_this_machine(set: &ProcessSetConfig) -> Result<(), ConfigError>
     Ok(())
 }
 
+/// How a set is run, beyond its file.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// iceoryx2 file prefix of the run.
+    pub prefix: String,
+    /// Extra arguments for hw-gateway processes (the dry run points them at emulators).
+    pub extra_gateway_args: Vec<String>,
+    /// Folder for the recorder process's files; without it the set's recorder is not started.
+    pub record: Option<PathBuf>,
+}
+
 fn spawn(
     exe: &PathBuf,
     set: &ProcessSetConfig,
     index: usize,
-    prefix: &str,
-    extra_gateway_args: &[String],
+    run: &RunOptions,
 ) -> anyhow::Result<Child> {
     let p = &set.processes[index];
     let mut cmd = Command::new(exe);
     cmd.arg("proc")
         .arg(p.program.as_str())
-        .args(LoopArgs::from_process(p).to_args())
-        .arg("--vessel")
-        .arg(&set.vessel);
+        .args(LoopArgs::from_process(p).to_args());
+    if p.program != Program::Recorder {
+        // The recorder reads the set file itself (for its metadata).
+        cmd.arg("--vessel").arg(&set.vessel);
+    }
     if let (Program::Controller, Some(params)) = (p.program, &set.controller_params) {
         cmd.arg("--params").arg(params);
     }
@@ -185,7 +197,13 @@ fn spawn(
         if let Some(g) = &set.gateway_config {
             cmd.arg("--gateway-config").arg(g);
         }
-        cmd.args(extra_gateway_args);
+        cmd.args(&run.extra_gateway_args);
+    }
+    if let (Program::Recorder, Some(dir)) = (p.program, &run.record) {
+        cmd.arg("--record")
+            .arg(dir)
+            .arg("--set-file")
+            .arg(&set.source);
     }
     if p.program == Program::PlantSim {
         if let Some(plant) = &set.plant_config {
@@ -196,7 +214,7 @@ fn spawn(
         }
     }
     cmd.args(&p.args)
-        .env(ipc::PREFIX_ENV, prefix)
+        .env(ipc::PREFIX_ENV, &run.prefix)
         .stdin(Stdio::null());
     // SAFETY: only async-signal-safe calls between fork and exec.
     unsafe {
@@ -214,12 +232,8 @@ fn spawn(
 
 /// Runs `set` until a stop is requested or a child exits. The caller has installed the stop
 /// handlers (so that a Ctrl-C during start-up is not lost).
-/// `extra_gateway_args` go to hw-gateway processes (the dry run points them at emulators).
-pub fn run_set(
-    set: &ProcessSetConfig,
-    prefix: &str,
-    extra_gateway_args: &[String],
-) -> anyhow::Result<Outcome> {
+pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outcome> {
+    let prefix = run.prefix.as_str();
     check_for_this_machine(set)?;
     check_before_start(set)?;
     let exe = std::env::current_exe().context("locating the holdfast executable")?;
@@ -244,7 +258,14 @@ pub fn run_set(
     );
     let mut running: Vec<Running> = Vec::new();
     for i in 0..set.processes.len() {
-        match spawn(&exe, set, i, prefix, extra_gateway_args) {
+        if set.processes[i].program == Program::Recorder && run.record.is_none() {
+            println!(
+                "[holdfast] {} not started: nothing is recorded without --record DIR",
+                set.processes[i].name
+            );
+            continue;
+        }
+        match spawn(&exe, set, i, run) {
             Ok(child) => {
                 println!(
                     "[holdfast] started {} (pid {})",
@@ -383,15 +404,11 @@ pub fn default_set_file(name: &str) -> PathBuf {
 }
 
 /// Loads and runs a set; the process exit code follows the outcome.
-pub fn launch(
-    set_file: &std::path::Path,
-    prefix: &str,
-    extra_gateway_args: &[String],
-) -> anyhow::Result<Outcome> {
+pub fn launch(set_file: &std::path::Path, run: &RunOptions) -> anyhow::Result<Outcome> {
     signals::install_stop_handlers();
     let set = ProcessSetConfig::load(set_file)?;
     if set.processes.is_empty() {
         bail!("{}: no processes", set_file.display());
     }
-    run_set(&set, prefix, extra_gateway_args)
+    run_set(&set, run)
 }

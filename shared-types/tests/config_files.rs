@@ -99,11 +99,11 @@ fn bundled_sets_load() {
     for (file, programs) in [
         (
             "config/sets/sim.toml",
-            [Program::PlantSim, Program::Controller],
+            [Program::PlantSim, Program::Controller, Program::Recorder],
         ),
         (
             "config/sets/basin.toml",
-            [Program::HwGateway, Program::Controller],
+            [Program::HwGateway, Program::Controller, Program::Recorder],
         ),
     ] {
         let s = ProcessSetConfig::load(&repo(file)).unwrap();
@@ -329,5 +329,31 @@ fn extra_or_missing_vector_elements_are_refused_naming_the_key() {
         "bad_vessel.toml",
         "mass.radii_of_gyration_m",
         "exactly 3",
+    );
+}
+
+#[test]
+fn a_recorder_with_real_time_settings_is_refused() {
+    let rec = "[[process]]\nname = \"recorder\"\nprogram = \"recorder\"\nrate_hz = 10.0\nlock_memory = false\n";
+    let ok = format!("{GOOD_SET}{rec}");
+    ProcessSetConfig::parse(Path::new("s.toml"), &ok).unwrap();
+    let e = set_err(&format!("{GOOD_SET}{rec}priority = 50\n"));
+    assert_names(
+        &e,
+        "bad_set.toml",
+        "process[2].priority",
+        "not a real-time loop",
+    );
+    let e = set_err(&format!("{GOOD_SET}{rec}core = 1\n"));
+    assert_names(&e, "bad_set.toml", "process[2].core", "do not pin");
+    let e = set_err(&format!(
+        "{GOOD_SET}{}",
+        rec.replace("lock_memory = false\n", "")
+    ));
+    assert_names(
+        &e,
+        "bad_set.toml",
+        "process[2].lock_memory",
+        "lock_memory = false",
     );
 }

@@ -14,6 +14,8 @@ pub enum Program {
     Controller,
     PlantSim,
     HwGateway,
+    /// Records every topic; started only when the set is run with `--record DIR`.
+    Recorder,
 }
 
 impl Program {
@@ -23,6 +25,7 @@ impl Program {
             Program::Controller => "controller",
             Program::PlantSim => "plant-sim",
             Program::HwGateway => "hw-gateway",
+            Program::Recorder => "recorder",
         }
     }
 }
@@ -136,6 +139,28 @@ impl ProcessSetConfig {
                     return Err(c.err(
                         key("priority"),
                         format!("SCHED_FIFO priority must be 1..=99, got {prio}"),
+                    ));
+                }
+            }
+            if p.program == Program::Recorder {
+                // It writes to disk: it must not take a real-time priority or a core from the
+                // loops that must not wait.
+                if p.priority.is_some() {
+                    return Err(c.err(
+                        key("priority"),
+                        "the recorder is not a real-time loop: no SCHED_FIFO priority",
+                    ));
+                }
+                if p.core.is_some() {
+                    return Err(c.err(
+                        key("core"),
+                        "the recorder is not a real-time loop: do not pin it to a core",
+                    ));
+                }
+                if p.lock_memory {
+                    return Err(c.err(
+                        key("lock_memory"),
+                        "the recorder is not a real-time loop: set lock_memory = false",
                     ));
                 }
             }
