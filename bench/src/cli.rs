@@ -64,6 +64,11 @@ pub enum BenchCmd {
         #[arg(long, default_value_t = 0.05)]
         dt_s: f64,
     },
+    /// What recording costs per message and how many bytes a message takes, per topic.
+    Recorder {
+        #[arg(long, default_value_t = 20_000)]
+        messages: u64,
+    },
     /// Attach to a running set and report its loops and state → command latency.
     Live {
         #[arg(long, default_value_t = 10.0)]
@@ -123,6 +128,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         } => {
             let r = plant_cost::measure(&vessel, &plant_config, &environment, steps, dt_s)?;
             emit(&args.json, plant_cost::table(&r), &r)
+        }
+        BenchCmd::Recorder { messages } => {
+            let r = recorder_cost::measure(messages.max(1))?;
+            emit(&args.json, recorder_cost::table(&r), &r)
         }
         BenchCmd::Live {
             seconds,

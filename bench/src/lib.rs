@@ -9,6 +9,7 @@ pub mod ipc_latency;
 pub mod jitter;
 pub mod live;
 pub mod plant_cost;
+pub mod recorder_cost;
 pub mod report;
 
 /// CPU cores on this machine.

@@ -136,6 +136,20 @@ fn plant() {
 }
 
 #[test]
+fn recorder() {
+    let v = run("recorder", &["recorder", "--messages", "2000"]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    assert_eq!(rows[0]["topic"], "vessel_state");
+    for r in rows {
+        assert!(r["us_per_message"].as_f64().unwrap() > 0.0, "{r}");
+        // Compressed JSON: well under the text of one message (≈ 0.3–2 kB).
+        let b = r["bytes_per_message"].as_f64().unwrap();
+        assert!(b > 1.0 && b < 2000.0, "{r}");
+    }
+}
+
+#[test]
 fn live_against_a_running_sim_set() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let prefix = format!("hft_live_{}_", std::process::id());

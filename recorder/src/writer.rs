@@ -228,14 +228,14 @@ impl Recorder {
         &mut self,
         topic: &'static str,
         schema_name: &str,
-        schema: serde_json::Value,
+        schema: fn() -> serde_json::Value,
     ) -> anyhow::Result<u16> {
         if let Some(c) = self.channels.get(topic) {
             return Ok(*c);
         }
-        let s = self
-            .writer
-            .add_schema(schema_name, "jsonschema", schema.to_string().as_bytes())?;
+        let s =
+            self.writer
+                .add_schema(schema_name, "jsonschema", schema().to_string().as_bytes())?;
         let c = self
             .writer
             .add_channel(s, topic, "json", &BTreeMap::new())?;
@@ -268,7 +268,7 @@ impl Recorder {
     }
 
     fn write<T: Recordable>(&mut self, m: &T) -> anyhow::Result<()> {
-        let channel = self.channel(T::TOPIC, T::SCHEMA, T::json_schema())?;
+        let channel = self.channel(T::TOPIC, T::SCHEMA, T::json_schema)?;
         let log_time = self.log_time(m.header().vessel_time_s);
         self.text.clear();
         m.to_json(&mut self.text);
@@ -288,7 +288,7 @@ impl Recorder {
         let channel = self.channel(
             FRAME_TRANSFORM_TOPIC,
             "foxglove.FrameTransform",
-            frame_transform_schema(),
+            frame_transform_schema,
         )?;
         let (phi, theta, psi) = (s.eta[3] / 2.0, s.eta[4] / 2.0, s.eta[5] / 2.0);
         let (cr, sr, cp, sp, cy, sy) = (
