@@ -3,7 +3,10 @@
 
 use std::time::Instant;
 
+use hdrhistogram::Histogram;
 use recorder::{Recordable, Recorder, RecordingMeta, TimeBase};
+
+use crate::report::Distribution;
 use serde::Serialize;
 use shared_types::{
     ControllerTelemetry, EnvironmentTruth, StateEstimate, ThrustCommand, ThrusterFeedback,
@@ -14,7 +17,9 @@ use shared_types::{
 pub struct RecorderCost {
     pub topic: String,
     pub messages: u64,
-    /// Mean wall time per message to encode, compress and write (µs).
+    /// Wall time of each `record` call (µs): encoding and buffering; a call that closes a chunk
+    /// also compresses and writes it (the tail). The mean includes finishing the file.
+    pub record_us: Distribution,
     pub us_per_message: f64,
     /// File bytes per message (zstd chunks, summary included).
     pub bytes_per_message: f64,
@@ -37,9 +42,12 @@ fn one<T: Recordable>(messages: u64, fill: impl Fn(&mut T, f64)) -> anyhow::Resu
     let path = dir.join(format!("{}.mcap", T::TOPIC));
     let mut rec = Recorder::create(&path, &RecordingMeta::new(TimeBase::Vessel))?;
     let batch: Vec<T> = (0..messages).map(|k| varied(k, &fill)).collect();
+    let mut h = Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3)?;
     let t0 = Instant::now();
     for m in &batch {
+        let t = Instant::now();
         rec.record(m)?;
+        h.saturating_record((t.elapsed().as_nanos() as u64).max(1));
     }
     rec.finish()?;
     let us = t0.elapsed().as_secs_f64() * 1e6 / messages as f64;
@@ -48,6 +56,7 @@ fn one<T: Recordable>(messages: u64, fill: impl Fn(&mut T, f64)) -> anyhow::Resu
     Ok(RecorderCost {
         topic: T::TOPIC.into(),
         messages,
+        record_us: Distribution::from_ns(&h),
         us_per_message: us,
         bytes_per_message: bytes,
     })
@@ -90,16 +99,24 @@ pub fn measure(messages: u64) -> anyhow::Result<Vec<RecorderCost>> {
 
 pub fn table(r: &[RecorderCost]) -> String {
     let mut s = format!(
-        "recording cost per message ({} messages per topic; JSON + zstd + write)\n{:<22} {:>12} {:>14}\n",
+        "recording cost per message ({} messages per topic; JSON + zstd + write), µs\n{:<22} {:>9} {:>9} {:>9} {:>9} {:>14}\n",
         r.first().map(|x| x.messages).unwrap_or(0),
         "topic",
-        "µs/message",
+        "p50",
+        "p99",
+        "max",
+        "mean",
         "bytes/message"
     );
     for x in r {
         s += &format!(
-            "{:<22} {:>12.2} {:>14.1}\n",
-            x.topic, x.us_per_message, x.bytes_per_message
+            "{:<22} {:>9.2} {:>9.2} {:>9.0} {:>9.2} {:>14.1}\n",
+            x.topic,
+            x.record_us.p50,
+            x.record_us.p99,
+            x.record_us.max,
+            x.us_per_message,
+            x.bytes_per_message
         );
     }
     s
