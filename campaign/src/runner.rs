@@ -64,7 +64,7 @@ pub const PLANT_STEP_S: f64 = 0.05;
 /// Stamps like a publisher: sequence per topic and a host time (here: vessel time, so a
 /// recording is reproducible).
 struct Stamp {
-    seq: [u64; 7],
+    seq: [u64; 8],
 }
 
 impl Stamp {
@@ -154,7 +154,10 @@ pub fn run_with(
         .with_text("parameters.toml", parameters)
         .with_text("environment.toml", toml::to_string(&scenario.environment)?);
     let mut rec = Recorder::create(recording, &meta)?;
-    let mut stamp = Stamp { seq: [0; 7] };
+    let mut stamp = Stamp { seq: [0; 8] };
+    // What the next cycle consumes, recorded as the controller process records it (for replay):
+    // feedback and wind applied after a step count as inputs of the next.
+    let mut inputs = shared_types::ControllerCycleInputs::default();
     let substeps = (CONTROLLER_STEP_S / PLANT_STEP_S).round() as usize;
     let cycles = (scenario.duration_s / CONTROLLER_STEP_S).round() as u64;
     let mut current_setpoint: Option<usize> = None;
@@ -168,13 +171,20 @@ pub fn run_with(
                 stamp.apply(3, &mut sp, t);
                 dp.apply_setpoint(&sp);
                 rec.record(&sp)?;
+                inputs.setpoint_seq = sp.header.seq;
             }
             current_setpoint = idx;
         }
         let mut state = plant.state();
         stamp.apply(0, &mut state, t);
         rec.record(&state)?;
+        inputs.cycle = dp.cycle() + 1;
+        inputs.state_seq = state.header.seq;
+        inputs.now_ns = state.header.host_time_ns;
         let mut out = dp.step(Some(&state), state.header.host_time_ns);
+        stamp.apply(7, &mut inputs, t);
+        rec.record(&inputs)?;
+        inputs = Default::default();
         stamp.apply(1, &mut out.command, t);
         stamp.apply(4, &mut out.telemetry, t);
         stamp.apply(6, &mut out.estimate, t);
@@ -189,6 +199,7 @@ pub fn run_with(
         stamp.apply(2, &mut fb, plant.vessel_time_s());
         rec.record(&fb)?;
         dp.apply_feedback(&fb);
+        inputs.feedback_seq = fb.header.seq;
         let mut env = plant.truth();
         stamp.apply(5, &mut env, plant.vessel_time_s());
         rec.record(&env)?;
@@ -197,6 +208,7 @@ pub fn run_with(
             env.wind_direction_rad,
             env.header.host_time_ns,
         );
+        inputs.wind_seq = env.header.seq;
     }
     rec.finish()
         .with_context(|| format!("finishing {}", recording.display()))?;

@@ -78,6 +78,11 @@ fn every_channel_decodes_and_validates_in_python_with_the_runs_values() {
             "holdfast.EnvironmentTruth",
             r.environment.len(),
         ),
+        (
+            "controller_cycle_inputs",
+            "holdfast.ControllerCycleInputs",
+            r.cycle_inputs.len(),
+        ),
         ("tf", "foxglove.FrameTransform", r.states.len()),
     ];
     assert_eq!(topics.as_object().unwrap().len(), expect.len(), "{topics}");

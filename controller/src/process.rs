@@ -24,9 +24,9 @@ use shared_types::ipc::{
 };
 use shared_types::time::monotonic_ns;
 use shared_types::{
-    param_kind, param_op, param_status, read_fixed_str, write_fixed_str, ControllerTelemetry,
-    ParamRequest, ParamResponse, Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback,
-    VesselState,
+    param_kind, param_op, param_status, read_fixed_str, write_fixed_str, ControllerCycleInputs,
+    ControllerTelemetry, ParamRequest, ParamResponse, ParameterChange, Setpoint, StateEstimate,
+    ThrustCommand, ThrusterFeedback, VesselState,
 };
 
 use crate::allocation::ThrusterGeometry;
@@ -73,6 +73,9 @@ pub struct ControllerModule {
     commands: TopicPublisher<ThrustCommand>,
     telemetry: TopicPublisher<ControllerTelemetry>,
     estimates: TopicPublisher<StateEstimate>,
+    /// What each cycle consumed and the parameter changes it applied (for replay).
+    cycle_inputs: TopicPublisher<ControllerCycleInputs>,
+    parameter_changes: TopicPublisher<ParameterChange>,
     parameters: RpcServer<ParamRequest, ParamResponse>,
     latest_state: Option<VesselState>,
 }
@@ -86,13 +89,39 @@ impl ControllerModule {
         lateness_ns: u64,
         deadline_misses: u64,
     ) -> Result<(), ipc::IpcError> {
+        let vessel_time_s = self
+            .latest_state
+            .map(|s| s.header.vessel_time_s)
+            .unwrap_or(0.0);
+        let mut inputs = ControllerCycleInputs {
+            cycle: self.dp.cycle() + 1,
+            ..Default::default()
+        };
+        inputs.header.vessel_time_s = vessel_time_s;
         let dp = &mut self.dp;
-        self.parameters.serve(|req| answer(dp, req))?;
+        let changes = &mut self.parameter_changes;
+        let mut change_error = None;
+        self.parameters.serve(|req| {
+            let r = answer(dp, req);
+            if let Some(mut c) = applied_change(dp, req, &r) {
+                inputs.parameter_changes += 1;
+                c.header.vessel_time_s = vessel_time_s;
+                if let Err(e) = changes.publish(c) {
+                    change_error = Some(e);
+                }
+            }
+            r
+        })?;
+        if let Some(e) = change_error {
+            return Err(e);
+        }
         if let Some(sp) = self.setpoints.latest()? {
             self.dp.apply_setpoint(&sp);
+            inputs.setpoint_seq = sp.header.seq;
         }
         if let Some(fb) = self.feedback.latest()? {
             self.dp.apply_feedback(&fb);
+            inputs.feedback_seq = fb.header.seq;
         }
         if let Some(w) = self.wind.latest()? {
             self.dp.apply_wind(
@@ -100,13 +129,18 @@ impl ControllerModule {
                 w.wind_direction_rad,
                 w.header.host_time_ns,
             );
+            inputs.wind_seq = w.header.seq;
         }
         if let Some(s) = self.states.latest()? {
             self.latest_state = Some(s);
         }
-        let mut out = self.dp.step(self.latest_state.as_ref(), monotonic_ns());
+        inputs.state_seq = self.latest_state.map(|s| s.header.seq).unwrap_or(0);
+        inputs.now_ns = monotonic_ns();
+        let mut out = self.dp.step(self.latest_state.as_ref(), inputs.now_ns);
+        inputs.header.vessel_time_s = out.command.header.vessel_time_s;
         self.commands.publish(out.command)?;
         self.estimates.publish(out.estimate)?;
+        self.cycle_inputs.publish(inputs)?;
         out.telemetry.wake_lateness_ns = lateness_ns;
         out.telemetry.deadline_misses = deadline_misses;
         out.telemetry.compute_time_ns = monotonic_ns().saturating_sub(woke_ns);
@@ -172,6 +206,8 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         commands: THRUST_COMMAND.publisher(&node)?,
         telemetry: CONTROLLER_TELEMETRY.publisher(&node)?,
         estimates: STATE_ESTIMATE.publisher(&node)?,
+        cycle_inputs: ipc::CONTROLLER_CYCLE_INPUTS.publisher(&node)?,
+        parameter_changes: ipc::PARAMETER_CHANGE.publisher(&node)?,
         parameters: CONTROLLER_PARAMETERS.server(&node)?,
         latest_state: None,
     };
@@ -241,6 +277,38 @@ fn run_lock_step(
         stats.summary(name, 0, "lock-step (one cycle per state)")
     );
     Ok(())
+}
+
+/// The change `req` made, when it was an accepted set or alarm reset (for the recording).
+fn applied_change(
+    dp: &DpController,
+    req: &ParamRequest,
+    r: &ParamResponse,
+) -> Option<ParameterChange> {
+    use shared_types::parameter_change_op as op;
+    if r.status != param_status::OK {
+        return None;
+    }
+    let mut c = ParameterChange {
+        cycle: dp.cycle() + 1,
+        revision: dp.revision(),
+        ..Default::default()
+    };
+    match req.op {
+        param_op::SET => {
+            c.op = op::SET;
+            c.name = req.name;
+            let text = read_fixed_str(&req.text);
+            if text.is_empty() {
+                c.value = req.value;
+            } else {
+                write_fixed_str(&mut c.text, text);
+            }
+        }
+        param_op::RESET_ALARMS => c.op = op::RESET_ALARMS,
+        _ => return None,
+    }
+    Some(c)
 }
 
 /// Answers one parameter request. Runs inside the loop: writes only fixed-size buffers.

@@ -55,6 +55,8 @@ pub fn export_csv(mcap: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         write_topic(dir, &r.estimates)?,
         write_topic(dir, &r.environment)?,
         write_topic(dir, &r.loop_health)?,
+        write_topic(dir, &r.cycle_inputs)?,
+        write_topic(dir, &r.parameter_changes)?,
     ];
     Ok(written.into_iter().flatten().collect())
 }

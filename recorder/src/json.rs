@@ -9,8 +9,8 @@ use std::fmt::Write;
 
 use serde_json::{json, Map, Value};
 use shared_types::{
-    ControllerTelemetry, EnvironmentTruth, LoopHealth, MessageHeader, Setpoint, StateEstimate,
-    ThrustCommand, ThrusterFeedback, VesselState, LOOP_NAME_LEN,
+    ControllerCycleInputs, ControllerTelemetry, EnvironmentTruth, LoopHealth, MessageHeader,
+    ParameterChange, Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback, VesselState,
 };
 
 /// A value inside a message: a number, a fixed array of them, a name, or a nested object.
@@ -142,10 +142,10 @@ impl<T: Field, const N: usize> Field for [T; N] {
     }
 }
 
-/// A loop's name: NUL-padded bytes in shared memory, a string in the recording.
-impl Field for [u8; LOOP_NAME_LEN] {
+/// A name: NUL-padded bytes in shared memory, a string in the recording.
+impl<const N: usize> Field for [u8; N] {
     fn write_json(&self, out: &mut String) {
-        let end = self.iter().position(|&b| b == 0).unwrap_or(LOOP_NAME_LEN);
+        let end = self.iter().position(|&b| b == 0).unwrap_or(N);
         let text = String::from_utf8_lossy(&self[..end]);
         out.push_str(&Value::String(text.into_owned()).to_string());
     }
@@ -153,13 +153,13 @@ impl Field for [u8; LOOP_NAME_LEN] {
         let s = v
             .as_str()
             .ok_or_else(|| format!("expected a string, found {v}"))?;
-        let mut b = [0u8; LOOP_NAME_LEN];
-        let n = s.len().min(LOOP_NAME_LEN);
+        let mut b = [0u8; N];
+        let n = s.len().min(N);
         b[..n].copy_from_slice(&s.as_bytes()[..n]);
         Ok(b)
     }
     fn schema(_unit: &str) -> Value {
-        json!({"type": "string", "maxLength": LOOP_NAME_LEN})
+        json!({"type": "string", "maxLength": N})
     }
     fn columns(name: &str, _unit: &str, out: &mut Vec<String>) {
         out.push(name.to_string());
@@ -377,4 +377,23 @@ recordable!(LoopHealth, "loop_health", "holdfast.LoopHealth", {
     compute_p50_ns: "ns",
     compute_p99_ns: "ns",
     compute_max_ns: "ns",
+});
+recordable!(ControllerCycleInputs, "controller_cycle_inputs", "holdfast.ControllerCycleInputs", {
+    header: "",
+    cycle: "",
+    now_ns: "ns (host monotonic clock)",
+    setpoint_seq: "",
+    feedback_seq: "",
+    wind_seq: "",
+    state_seq: "",
+    parameter_changes: "",
+});
+recordable!(ParameterChange, "parameter_change", "holdfast.ParameterChange", {
+    header: "",
+    cycle: "",
+    revision: "",
+    op: "",
+    value: "",
+    name: "",
+    text: "",
 });

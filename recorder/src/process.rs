@@ -15,8 +15,9 @@ use fixed_rate::health::HealthReporter;
 use fixed_rate::{FixedRateLoop, LoopArgs};
 use shared_types::config::ProcessSetConfig;
 use shared_types::ipc::{
-    self, TopicSubscriber, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, LOOP_HEALTH, SETPOINT,
-    STATE_ESTIMATE, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
+    self, TopicSubscriber, CONTROLLER_CYCLE_INPUTS, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH,
+    LOOP_HEALTH, PARAMETER_CHANGE, SETPOINT, STATE_ESTIMATE, THRUSTER_FEEDBACK, THRUST_COMMAND,
+    VESSEL_STATE,
 };
 
 use crate::json::Recordable;
@@ -73,6 +74,8 @@ struct Subscribers {
     estimates: TopicSubscriber<shared_types::StateEstimate>,
     truth: TopicSubscriber<shared_types::EnvironmentTruth>,
     health: TopicSubscriber<shared_types::LoopHealth>,
+    cycle_inputs: TopicSubscriber<shared_types::ControllerCycleInputs>,
+    parameter_changes: TopicSubscriber<shared_types::ParameterChange>,
 }
 
 fn drain<T: Recordable + std::fmt::Debug + shared_types::ipc::ZeroCopySend>(
@@ -90,6 +93,7 @@ fn drain<T: Recordable + std::fmt::Debug + shared_types::ipc::ZeroCopySend>(
 
 impl Subscribers {
     fn drain_into(&mut self, rec: &mut Recorder) -> anyhow::Result<()> {
+        drain(&mut self.parameter_changes, rec)?;
         drain(&mut self.setpoints, rec)?;
         drain(&mut self.states, rec)?;
         drain(&mut self.commands, rec)?;
@@ -97,6 +101,7 @@ impl Subscribers {
         drain(&mut self.telemetry, rec)?;
         drain(&mut self.estimates, rec)?;
         drain(&mut self.truth, rec)?;
+        drain(&mut self.cycle_inputs, rec)?;
         drain(&mut self.health, rec)
     }
 }
@@ -129,6 +134,8 @@ pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
         estimates: STATE_ESTIMATE.subscriber(&node)?,
         truth: ENVIRONMENT_TRUTH.subscriber(&node)?,
         health: LOOP_HEALTH.subscriber(&node)?,
+        cycle_inputs: CONTROLLER_CYCLE_INPUTS.subscriber(&node)?,
+        parameter_changes: PARAMETER_CHANGE.subscriber(&node)?,
     };
     let health_pub = LOOP_HEALTH.publisher(&node)?;
     let started_s = std::time::SystemTime::now()

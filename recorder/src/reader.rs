@@ -6,8 +6,8 @@ use std::path::Path;
 
 use anyhow::{bail, Context};
 use shared_types::{
-    ControllerTelemetry, EnvironmentTruth, LoopHealth, Setpoint, StateEstimate, ThrustCommand,
-    ThrusterFeedback, VesselState,
+    ControllerCycleInputs, ControllerTelemetry, EnvironmentTruth, LoopHealth, ParameterChange,
+    Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback, VesselState,
 };
 
 use crate::json::Recordable;
@@ -23,6 +23,8 @@ pub struct Recording {
     pub estimates: Vec<StateEstimate>,
     pub environment: Vec<EnvironmentTruth>,
     pub loop_health: Vec<LoopHealth>,
+    pub cycle_inputs: Vec<ControllerCycleInputs>,
+    pub parameter_changes: Vec<ParameterChange>,
     /// The `holdfast` metadata record (scenario, parameter file, vessel, version, …).
     pub metadata: BTreeMap<String, String>,
     /// Attached files: name and contents.
@@ -82,6 +84,8 @@ impl Recording {
                 "state_estimate" => push(&mut r.estimates, schema, data)?,
                 "environment_truth" => push(&mut r.environment, schema, data)?,
                 "loop_health" => push(&mut r.loop_health, schema, data)?,
+                "controller_cycle_inputs" => push(&mut r.cycle_inputs, schema, data)?,
+                "parameter_change" => push(&mut r.parameter_changes, schema, data)?,
                 // Viewer-only channels (the pose as a Foxglove transform) repeat other data.
                 _ if schema.starts_with("foxglove.") => {}
                 other => bail!("unknown topic `{other}` (schema `{schema}`)"),
@@ -112,6 +116,10 @@ impl Recording {
         }
         r.sequence_gaps
             .insert("environment_truth".into(), gaps(&r.environment));
+        if !r.cycle_inputs.is_empty() {
+            r.sequence_gaps
+                .insert("controller_cycle_inputs".into(), gaps(&r.cycle_inputs));
+        }
         Ok(r)
     }
 

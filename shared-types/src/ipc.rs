@@ -177,7 +177,9 @@ stamped!(
     ControllerTelemetry,
     StateEstimate,
     EnvironmentTruth,
-    LoopHealth
+    LoopHealth,
+    ControllerCycleInputs,
+    ParameterChange
 );
 
 /// A publish-subscribe service name bound to its payload type.
@@ -213,19 +215,31 @@ impl<T> Topic<T> {
     }
 }
 
+/// Samples of the recorded topics a late subscriber still receives: the recorder, started with
+/// the set, gets every message from the first (a replay needs them all), even when it attaches
+/// a second after the loops began.
+pub const REPLAY_HISTORY: usize = 32;
+
 pub const VESSEL_STATE: Topic<VesselState> =
-    Topic::new("holdfast/vessel_state", 1, 64).single_source();
+    Topic::new("holdfast/vessel_state", REPLAY_HISTORY, 64).single_source();
 pub const THRUST_COMMAND: Topic<ThrustCommand> =
-    Topic::new("holdfast/thrust_command", 1, 64).single_source();
+    Topic::new("holdfast/thrust_command", REPLAY_HISTORY, 64).single_source();
 pub const THRUSTER_FEEDBACK: Topic<ThrusterFeedback> =
-    Topic::new("holdfast/thruster_feedback", 1, 64);
-pub const SETPOINT: Topic<Setpoint> = Topic::new("holdfast/setpoint", 1, 16);
+    Topic::new("holdfast/thruster_feedback", REPLAY_HISTORY, 64);
+pub const SETPOINT: Topic<Setpoint> = Topic::new("holdfast/setpoint", 16, 16);
 pub const CONTROLLER_TELEMETRY: Topic<ControllerTelemetry> =
-    Topic::new("holdfast/controller_telemetry", 1, 64);
-pub const STATE_ESTIMATE: Topic<StateEstimate> = Topic::new("holdfast/state_estimate", 1, 64);
+    Topic::new("holdfast/controller_telemetry", REPLAY_HISTORY, 64);
+pub const STATE_ESTIMATE: Topic<StateEstimate> =
+    Topic::new("holdfast/state_estimate", REPLAY_HISTORY, 64);
 pub const ENVIRONMENT_TRUTH: Topic<EnvironmentTruth> =
-    Topic::new("holdfast/environment_truth", 1, 64);
+    Topic::new("holdfast/environment_truth", REPLAY_HISTORY, 64);
 pub const LOOP_HEALTH: Topic<LoopHealth> = Topic::new("holdfast/loop_health", 4, 16);
+/// What each controller cycle consumed (for replay).
+pub const CONTROLLER_CYCLE_INPUTS: Topic<ControllerCycleInputs> =
+    Topic::new("holdfast/controller_cycle_inputs", REPLAY_HISTORY, 64).single_source();
+/// Accepted parameter changes, as applied (for replay and the console).
+pub const PARAMETER_CHANGE: Topic<ParameterChange> =
+    Topic::new("holdfast/parameter_change", REPLAY_HISTORY, 64);
 
 /// The latency benchmarker's ping-pong pair (payload the size of a state, on purpose).
 pub const BENCH_PING: Topic<VesselState> = Topic::new("holdfast/bench/ping", 0, 4);

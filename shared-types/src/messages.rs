@@ -342,6 +342,69 @@ pub struct EnvironmentTruth {
     pub tau_current: [f64; 6],
 }
 
+/// What one controller cycle consumed, published every cycle so that a recording replays the
+/// controller exactly (`holdfast replay`): the messages it applied, by sequence number, and the
+/// host time its step judged their age by. Parameter changes of the cycle come as
+/// [`ParameterChange`]s.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct ControllerCycleInputs {
+    pub header: MessageHeader,
+    pub cycle: u64,
+    /// Host monotonic time the step used (ns).
+    pub now_ns: u64,
+    /// Sequence numbers of the setpoint, thruster feedback and environment (wind) messages
+    /// applied before this cycle's step; 0 = none new.
+    pub setpoint_seq: u64,
+    pub feedback_seq: u64,
+    pub wind_seq: u64,
+    /// Sequence number of the state the step ran on (the newest so far; 0 = none yet).
+    pub state_seq: u64,
+    /// Parameter changes and alarm resets applied before this cycle's step.
+    pub parameter_changes: u32,
+    pub _reserved: u32,
+}
+
+/// [`ParameterChange::op`]: a parameter set, or the latched alarms cleared.
+pub mod parameter_change_op {
+    pub const SET: u32 = 1;
+    pub const RESET_ALARMS: u32 = 2;
+}
+
+/// One accepted parameter change (or alarm reset), as the controller applied it.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct ParameterChange {
+    pub header: MessageHeader,
+    /// The cycle whose step it applies to (it is applied before that step).
+    pub cycle: u64,
+    /// Parameter revision after the change.
+    pub revision: u64,
+    pub op: u32,
+    pub _reserved: u32,
+    /// Number value (NaN for a choice).
+    pub value: f64,
+    /// UTF-8 name, NUL-padded.
+    pub name: [u8; PARAM_NAME_LEN],
+    /// Choice value (empty for a number), NUL-padded.
+    pub text: [u8; PARAM_NAME_LEN],
+}
+
+impl Default for ParameterChange {
+    fn default() -> Self {
+        Self {
+            header: MessageHeader::default(),
+            cycle: 0,
+            revision: 0,
+            op: 0,
+            _reserved: 0,
+            value: f64::NAN,
+            name: [0; PARAM_NAME_LEN],
+            text: [0; PARAM_NAME_LEN],
+        }
+    }
+}
+
 /// Maximum length of a loop name in [`LoopHealth`].
 pub const LOOP_NAME_LEN: usize = 32;
 
