@@ -144,6 +144,7 @@ pub fn run_with(
         .with("duration_s", scenario.duration_s.to_string())
         .with("environment", "environment.toml (attached)")
         .with("controller_step_s", CONTROLLER_STEP_S.to_string())
+        .with("controller_hold_on_start", "true")
         .with("plant_step_s", PLANT_STEP_S.to_string())
         .with(
             "parameter_file",

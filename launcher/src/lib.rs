@@ -4,5 +4,6 @@
 pub mod dry_run;
 pub mod operator;
 pub mod output_folder;
+pub mod replay;
 pub mod scenario_run;
 pub mod supervisor;

@@ -230,6 +230,14 @@ enum Cmd {
         #[arg(long, default_value = "Holdfast campaign report")]
         title: String,
     },
+    /// Run the controller again on a recording's inputs and compare its commands with the
+    /// recorded ones: "identical", or the first cycle that differs.
+    Replay {
+        recording: PathBuf,
+        /// Change a parameter from the start (`--set pid.kp_x=5e5`), to see where it matters.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        overrides: Vec<String>,
+    },
     /// Write one CSV per topic of a recording (named columns, units in brackets).
     Export {
         recording: PathBuf,
@@ -480,6 +488,28 @@ fn main() -> ExitCode {
         Cmd::Proc(Proc::PlantSim(a)) => exit_with("plant-sim", plant_sim::process::run(&a)),
         Cmd::Proc(Proc::HwGateway(a)) => exit_with("hw-gateway", hw_gateway::process::run(&a)),
         Cmd::Proc(Proc::Recorder(a)) => exit_with("recorder", recorder::process::run(&a)),
+        Cmd::Replay { recording, overrides } => exit_with(
+            "holdfast replay",
+            (|| -> anyhow::Result<()> {
+                let pairs = overrides
+                    .iter()
+                    .map(|o| {
+                        o.split_once('=')
+                            .map(|(n, v)| (n.trim().to_string(), v.trim().to_string()))
+                            .ok_or_else(|| anyhow::anyhow!("--set {o}: expected NAME=VALUE"))
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()?;
+                match holdfast::replay::replay(&recording, &pairs)? {
+                    holdfast::replay::ReplayOutcome::Identical { cycles } => {
+                        println!("identical: {cycles} controller cycles replayed, every command the same to the bit");
+                        Ok(())
+                    }
+                    holdfast::replay::ReplayOutcome::Diverged { cycle, vessel_time_s, what } => {
+                        anyhow::bail!("diverged at controller cycle {cycle} (vessel time {vessel_time_s:.2} s): {what}")
+                    }
+                }
+            })(),
+        ),
         Cmd::Export { recording, csv } => exit_with(
             "holdfast export",
             recorder::export_csv(&recording, &csv).map(|files| {

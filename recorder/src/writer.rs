@@ -89,6 +89,24 @@ pub fn set_meta(set: &shared_types::config::ProcessSetConfig, set_file: &Path) -
         .with("set", set.name.clone())
         .with_file("set_file", set_file)
         .with_file("vessel", &set.vessel);
+    // How the set's controller runs, so that a replay builds the same one.
+    if let Some(c) = set
+        .processes
+        .iter()
+        .find(|p| p.program == shared_types::config::Program::Controller)
+    {
+        let step = c
+            .args
+            .iter()
+            .position(|a| a == "--step-s")
+            .and_then(|k| c.args.get(k + 1))
+            .cloned()
+            .unwrap_or_else(|| "0.1".into());
+        meta = meta.with("controller_step_s", step).with(
+            "controller_hold_on_start",
+            (!c.args.iter().any(|a| a == "--standby")).to_string(),
+        );
+    }
     for (key, file) in [
         ("parameter_file", &set.controller_params),
         ("plant_config", &set.plant_config),

@@ -1,0 +1,229 @@
+//! `holdfast replay REC.mcap`: the controller (same code, the recording's vessel, plant and
+//! parameters, the recorded parameter changes at the cycles they were applied) run again on
+//! the recorded inputs of every cycle — state, setpoint, thruster feedback and wind by
+//! sequence number, and the host time each step judged their age by — and its commands
+//! compared bit for bit with the recorded ones. This is how a basin run is debugged offline.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use controller::allocation::ThrusterGeometry;
+use controller::dp::DpController;
+use controller::params::{ControllerParams, ParamInput, ParamTable};
+use recorder::Recording;
+use shared_types::config::VesselConfig;
+use shared_types::{parameter_change_op, read_fixed_str, ThrustCommand};
+
+/// How a replay ended.
+#[derive(Debug, PartialEq)]
+pub enum ReplayOutcome {
+    /// Every replayed command equals the recorded one.
+    Identical { cycles: u64 },
+    /// The first cycle whose command differs.
+    Diverged {
+        cycle: u64,
+        vessel_time_s: f64,
+        what: String,
+    },
+}
+
+fn meta<'a>(r: &'a Recording, key: &str) -> anyhow::Result<&'a str> {
+    r.metadata
+        .get(key)
+        .map(String::as_str)
+        .with_context(|| format!("the recording's metadata has no `{key}`"))
+}
+
+fn attachment<'a>(r: &'a Recording, name: &str) -> Option<&'a [u8]> {
+    r.attachments
+        .iter()
+        .find(|(n, _)| n == name)
+        .map(|(_, d)| d.as_slice())
+}
+
+/// The controller as the recording's run built it, with `overrides` applied on top (a
+/// deliberately changed gain, to see where it matters).
+fn controller_of(r: &Recording, overrides: &[(String, String)]) -> anyhow::Result<DpController> {
+    let vessel_path = PathBuf::from(meta(r, "vessel")?);
+    let vessel = match attachment(r, &vessel_path.display().to_string()) {
+        Some(text) => VesselConfig::parse(&vessel_path, &String::from_utf8_lossy(text))?,
+        None => VesselConfig::load(&vessel_path)?,
+    };
+    let plant_path = PathBuf::from(meta(r, "plant_config")?);
+    let plant = plant_sim::config::PlantConfig::load(&plant_path)?;
+    let model = controller::process::observer_model(&vessel, &plant_path)?;
+    let g = ThrusterGeometry::from_vessel(&vessel)?;
+    let table = ParamTable::new(&g, model.inertia);
+    let mut params = ControllerParams::defaults(&g);
+    // A campaign attaches every parameter in force; a set attaches its parameter file.
+    let text = attachment(r, "parameters.toml").or_else(|| {
+        r.metadata
+            .get("parameter_file")
+            .and_then(|p| attachment(r, p))
+    });
+    if let Some(text) = text {
+        let file =
+            std::env::temp_dir().join(format!("holdfast_replay_{}.toml", std::process::id()));
+        std::fs::write(&file, text).with_context(|| format!("writing {}", file.display()))?;
+        let loaded = table.load_file(&mut params, &file);
+        let _ = std::fs::remove_file(&file);
+        loaded?;
+    }
+    for (name, value) in overrides {
+        let input = match value.parse::<f64>() {
+            Ok(v) => ParamInput::Number(v),
+            Err(_) => ParamInput::Text(value),
+        };
+        table
+            .set(&mut params, name, input)
+            .map_err(|why| anyhow::anyhow!("--set {name}={value}: {why}"))?;
+    }
+    let step_s: f64 = meta(r, "controller_step_s")?
+        .parse()
+        .context("controller_step_s")?;
+    let hold = meta(r, "controller_hold_on_start").unwrap_or("true") == "true";
+    let mut dp = DpController::new(g, params, step_s, hold, model)?;
+    dp.set_wind_model(plant.wind);
+    Ok(dp)
+}
+
+fn by_seq<T: shared_types::ipc::Stamped>(v: &[T]) -> HashMap<u64, &T> {
+    v.iter().map(|m| (m.header().seq, m)).collect()
+}
+
+fn find<'a, T>(
+    map: &HashMap<u64, &'a T>,
+    seq: u64,
+    what: &str,
+    cycle: u64,
+) -> anyhow::Result<Option<&'a T>> {
+    if seq == 0 {
+        return Ok(None);
+    }
+    match map.get(&seq) {
+        Some(m) => Ok(Some(*m)),
+        None => bail!(
+            "cycle {cycle} used {what} #{seq}, which the recording does not hold (it started late or lost messages)"
+        ),
+    }
+}
+
+/// The first difference between a replayed and a recorded command, if any.
+fn difference(replayed: &ThrustCommand, recorded: &ThrustCommand) -> Option<String> {
+    if replayed.flags != recorded.flags {
+        return Some(format!(
+            "flags {:#x}, recorded {:#x}",
+            replayed.flags, recorded.flags
+        ));
+    }
+    let n = recorded.thruster_count as usize;
+    for i in 0..n.min(shared_types::MAX_THRUSTERS) {
+        if replayed.thrust_n[i].to_bits() != recorded.thrust_n[i].to_bits() {
+            return Some(format!(
+                "thruster {i}: thrust {:.3} N, recorded {:.3} N",
+                replayed.thrust_n[i], recorded.thrust_n[i]
+            ));
+        }
+        if replayed.azimuth_rad[i].to_bits() != recorded.azimuth_rad[i].to_bits() {
+            return Some(format!(
+                "thruster {i}: azimuth {:.6} rad, recorded {:.6} rad",
+                replayed.azimuth_rad[i], recorded.azimuth_rad[i]
+            ));
+        }
+    }
+    None
+}
+
+/// Replays `file`; `overrides` (name, value) change parameters from the start.
+pub fn replay(file: &Path, overrides: &[(String, String)]) -> anyhow::Result<ReplayOutcome> {
+    let r = Recording::read(file)?;
+    if r.cycle_inputs.is_empty() {
+        bail!(
+            "{}: no controller_cycle_inputs channel: recorded before replay existed, or without a controller",
+            file.display()
+        );
+    }
+    let first = r.cycle_inputs[0].cycle;
+    if first != 1 {
+        bail!(
+            "{}: the recording starts at controller cycle {first}; a replay needs the run from its first cycle",
+            file.display()
+        );
+    }
+    let mut dp = controller_of(&r, overrides).with_context(|| format!("{}", file.display()))?;
+    let states = by_seq(&r.states);
+    let setpoints = by_seq(&r.setpoints);
+    let feedback = by_seq(&r.feedback);
+    let environment = by_seq(&r.environment);
+    let commands: HashMap<u64, &ThrustCommand> =
+        r.commands.iter().map(|c| (c.controller_cycle, c)).collect();
+    let mut changes = r.parameter_changes.iter().peekable();
+    let mut cycles = 0;
+    for inp in &r.cycle_inputs {
+        if inp.cycle != dp.cycle() + 1 {
+            bail!(
+                "controller cycle {} follows {} in the recording: cycles are missing",
+                inp.cycle,
+                dp.cycle()
+            );
+        }
+        let mut applied = 0;
+        while let Some(c) = changes.next_if(|c| c.cycle <= inp.cycle) {
+            match c.op {
+                parameter_change_op::SET => {
+                    let name = read_fixed_str(&c.name);
+                    let text = read_fixed_str(&c.text);
+                    let input = if text.is_empty() {
+                        ParamInput::Number(c.value)
+                    } else {
+                        ParamInput::Text(text)
+                    };
+                    dp.set_param(name, input).map_err(|why| {
+                        anyhow::anyhow!(
+                            "cycle {}: recorded change of {name} refused now: {why}",
+                            c.cycle
+                        )
+                    })?;
+                }
+                parameter_change_op::RESET_ALARMS => dp.reset_alarms(),
+                other => bail!("cycle {}: unknown parameter change op {other}", c.cycle),
+            }
+            applied += 1;
+        }
+        if applied != inp.parameter_changes {
+            bail!(
+                "cycle {}: {} parameter changes recorded for it, {applied} found",
+                inp.cycle,
+                inp.parameter_changes
+            );
+        }
+        if let Some(sp) = find(&setpoints, inp.setpoint_seq, "setpoint", inp.cycle)? {
+            dp.apply_setpoint(sp);
+        }
+        if let Some(fb) = find(&feedback, inp.feedback_seq, "thruster feedback", inp.cycle)? {
+            dp.apply_feedback(fb);
+        }
+        if let Some(w) = find(&environment, inp.wind_seq, "environment", inp.cycle)? {
+            dp.apply_wind(
+                w.wind_speed_m_s,
+                w.wind_direction_rad,
+                w.header.host_time_ns,
+            );
+        }
+        let state = find(&states, inp.state_seq, "state", inp.cycle)?;
+        let out = dp.step(state, inp.now_ns);
+        let Some(recorded) = commands.get(&inp.cycle) else {
+            bail!("cycle {}: no recorded command", inp.cycle);
+        };
+        if let Some(what) = difference(&out.command, recorded) {
+            return Ok(ReplayOutcome::Diverged {
+                cycle: inp.cycle,
+                vessel_time_s: recorded.header.vessel_time_s,
+                what,
+            });
+        }
+        cycles += 1;
+    }
+    Ok(ReplayOutcome::Identical { cycles })
+}

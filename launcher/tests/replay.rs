@@ -1,0 +1,143 @@
+//! `holdfast replay`: a recorded sim run — with a setpoint, a live gain change and an alarm
+//! reset during it — replays to identical commands; a changed gain names the divergence cycle.
+//! A campaign recording replays the same way.
+
+mod common;
+
+use std::os::unix::process::CommandExt;
+use std::process::Command;
+use std::time::Duration;
+
+use common::*;
+
+fn holdfast_ok(args: &[&str]) -> String {
+    let out = Command::new(holdfast()).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn a_recorded_sim_run_replays_identically_and_a_changed_gain_diverges() {
+    let dir = temp_dir("replay");
+    let set = write_sim_set(&dir, 20.0, 10.0);
+    let mut text = std::fs::read_to_string(&set).unwrap();
+    text += "[[process]]\nname = \"recorder\"\nprogram = \"recorder\"\nrate_hz = 10.0\nlock_memory = false\n";
+    std::fs::write(&set, text).unwrap();
+    let record = dir.join("rec");
+    let prefix = unique_prefix("replay");
+    let mut cmd = Command::new(holdfast());
+    cmd.arg("sim")
+        .arg("--set")
+        .arg(&set)
+        .arg("--ipc-prefix")
+        .arg(&prefix)
+        .arg("--record")
+        .arg(&record)
+        .process_group(0);
+    let mut w = Watched::spawn(cmd);
+    w.wait_for_line("started recorder", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("{}", w.output()));
+    std::thread::sleep(Duration::from_millis(1500));
+    holdfast_ok(&["setpoint", "--ipc-prefix", &prefix, "4", "-3", "2"]);
+    holdfast_ok(&["param", "--ipc-prefix", &prefix, "set", "pid.kp_x", "4e5"]);
+    holdfast_ok(&[
+        "param",
+        "--ipc-prefix",
+        &prefix,
+        "set",
+        "algorithm.allocator",
+        "power-cone",
+    ]);
+    std::thread::sleep(Duration::from_millis(800));
+    holdfast_ok(&["alarms", "--ipc-prefix", &prefix, "reset"]);
+    std::thread::sleep(Duration::from_millis(800));
+    // SAFETY: signalling our own child's process group, as Ctrl-C would.
+    unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
+    assert!(
+        w.wait_exit(Duration::from_secs(5)).unwrap().success(),
+        "{}",
+        w.output()
+    );
+    let file = std::fs::read_dir(&record)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .expect("a recording");
+    let r = recorder::Recording::read(&file).unwrap();
+    assert_eq!(
+        r.parameter_changes.len(),
+        3,
+        "two sets and a reset recorded"
+    );
+    assert!(r.cycle_inputs.len() >= 30);
+    let out = holdfast_ok(&["replay", file.to_str().unwrap()]);
+    assert!(out.starts_with("identical: "), "{out}");
+    let cycles: u64 = out["identical: ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(cycles as usize, r.cycle_inputs.len());
+    // A different sway gain from the start shows soon after the first cycle with a state.
+    let out = Command::new(holdfast())
+        .args(["replay", file.to_str().unwrap(), "--set", "pid.kp_y=1e5"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("diverged at controller cycle "), "{err}");
+    let cycle: u64 = err
+        .split("diverged at controller cycle ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    // The first cycle that regulated on a state: the change cannot matter before it.
+    let first_regulated = r
+        .cycle_inputs
+        .iter()
+        .find(|i| i.state_seq > 0)
+        .unwrap()
+        .cycle;
+    assert!(
+        cycle >= first_regulated && cycle < first_regulated + 20,
+        "{cycle} vs {first_regulated}"
+    );
+}
+
+#[test]
+fn a_campaign_recording_replays_identically() {
+    let dir = temp_dir("replay_c");
+    let scenario = dir.join("s.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"r\"\nduration_s = 60.0\ntransient_s = 0.0\n\
+         [environment.wind]\nspeed_m_s = 5.0\ndirection_deg = 30.0\n\
+         [[setpoint]]\nat_s = 10.0\nx_m = 3.0\ny_m = 1.0\npsi_deg = 2.0\n",
+    )
+    .unwrap();
+    let models = campaign::runner::Models::load(
+        &repo("config/vessels/shuttle_tanker.toml"),
+        &repo("config/plant/shuttle_tanker.toml"),
+        Some(&repo("config/controller/shuttle_tanker.toml")),
+    )
+    .unwrap();
+    let sc = campaign::scenario::Scenario::load(&scenario).unwrap();
+    let file = dir.join("run.mcap");
+    campaign::runner::run(&models, &sc, &file).unwrap();
+    let out = holdfast_ok(&["replay", file.to_str().unwrap()]);
+    assert_eq!(
+        out.trim(),
+        "identical: 600 controller cycles replayed, every command the same to the bit"
+    );
+}
