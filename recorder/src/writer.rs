@@ -184,8 +184,12 @@ impl Recorder {
 
     fn open(path: &Path, partial: &Path, time_base: TimeBase) -> anyhow::Result<Self> {
         let file = std::fs::File::create(partial)?;
+        // zstd level 1: full-precision numbers barely compress better at higher levels (level
+        // 19 saves ~12 % at 40× the cost). One thread: the same bytes on every machine.
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
+            .compression_threads(0)
             .profile("holdfast");
         let writer = options.create(BufWriter::new(file))?;
         Ok(Self {
