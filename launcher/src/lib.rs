@@ -6,4 +6,5 @@ pub mod operator;
 pub mod output_folder;
 pub mod replay;
 pub mod scenario_run;
+pub mod station_keeping;
 pub mod supervisor;

@@ -292,13 +292,32 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
         &ipc_config,
     )?;
     let mut telemetry = ipc::CONTROLLER_TELEMETRY.subscriber(&watch_node)?;
+    let mut states = ipc::VESSEL_STATE.subscriber(&watch_node)?;
+    let mut commands = ipc::THRUST_COMMAND.subscriber(&watch_node)?;
+    let mut station = crate::station_keeping::StationKeeping::default();
+    let attach = if prefix == ipc::DEFAULT_PREFIX {
+        String::new()
+    } else {
+        format!(" --ipc-prefix {prefix}")
+    };
+    println!(
+        "[holdfast] running; Ctrl-C stops it. In another terminal: `holdfast status{attach} --watch` (position, thrust, alarms), \
+         `holdfast setpoint{attach} X Y PSI`, `holdfast param{attach} list|set`, `holdfast alarms{attach} list`, `holdfast bench live{attach}`"
+    );
     let mut alarms = 0u32;
     let mut outcome = None;
     while outcome.is_none() {
         if signals::stop_requested() {
             break;
         }
-        if let Ok(Some(t)) = telemetry.latest() {
+        let mut newest = None;
+        let _ = telemetry.drain(|t| {
+            station.telemetry(t);
+            newest = Some(*t);
+        });
+        let _ = states.drain(|s| station.state(s));
+        let _ = commands.drain(|c| station.command(c));
+        if let Some(t) = newest {
             if t.alarms != alarms {
                 let (latched, cleared) = (t.alarms & !alarms, alarms & !t.alarms);
                 if latched != 0 {
@@ -335,7 +354,7 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
         std::thread::sleep(POLL);
     }
     let clean = stop_all(&mut running);
-    drop((telemetry, watch_node));
+    drop((telemetry, states, commands, watch_node));
     let cleaned = ipc::remove_run_leftovers(&ipc_config)?;
     if cleaned > 0 {
         println!("[holdfast] removed the resources of {cleaned} dead node(s)");
@@ -345,6 +364,7 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
             println!("[holdfast] {}: {}", r.name, describe_status(s));
         }
     }
+    println!("[holdfast] {}", station.summary());
     Ok(match outcome {
         Some(o) => o,
         None if clean => Outcome::Stopped,

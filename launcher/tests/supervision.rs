@@ -52,6 +52,16 @@ fn ctrl_c_stops_all_within_a_second_and_prints_summaries() {
         );
     }
     assert!(out.contains("wake-up lateness µs: p50"), "{out}");
+    // What to do next, and how the vessel held station.
+    assert!(
+        out.contains("running; Ctrl-C stops it")
+            && out.contains(&format!("holdfast status --ipc-prefix {prefix} --watch")),
+        "{out}"
+    );
+    assert!(
+        out.contains("station keeping over ") && out.contains("offset from setpoint max "),
+        "{out}"
+    );
     assert!(pids.iter().all(|&p| !process_alive(p)), "a child survived");
     assert_eq!(leftover_files(&prefix), Vec::<std::path::PathBuf>::new());
 }
