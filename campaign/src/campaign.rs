@@ -494,7 +494,7 @@ fn manoeuvre_section(
     r: &Recording,
 ) -> anyhow::Result<(String, metrics::ManoeuvreMetrics)> {
     let mut section = String::new();
-    let m = metrics::manoeuvre(&r, 120.0);
+    let m = metrics::manoeuvre(r, 120.0);
     let path: Vec<(f64, f64)> = r.states.iter().map(|s| (s.eta[1], s.eta[0])).collect();
     let reference: Vec<(f64, f64)> = r
         .telemetry

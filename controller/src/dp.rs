@@ -340,6 +340,8 @@ impl DpController {
 
     /// Changes one parameter (validated; on error nothing changes). Takes effect at the next
     /// [`Self::step`]. Returns the new revision.
+    // The reason is a fixed-size string on purpose: refusals happen inside the loop.
+    #[allow(clippy::result_large_err)]
     pub fn set_param(&mut self, name: &str, value: ParamInput<'_>) -> Result<u64, Reason> {
         self.table.set(&mut self.params, name, value)?;
         self.revision += 1;

@@ -745,6 +745,8 @@ impl ParamTable {
 
     /// Validates and applies one change. On error nothing is changed and the reason says why.
     /// Runs inside the control loop, so it never allocates: the reason is a fixed-size string.
+    // The reason is a fixed-size string on purpose: refusals happen inside the loop.
+    #[allow(clippy::result_large_err)]
     pub fn set(
         &self,
         p: &mut ControllerParams,

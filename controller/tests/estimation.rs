@@ -228,9 +228,8 @@ fn wind_feedforward_cancels_the_measured_winds_load_while_it_is_fresh() {
         dp.set_wind_model(plant.wind.clone());
         dp.set_param("control.wind_feedforward", ParamInput::Number(ff))
             .unwrap();
-        let mut k = 100u64;
         let mut tau = [0.0; 3];
-        for _ in 0..3 {
+        for k in 100u64..103 {
             // 20 m/s blowing towards east: on a hull at heading 0, a load to starboard.
             dp.apply_wind(
                 20.0,
@@ -240,7 +239,6 @@ fn wind_feedforward_cancels_the_measured_winds_load_while_it_is_fresh() {
             let mut s = state(0.0, k * NS);
             s.eta[5] = 0.0;
             tau = dp.step(Some(&s), k * NS).telemetry.tau_demanded;
-            k += 1;
         }
         tau
     };

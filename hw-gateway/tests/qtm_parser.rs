@@ -96,7 +96,11 @@ fn each_six_d_component_type() {
         assert!(b.is_seen());
     }
     // One body, 6D Euler only: component 40 B, packet 64 B (the reference's example).
-    let p = data(0, 1, &[component(6, &[euler.clone()])]);
+    let p = data(
+        0,
+        1,
+        std::slice::from_ref(&component(6, std::slice::from_ref(&euler))),
+    );
     assert_eq!(p.len(), 64);
 }
 
@@ -128,7 +132,7 @@ fn multi_component_packets_unknown_types_and_nan_bodies() {
 #[test]
 fn split_frames_parse_as_two_packets_with_the_same_frame_number() {
     let six_d: Vec<f32> = [1.0f32, 2.0, 3.0].iter().chain(&ROT).copied().collect();
-    let a = frame(data(10, 77, &[component(5, &[six_d.clone()])]));
+    let a = frame(data(10, 77, &[component(5, std::slice::from_ref(&six_d))]));
     let b = frame(data(10, 77, &[component(6, &[vec![1.0; 6]])]));
     assert_eq!(a.frame_number, b.frame_number);
     assert_eq!((a.six_d[0].kind, b.six_d[0].kind), (5, 6));

@@ -462,7 +462,7 @@ fn garbage_datagrams_are_counted_and_good_frames_still_publish() {
             x ^= x << 17;
             let len = (x % 120) as usize;
             let mut b: Vec<u8> = (0..len).map(|i| (x >> (i % 57)) as u8).collect();
-            if len >= 8 && x % 3 == 0 {
+            if len >= 8 && x.is_multiple_of(3) {
                 // Plausible headers: a data packet of the right size with garbage inside.
                 b[0..4].copy_from_slice(&(len as u32).to_le_bytes());
                 b[4..8].copy_from_slice(&3u32.to_le_bytes());

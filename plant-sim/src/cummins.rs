@@ -128,7 +128,7 @@ impl CumminsModel {
                 sym.symmetric_eigenvalues().min()
             ));
         }
-        if !(db.restoring[(2, 2)] > 0.0) {
+        if db.restoring[(2, 2)].is_nan() || db.restoring[(2, 2)] <= 0.0 {
             return Err(format!(
                 "heave stiffness C33 = {:.3e} N/m must be > 0 (a floating hull has a waterplane): check the .hst file",
                 db.restoring[(2, 2)]

@@ -51,10 +51,12 @@ fn messages_metadata_and_attachments_round_trip() {
     c.thrust_n[2] = 123456.789;
     c.azimuth_rad[2] = -3.0;
     rec.record(&c).unwrap();
-    let mut t = ControllerTelemetry::default();
-    t.alarm_latched_at_s = [f64::NAN; shared_types::ALARM_SLOTS];
+    let mut t = ControllerTelemetry {
+        alarm_latched_at_s: [f64::NAN; shared_types::ALARM_SLOTS],
+        state_age_s: f64::INFINITY,
+        ..Default::default()
+    };
     t.alarm_latched_at_s[0] = 12.5;
-    t.state_age_s = f64::INFINITY;
     rec.record(&t).unwrap();
     let mut h = LoopHealth::default();
     h.name[..10].copy_from_slice(b"controller");

@@ -145,7 +145,7 @@ mod tests {
         assert!((s.to_model_scale(Mass, 21_402e3) - 167.04).abs() < 0.01);
         assert!((s.to_model_scale(Force, 275e3) - 2.14634).abs() < 1e-4);
         assert!((s.to_model_scale(Time, 0.1) - 0.0141421).abs() < 1e-6);
-        assert!((s.to_full_scale(Velocity, 0.1) - 0.707107).abs() < 1e-6);
+        assert!((s.to_full_scale(Velocity, 0.1) - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6);
         // 1°/s of yaw rate in the basin is 0.1414 °/s at full scale.
         assert!((s.to_full_scale(AngularVelocity, 1.0) - 0.141421).abs() < 1e-6);
         assert!((s.to_full_scale(Moment, 1.0) - 1.025 * 6.25e6).abs() < 1e-3);

@@ -155,8 +155,9 @@ impl EnvironmentConfig {
             }
         }
         if let Some(w) = &self.wind {
-            if !(w.speed_m_s.is_finite() && (0.0..=80.0).contains(&w.speed_m_s))
-                || !w.direction_deg.is_finite()
+            if !(w.speed_m_s.is_finite()
+                && (0.0..=80.0).contains(&w.speed_m_s)
+                && w.direction_deg.is_finite())
             {
                 return Err(bad(
                     "wind",
@@ -196,8 +197,9 @@ impl EnvironmentConfig {
             }
         }
         if let Some(c) = &self.current {
-            if !(c.speed_m_s.is_finite() && (0.0..=5.0).contains(&c.speed_m_s))
-                || !c.direction_deg.is_finite()
+            if !(c.speed_m_s.is_finite()
+                && (0.0..=5.0).contains(&c.speed_m_s)
+                && c.direction_deg.is_finite())
             {
                 return Err(bad(
                     "current",

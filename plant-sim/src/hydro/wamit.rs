@@ -246,13 +246,12 @@ impl Presence {
     }
 }
 
+/// Frequencies, headings and values [ω][β] of a grid read from a file.
+type FlatGrid<T> = (Vec<f64>, Vec<f64>, Vec<Vec<T>>);
+
 /// (ω ascending, headings as written ascending, values [ω][β]); every frequency must have the
 /// same headings.
-fn flatten_grid<T>(
-    file: &Path,
-    map: Grid<T>,
-    empty: &str,
-) -> Result<(Vec<f64>, Vec<f64>, Vec<Vec<T>>), HydroFileError> {
+fn flatten_grid<T>(file: &Path, map: Grid<T>, empty: &str) -> Result<FlatGrid<T>, HydroFileError> {
     let Some(first) = map.values().next() else {
         return Err(err(file, 0, empty));
     };
