@@ -17,19 +17,7 @@ fn tanker() -> Vec<ThrusterGeometry> {
     ThrusterGeometry::from_vessel(&v).unwrap()
 }
 
-/// xorshift64*: a deterministic generator for test inputs.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use plant_sim::environment::rng::SplitMix64 as Rng;
 
 /// Checks every magnitude, rate, angle and slew bound between two successive actuations.
 fn assert_within_bounds(t: &[ThrusterGeometry], prev: &Actuation, next: &Actuation) {
@@ -96,7 +84,7 @@ fn power(a: &Actuation) -> f64 {
 fn random_feasible_demands_are_met_within_bounds() {
     let t = tanker();
     let s = AllocationSettings::defaults(&t);
-    let mut rng = Rng(0x9E3779B97F4A7C15);
+    let mut rng = Rng::new(0x9E3779B97F4A7C15);
     for kind in [AllocatorKind::TaylorQp, AllocatorKind::PowerCone] {
         let mut a = Allocator::new(t.clone()).unwrap();
         for _ in 0..12 {
@@ -150,7 +138,7 @@ fn infeasible_demand_goes_to_slack_and_bounds_hold() {
 fn power_cone_and_taylor_power_agree_within_one_percent() {
     let t = tanker();
     let s = AllocationSettings::defaults(&t);
-    let mut rng = Rng(42);
+    let mut rng = Rng::new(42);
     for _ in 0..6 {
         let tau = [
             rng.range(-300e3, 300e3),

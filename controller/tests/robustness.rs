@@ -61,13 +61,11 @@ fn assert_command_ok(c: &ThrustCommand, v: &VesselConfig) {
     }
 }
 
-struct Rng(u64);
+/// Hostile numbers: NaN, infinities, huge and ordinary values.
+struct Rng(plant_sim::environment::rng::SplitMix64);
 impl Rng {
     fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
+        self.0.next_u64()
     }
     fn value(&mut self) -> f64 {
         match self.next() % 8 {
@@ -84,7 +82,7 @@ impl Rng {
 #[test]
 fn garbage_states_and_setpoints_never_give_a_bad_command() {
     let (mut dp, v) = setup();
-    let mut rng = Rng(0xDEADBEEF);
+    let mut rng = Rng(plant_sim::environment::rng::SplitMix64::new(0xDEADBEEF));
     for k in 1..5000u64 {
         let now = k * NS_PER_CYCLE;
         let eta = [

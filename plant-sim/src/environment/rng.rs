@@ -1,4 +1,5 @@
-//! A small seeded generator (SplitMix64) so a sea state is the same on every machine.
+//! A small seeded generator (SplitMix64) so a sea state is the same on every machine; the
+//! project's one generator (tests draw their inputs from it too).
 
 pub struct SplitMix64(u64);
 
@@ -18,5 +19,10 @@ impl SplitMix64 {
     /// Uniform in [0, 1).
     pub fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
     }
 }
