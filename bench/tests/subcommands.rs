@@ -120,9 +120,10 @@ fn controller() {
         ]
     );
     assert!(rows.iter().all(|r| r["allocation_counting"] == true));
-    // The estimators and the pseudo-inverse path (with the passive observer) allocate nothing.
-    for i in [0, 1, 2, 5] {
-        assert_eq!(rows[i]["allocations_per_cycle_max"], 0, "{}", names[i]);
+    // No cycle allocates: the estimators, the pseudo-inverse and both QP allocators (clarabel
+    // is patched to reuse its timers).
+    for (i, name) in names.iter().enumerate() {
+        assert_eq!(rows[i]["allocations_per_cycle_max"], 0, "{name}");
     }
 }
 
