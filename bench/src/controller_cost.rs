@@ -18,8 +18,8 @@ use shared_types::config::VesselConfig;
 use shared_types::frames::ned_to_body_planar;
 use shared_types::{validity, VesselState};
 
-use crate::alloc_counter;
 use crate::report::Distribution;
+use fixed_rate::alloc_counter;
 
 #[derive(Debug, Serialize)]
 pub struct ControllerCost {

@@ -2,7 +2,6 @@
 //! same run where one exists (cyclictest for loops, UDP/TCP loopback for IPC), and can be
 //! written to JSON.
 
-pub mod alloc_counter;
 pub mod cli;
 pub mod controller_cost;
 pub mod ipc_latency;

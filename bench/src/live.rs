@@ -26,6 +26,8 @@ pub struct LiveLoop {
     pub compute_p50_us: f64,
     pub compute_p99_us: f64,
     pub compute_max_us: f64,
+    /// Heap allocations inside the loop's cycles since it started; null when not counted.
+    pub cycle_allocations: Option<u64>,
 }
 
 #[derive(Debug, Serialize)]
@@ -98,6 +100,7 @@ pub fn measure(prefix: &str, seconds: f64) -> anyhow::Result<LiveReport> {
                 compute_p50_us: us(h.compute_p50_ns),
                 compute_p99_us: us(h.compute_p99_ns),
                 compute_max_us: us(h.compute_max_ns),
+                cycle_allocations: (h.cycle_allocations != u64::MAX).then_some(h.cycle_allocations),
             })
             .collect(),
         state_to_command_us: Distribution::from_ns(&latency),
@@ -114,7 +117,7 @@ pub fn table(r: &LiveReport) -> String {
         r.seconds
     );
     s += &format!(
-        "{:<14} {:>8} {:>9} {:>7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}\n",
+        "{:<14} {:>8} {:>9} {:>7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}\n",
         "loop",
         "rate Hz",
         "cycles",
@@ -124,11 +127,12 @@ pub fn table(r: &LiveReport) -> String {
         "late max",
         "comp p50",
         "comp p99",
-        "comp max"
+        "comp max",
+        "allocs"
     );
     for l in &r.loops {
         s += &format!(
-            "{:<14} {:>8.1} {:>9} {:>7} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.1}\n",
+            "{:<14} {:>8.1} {:>9} {:>7} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10}\n",
             l.name,
             l.rate_hz,
             l.cycles,
@@ -138,7 +142,10 @@ pub fn table(r: &LiveReport) -> String {
             l.lateness_max_us,
             l.compute_p50_us,
             l.compute_p99_us,
-            l.compute_max_us
+            l.compute_max_us,
+            l.cycle_allocations
+                .map(|n| n.to_string())
+                .unwrap_or_else(|| "n/a".into())
         );
     }
     let d = r.state_to_command_us;

@@ -1,7 +1,7 @@
 use std::process::ExitCode;
 
-use bench::alloc_counter::CountingAllocator;
 use clap::Parser;
+use fixed_rate::alloc_counter::CountingAllocator;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;

@@ -48,11 +48,11 @@ pub fn measure(
     let (mut allocations, mut most) = (0u64, 0u64);
     let wall = Instant::now();
     for _ in 0..steps {
-        let (a0, _) = crate::alloc_counter::counts();
+        let (a0, _) = fixed_rate::alloc_counter::counts();
         let t0 = Instant::now();
         plant.step();
         h.saturating_record((t0.elapsed().as_nanos() as u64).max(1));
-        let (a1, _) = crate::alloc_counter::counts();
+        let (a1, _) = fixed_rate::alloc_counter::counts();
         allocations += a1 - a0;
         most = most.max(a1 - a0);
     }
@@ -70,7 +70,7 @@ pub fn measure(
         real_time_factor: steps as f64 * dt_s / wall_s,
         allocations,
         allocations_per_step_max: most,
-        allocation_counting: crate::alloc_counter::installed(),
+        allocation_counting: fixed_rate::alloc_counter::installed(),
     })
 }
 

@@ -200,6 +200,10 @@ fn live_against_a_running_sim_set() {
         .map(|l| l["name"].as_str().unwrap().to_string())
         .collect();
     assert_eq!(names, ["controller", "plant-sim"]);
+    // Each loop reports its heap allocations (counted: the holdfast binary has the allocator).
+    for l in v["loops"].as_array().unwrap() {
+        assert!(l["cycle_allocations"].is_u64(), "{l}");
+    }
     assert!(
         v["state_to_command_us"]["count"].as_u64().unwrap() > 10,
         "{v}"

@@ -264,9 +264,11 @@ fn run_lock_step(
             continue;
         }
         let start = monotonic_ns();
+        let allocations = fixed_rate::alloc_counter::thread_allocations();
         module.run_cycle(start, 0, 0)?;
         stats.cycles += 1;
         stats.record_compute(monotonic_ns() - start);
+        stats.record_allocations(fixed_rate::alloc_counter::thread_allocations() - allocations);
         if stats.cycles % 100 == 0 {
             let h = fixed_rate::health::stats_health(name, 0, &stats);
             health.publish(h)?;

@@ -59,6 +59,11 @@ pub fn stats_health(name: &str, period_ns: u64, s: &crate::LoopStats) -> LoopHea
         compute_p50_ns: comp.p50_ns,
         compute_p99_ns: comp.p99_ns,
         compute_max_ns: comp.max_ns,
+        cycle_allocations: if s.allocations_counted {
+            s.cycle_allocations
+        } else {
+            u64::MAX
+        },
         ..Default::default()
     };
     h.set_name(name);

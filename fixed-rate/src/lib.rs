@@ -9,6 +9,7 @@
 //! - [`LoopArgs`]: the command-line form of a loop's options, shared by every process binary and
 //!   written by the launcher from a process-set file.
 
+pub mod alloc_counter;
 mod args;
 pub mod health;
 pub mod realtime;

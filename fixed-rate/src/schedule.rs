@@ -70,6 +70,8 @@ pub struct FixedRateLoop {
     next_deadline_ns: u64,
     current: Option<Tick>,
     pending_skips: u64,
+    /// This thread's allocation count when the current cycle woke.
+    allocations_at_wake: u64,
     stats: LoopStats,
     realtime: RealtimeReport,
 }
@@ -138,6 +140,7 @@ impl FixedRateLoop {
             next_deadline_ns: monotonic_ns() + period_ns,
             current: None,
             pending_skips: 0,
+            allocations_at_wake: 0,
             stats: LoopStats::default(),
             realtime,
         })
@@ -183,6 +186,7 @@ impl FixedRateLoop {
             skipped_before: std::mem::take(&mut self.pending_skips),
         };
         self.current = Some(tick);
+        self.allocations_at_wake = crate::alloc_counter::thread_allocations();
         Some(tick)
     }
 
@@ -195,6 +199,9 @@ impl FixedRateLoop {
         };
         let now = monotonic_ns();
         self.stats.record_compute(now - tick.woke_ns);
+        self.stats.record_allocations(
+            crate::alloc_counter::thread_allocations() - self.allocations_at_wake,
+        );
         let mut next = tick.deadline_ns + self.period_ns;
         if now >= next {
             self.stats.deadline_misses += 1;

@@ -21,6 +21,11 @@ pub struct LoopStats {
     pub cycles: u64,
     pub deadline_misses: u64,
     pub skipped_cycles: u64,
+    /// Heap allocations the loop's thread made inside its cycles, and the most in one cycle
+    /// (0 without the counting allocator: see `allocations_counted`).
+    pub cycle_allocations: u64,
+    pub max_cycle_allocations: u64,
+    pub allocations_counted: bool,
 }
 
 impl Default for LoopStats {
@@ -31,11 +36,20 @@ impl Default for LoopStats {
             cycles: 0,
             deadline_misses: 0,
             skipped_cycles: 0,
+            cycle_allocations: 0,
+            max_cycle_allocations: 0,
+            allocations_counted: crate::alloc_counter::installed(),
         }
     }
 }
 
 impl LoopStats {
+    /// Adds one cycle's allocations.
+    pub fn record_allocations(&mut self, n: u64) {
+        self.cycle_allocations += n;
+        self.max_cycle_allocations = self.max_cycle_allocations.max(n);
+    }
+
     pub fn record_lateness(&mut self, ns: u64) {
         self.lateness_ns
             .saturating_record(ns.clamp(1, MAX_TRACKED_NS));
@@ -55,6 +69,9 @@ impl LoopStats {
             skipped_cycles: self.skipped_cycles,
             lateness: Percentiles::of(&self.lateness_ns),
             compute: Percentiles::of(&self.compute_ns),
+            allocations: self
+                .allocations_counted
+                .then_some((self.cycle_allocations, self.max_cycle_allocations)),
             realtime: realtime.to_string(),
         }
     }
@@ -109,6 +126,8 @@ pub struct LoopSummary {
     pub skipped_cycles: u64,
     pub lateness: Percentiles,
     pub compute: Percentiles,
+    /// Heap allocations inside cycles (total, most in one), when counted.
+    pub allocations: Option<(u64, u64)>,
     pub realtime: String,
 }
 
@@ -130,6 +149,18 @@ impl fmt::Display for LoopSummary {
             self.name, self.lateness
         )?;
         writeln!(f, "[{}]   compute time     µs: {}", self.name, self.compute)?;
+        match self.allocations {
+            Some((n, most)) => writeln!(
+                f,
+                "[{}]   heap allocations in cycles: {n} (most in one cycle: {most})",
+                self.name
+            )?,
+            None => writeln!(
+                f,
+                "[{}]   heap allocations in cycles: not counted (no counting allocator)",
+                self.name
+            )?,
+        }
         write!(f, "[{}]   real-time: {}", self.name, self.realtime)
     }
 }
@@ -137,6 +168,18 @@ impl fmt::Display for LoopSummary {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cycle_allocations_add_up_and_keep_the_most() {
+        let mut s = LoopStats::default();
+        for n in [0, 3, 1, 0] {
+            s.record_allocations(n);
+        }
+        assert_eq!((s.cycle_allocations, s.max_cycle_allocations), (4, 3));
+        // The test binary has no counting allocator: the summary says so instead of "0".
+        let text = s.summary("x", 1_000_000, "").to_string();
+        assert!(text.contains("not counted"), "{text}");
+    }
 
     #[test]
     fn percentiles_and_clamping() {

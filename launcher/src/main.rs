@@ -352,6 +352,11 @@ impl From<Emulate> for holdfast::dry_run::Emulator {
     }
 }
 
+/// Every loop counts the heap allocations its cycles make (reported in its health and summary).
+#[global_allocator]
+static ALLOCATOR: fixed_rate::alloc_counter::CountingAllocator =
+    fixed_rate::alloc_counter::CountingAllocator;
+
 fn main() -> ExitCode {
     match Cli::parse().command {
         Cmd::Campaign { file, out, vessel, plant_config, controller_params, threads, replace } => exit_with(

@@ -52,6 +52,11 @@ fn ctrl_c_stops_all_within_a_second_and_prints_summaries() {
         );
     }
     assert!(out.contains("wake-up lateness µs: p50"), "{out}");
+    // Every loop counts its heap allocations (the holdfast binary has the counting allocator).
+    assert!(
+        out.contains("[controller]   heap allocations in cycles: ") && !out.contains("not counted"),
+        "{out}"
+    );
     // What to do next, and how the vessel held station.
     assert!(
         out.contains("running; Ctrl-C stops it")

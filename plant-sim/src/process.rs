@@ -111,6 +111,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
             };
             started = true;
             let t0 = monotonic_ns();
+            let allocations = fixed_rate::alloc_counter::thread_allocations();
             plant.command(&cmd);
             for _ in 0..substeps {
                 plant.step();
@@ -121,6 +122,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
             }
             stats.cycles += 1;
             stats.record_compute(monotonic_ns() - t0);
+            stats.record_allocations(fixed_rate::alloc_counter::thread_allocations() - allocations);
             if stats.cycles % 100 == 0 {
                 health_pub.publish(fixed_rate::health::stats_health(&options.name, 0, &stats))?;
             }

@@ -377,6 +377,7 @@ recordable!(LoopHealth, "loop_health", "holdfast.LoopHealth", {
     compute_p50_ns: "ns",
     compute_p99_ns: "ns",
     compute_max_ns: "ns",
+    cycle_allocations: "",
 });
 recordable!(ControllerCycleInputs, "controller_cycle_inputs", "holdfast.ControllerCycleInputs", {
     header: "",

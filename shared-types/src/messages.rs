@@ -426,6 +426,9 @@ pub struct LoopHealth {
     pub compute_p50_ns: u64,
     pub compute_p99_ns: u64,
     pub compute_max_ns: u64,
+    /// Heap allocations the loop made inside its cycles since start (u64::MAX: not counted,
+    /// the binary has no counting allocator). 0 is the goal of every real-time loop.
+    pub cycle_allocations: u64,
 }
 
 impl LoopHealth {
