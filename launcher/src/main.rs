@@ -517,11 +517,13 @@ fn main() -> ExitCode {
         ),
         Cmd::Export { recording, csv } => exit_with(
             "holdfast export",
-            recorder::export_csv(&recording, &csv).map(|files| {
-                for f in files {
-                    println!("{}", f.display());
-                }
-            }),
+            recorder::export_csv(&recording, &csv)
+                .map(|files| {
+                    for f in files {
+                        println!("{}", f.display());
+                    }
+                })
+                .map_err(anyhow::Error::from),
         ),
     }
 }

@@ -172,9 +172,9 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
         }
         // Every message is recorded; the first failure (a full disk, say) ends the run.
         let mut err: Option<anyhow::Error> = None;
-        let mut keep = |r: anyhow::Result<()>| {
+        let mut keep = |r: Result<(), recorder::RecordingError>| {
             if let (Err(e), None) = (r, &err) {
-                err = Some(e);
+                err = Some(e.into());
             }
         };
         let mut t = vessel_time;
@@ -223,7 +223,7 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     let status = child.wait()?;
     let result = match result {
-        Ok(()) => rec.finish().map(|_| ()),
+        Ok(()) => rec.finish().map(|_| ()).map_err(anyhow::Error::from),
         Err(e) => {
             let kept = rec.finish_partial()?;
             Err(e.context(format!(

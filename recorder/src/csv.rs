@@ -4,18 +4,17 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
-
+use crate::error::RecordingError;
 use crate::json::Recordable;
 use crate::reader::Recording;
 
-fn write_topic<T: Recordable>(dir: &Path, rows: &[T]) -> anyhow::Result<Option<PathBuf>> {
+fn write_topic<T: Recordable>(dir: &Path, rows: &[T]) -> Result<Option<PathBuf>, RecordingError> {
     if rows.is_empty() {
         return Ok(None);
     }
     let path = dir.join(format!("{}.csv", T::TOPIC));
     let file =
-        std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        std::fs::File::create(&path).map_err(|e| RecordingError::io("creating", &path, e))?;
     let mut out = std::io::BufWriter::new(file);
     let header: Vec<String> = T::csv_columns().iter().map(|c| quote(c)).collect();
     let mut cells = Vec::new();
@@ -28,7 +27,7 @@ fn write_topic<T: Recordable>(dir: &Path, rows: &[T]) -> anyhow::Result<Option<P
         }
         out.flush()
     })()
-    .with_context(|| format!("writing {}", path.display()))?;
+    .map_err(|e| RecordingError::io("writing", &path, e))?;
     Ok(Some(path))
 }
 
@@ -43,9 +42,9 @@ fn quote(s: &str) -> String {
 
 /// Writes `<topic>.csv` into `dir` for every topic of the recording `mcap` that has messages.
 /// Returns the files written.
-pub fn export_csv(mcap: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn export_csv(mcap: &Path, dir: &Path) -> Result<Vec<PathBuf>, RecordingError> {
     let r = Recording::read(mcap)?;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| RecordingError::io("creating", dir, e))?;
     let written = [
         write_topic(dir, &r.states)?,
         write_topic(dir, &r.commands)?,

@@ -11,12 +11,14 @@
 //! - [`process`] is the recorder process of a set (`holdfast sim --record DIR`).
 
 mod csv;
+mod error;
 mod json;
 pub mod process;
 mod reader;
 mod writer;
 
 pub use csv::export_csv;
+pub use error::RecordingError;
 pub use json::Recordable;
 pub use reader::{decode, Recording};
 pub use writer::{

@@ -88,7 +88,7 @@ fn drain<T: Recordable + std::fmt::Debug + shared_types::ipc::ZeroCopySend>(
             result = rec.record(m);
         }
     })?;
-    result
+    Ok(result?)
 }
 
 impl Subscribers {

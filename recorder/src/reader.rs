@@ -4,12 +4,12 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{bail, Context};
 use shared_types::{
     ControllerCycleInputs, ControllerTelemetry, EnvironmentTruth, LoopHealth, ParameterChange,
     Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback, VesselState,
 };
 
+use crate::error::RecordingError;
 use crate::json::Recordable;
 
 /// A recording read back, by topic.
@@ -33,20 +33,20 @@ pub struct Recording {
     pub sequence_gaps: BTreeMap<String, u64>,
 }
 
-/// Decodes one message of `T` from its JSON bytes.
-pub fn decode<T: Recordable>(data: &[u8]) -> anyhow::Result<T> {
-    let v: serde_json::Value = serde_json::from_slice(data)
-        .map_err(|e| anyhow::anyhow!("{}: not JSON: {e}", T::SCHEMA))?;
-    T::from_json(&v).map_err(|e| anyhow::anyhow!("{e}"))
+/// Decodes one message of `T` from its JSON bytes; the error says what is wrong with it.
+pub fn decode<T: Recordable>(data: &[u8]) -> Result<T, String> {
+    let v: serde_json::Value =
+        serde_json::from_slice(data).map_err(|e| format!("{}: not JSON: {e}", T::SCHEMA))?;
+    T::from_json(&v)
 }
 
-fn push<T: Recordable>(v: &mut Vec<T>, schema: &str, data: &[u8]) -> anyhow::Result<()> {
+fn push<T: Recordable>(v: &mut Vec<T>, schema: &str, data: &[u8]) -> Result<(), String> {
     if schema != T::SCHEMA {
-        bail!(
+        return Err(format!(
             "channel `{}` has schema `{schema}`, `{}` expected",
             T::TOPIC,
             T::SCHEMA
-        );
+        ));
     }
     v.push(decode::<T>(data)?);
     Ok(())
@@ -59,15 +59,20 @@ fn gaps<T: Recordable>(v: &[T]) -> u64 {
 }
 
 impl Recording {
-    pub fn read(path: &Path) -> anyhow::Result<Self> {
-        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        Self::parse(&bytes).with_context(|| format!("reading {}", path.display()))
+    pub fn read(path: &Path) -> Result<Self, RecordingError> {
+        let bytes = std::fs::read(path).map_err(|e| RecordingError::io("reading", path, e))?;
+        Self::parse(&bytes, path)
     }
 
-    fn parse(bytes: &[u8]) -> anyhow::Result<Self> {
+    fn parse(bytes: &[u8], path: &Path) -> Result<Self, RecordingError> {
+        let corrupt = |e| RecordingError::mcap("reading", path, e);
+        let content = |what: String| RecordingError::Content {
+            path: path.to_path_buf(),
+            what,
+        };
         let mut r = Recording::default();
-        for m in mcap::MessageStream::new(bytes)? {
-            let m = m.context("corrupt MCAP")?;
+        for m in mcap::MessageStream::new(bytes).map_err(corrupt)? {
+            let m = m.map_err(corrupt)?;
             let schema = m
                 .channel
                 .schema
@@ -75,24 +80,25 @@ impl Recording {
                 .map(|s| s.name.as_str())
                 .unwrap_or("");
             let data = &m.data[..];
-            match m.channel.topic.as_str() {
-                "vessel_state" => push(&mut r.states, schema, data)?,
-                "thrust_command" => push(&mut r.commands, schema, data)?,
-                "thruster_feedback" => push(&mut r.feedback, schema, data)?,
-                "setpoint" => push(&mut r.setpoints, schema, data)?,
-                "controller_telemetry" => push(&mut r.telemetry, schema, data)?,
-                "state_estimate" => push(&mut r.estimates, schema, data)?,
-                "environment_truth" => push(&mut r.environment, schema, data)?,
-                "loop_health" => push(&mut r.loop_health, schema, data)?,
-                "controller_cycle_inputs" => push(&mut r.cycle_inputs, schema, data)?,
-                "parameter_change" => push(&mut r.parameter_changes, schema, data)?,
+            let pushed = match m.channel.topic.as_str() {
+                "vessel_state" => push(&mut r.states, schema, data),
+                "thrust_command" => push(&mut r.commands, schema, data),
+                "thruster_feedback" => push(&mut r.feedback, schema, data),
+                "setpoint" => push(&mut r.setpoints, schema, data),
+                "controller_telemetry" => push(&mut r.telemetry, schema, data),
+                "state_estimate" => push(&mut r.estimates, schema, data),
+                "environment_truth" => push(&mut r.environment, schema, data),
+                "loop_health" => push(&mut r.loop_health, schema, data),
+                "controller_cycle_inputs" => push(&mut r.cycle_inputs, schema, data),
+                "parameter_change" => push(&mut r.parameter_changes, schema, data),
                 // Viewer-only channels (the pose as a Foxglove transform) repeat other data.
-                _ if schema.starts_with("foxglove.") => {}
-                other => bail!("unknown topic `{other}` (schema `{schema}`)"),
-            }
+                _ if schema.starts_with("foxglove.") => Ok(()),
+                other => Err(format!("unknown topic `{other}` (schema `{schema}`)")),
+            };
+            pushed.map_err(content)?;
         }
-        for rec in mcap::read::LinearReader::new(bytes)? {
-            match rec.context("corrupt MCAP")? {
+        for rec in mcap::read::LinearReader::new(bytes).map_err(corrupt)? {
+            match rec.map_err(corrupt)? {
                 mcap::records::Record::Metadata(m) if m.name == "holdfast" => {
                     r.metadata = m.metadata
                 }

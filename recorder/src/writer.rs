@@ -6,11 +6,13 @@ use std::collections::BTreeMap;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use serde_json::json;
 use shared_types::VesselState;
 
+use crate::error::RecordingError;
 use crate::json::Recordable;
+
+type Result<T> = std::result::Result<T, RecordingError>;
 
 /// 2026-01-01T00:00:00Z: log time zero of a recording in vessel time (a campaign runs faster
 /// than real time, so wall time means nothing there; a fixed origin keeps its bytes the same
@@ -173,17 +175,16 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    pub fn create(path: &Path, meta: &RecordingMeta) -> anyhow::Result<Self> {
+    pub fn create(path: &Path, meta: &RecordingMeta) -> Result<Self> {
         let partial = partial_path(path);
-        let mut r = Self::open(path, &partial, meta.time_base)
-            .with_context(|| format!("writing {}", partial.display()))?;
-        r.write_meta(meta)
-            .with_context(|| format!("writing {}", partial.display()))?;
+        let mut r = Self::open(path, &partial, meta.time_base)?;
+        r.write_meta(meta)?;
         Ok(r)
     }
 
-    fn open(path: &Path, partial: &Path, time_base: TimeBase) -> anyhow::Result<Self> {
-        let file = std::fs::File::create(partial)?;
+    fn open(path: &Path, partial: &Path, time_base: TimeBase) -> Result<Self> {
+        let file = std::fs::File::create(partial)
+            .map_err(|e| RecordingError::io("creating", partial, e))?;
         // zstd level 1: full-precision numbers barely compress better at higher levels (level
         // 19 saves ~12 % at 40× the cost). One thread: the same bytes on every machine.
         let options = mcap::WriteOptions::new()
@@ -191,7 +192,9 @@ impl Recorder {
             .compression_level(1)
             .compression_threads(0)
             .profile("holdfast");
-        let writer = options.create(BufWriter::new(file))?;
+        let writer = options
+            .create(BufWriter::new(file))
+            .map_err(|e| RecordingError::mcap("writing", partial, e))?;
         Ok(Self {
             writer,
             time_base,
@@ -204,18 +207,19 @@ impl Recorder {
         })
     }
 
-    fn write_meta(&mut self, meta: &RecordingMeta) -> anyhow::Result<()> {
-        self.writer.write_metadata(&mcap::records::Metadata {
-            name: "holdfast".into(),
-            metadata: meta.entries.clone(),
-        })?;
+    fn write_meta(&mut self, meta: &RecordingMeta) -> Result<()> {
+        self.writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "holdfast".into(),
+                metadata: meta.entries.clone(),
+            })
+            .map_err(|e| RecordingError::mcap("writing", &self.partial, e))?;
         let at = match self.time_base {
             TimeBase::Wall => wall_clock_ns(),
             TimeBase::Vessel => VESSEL_TIME_ORIGIN_UNIX_NS,
         };
         for file in &meta.files {
-            let data =
-                std::fs::read(file).with_context(|| format!("attaching {}", file.display()))?;
+            let data = std::fs::read(file).map_err(|e| RecordingError::io("attaching", file, e))?;
             self.attach(at, &file.display().to_string(), data)?;
         }
         for (name, text) in &meta.texts {
@@ -224,26 +228,27 @@ impl Recorder {
         Ok(())
     }
 
-    fn attach(&mut self, at: u64, name: &str, data: Vec<u8>) -> anyhow::Result<()> {
+    fn attach(&mut self, at: u64, name: &str, data: Vec<u8>) -> Result<()> {
         let media_type = if name.ends_with(".toml") {
             "application/toml"
         } else {
             "text/plain"
         };
-        self.writer.attach(&mcap::Attachment {
-            log_time: at,
-            create_time: at,
-            name: name.into(),
-            media_type: media_type.into(),
-            data: data.into(),
-        })?;
-        Ok(())
+        self.writer
+            .attach(&mcap::Attachment {
+                log_time: at,
+                create_time: at,
+                name: name.into(),
+                media_type: media_type.into(),
+                data: data.into(),
+            })
+            .map_err(|e| RecordingError::mcap("writing", &self.partial, e))
     }
 
     /// Records `m` (its header must already carry sequence and times).
-    pub fn record<T: Recordable>(&mut self, m: &T) -> anyhow::Result<()> {
+    pub fn record<T: Recordable>(&mut self, m: &T) -> Result<()> {
         self.write(m)
-            .with_context(|| format!("writing {}", self.partial.display()))
+            .map_err(|e| RecordingError::mcap("writing", &self.partial, e))
     }
 
     fn channel(
@@ -251,7 +256,7 @@ impl Recorder {
         topic: &'static str,
         schema_name: &str,
         schema: fn() -> serde_json::Value,
-    ) -> anyhow::Result<u16> {
+    ) -> mcap::McapResult<u16> {
         if let Some(c) = self.channels.get(topic) {
             return Ok(*c);
         }
@@ -274,7 +279,7 @@ impl Recorder {
         }
     }
 
-    fn put(&mut self, channel: u16, topic: &'static str, log_time: u64) -> anyhow::Result<()> {
+    fn put(&mut self, channel: u16, topic: &'static str, log_time: u64) -> mcap::McapResult<()> {
         let seq = self.sequence.entry(topic).or_insert(0);
         *seq += 1;
         let header = mcap::records::MessageHeader {
@@ -289,7 +294,7 @@ impl Recorder {
         Ok(())
     }
 
-    fn write<T: Recordable>(&mut self, m: &T) -> anyhow::Result<()> {
+    fn write<T: Recordable>(&mut self, m: &T) -> mcap::McapResult<()> {
         let channel = self.channel(T::TOPIC, T::SCHEMA, T::json_schema)?;
         let log_time = self.log_time(m.header().vessel_time_s);
         self.text.clear();
@@ -303,7 +308,7 @@ impl Recorder {
 
     /// The pose as `foxglove.FrameTransform` from frame `ned` to `vessel` (x north, y east,
     /// z down; rotation from roll, pitch, yaw). A lost (non-finite) pose has no transform.
-    fn write_transform(&mut self, s: &VesselState, log_time: u64) -> anyhow::Result<()> {
+    fn write_transform(&mut self, s: &VesselState, log_time: u64) -> mcap::McapResult<()> {
         if !s.eta.iter().all(|v| v.is_finite()) {
             return Ok(());
         }
@@ -360,33 +365,28 @@ impl Recorder {
 
     /// Writes everything recorded so far to the file, so that a full disk is found now and
     /// not at the end of a chunk minutes later.
-    pub fn flush(&mut self) -> anyhow::Result<()> {
+    pub fn flush(&mut self) -> Result<()> {
         self.writer
             .flush()
-            .with_context(|| format!("writing {}", self.partial.display()))
+            .map_err(|e| RecordingError::mcap("writing", &self.partial, e))
     }
 
     /// Completes the file and gives it its final name.
-    pub fn finish(mut self) -> anyhow::Result<PathBuf> {
+    pub fn finish(mut self) -> Result<PathBuf> {
         self.writer
             .finish()
-            .with_context(|| format!("finishing {}", self.partial.display()))?;
-        std::fs::rename(&self.partial, &self.path).with_context(|| {
-            format!(
-                "renaming {} to {}",
-                self.partial.display(),
-                self.path.display()
-            )
-        })?;
+            .map_err(|e| RecordingError::mcap("finishing", &self.partial, e))?;
+        std::fs::rename(&self.partial, &self.path)
+            .map_err(|e| RecordingError::io("renaming to its final name", &self.partial, e))?;
         Ok(self.path.clone())
     }
 
     /// Completes the file (readable, with its index) but keeps the `.partial` name: the run did
     /// not finish. Returns where it is.
-    pub fn finish_partial(mut self) -> anyhow::Result<PathBuf> {
+    pub fn finish_partial(mut self) -> Result<PathBuf> {
         self.writer
             .finish()
-            .with_context(|| format!("finishing {}", self.partial.display()))?;
+            .map_err(|e| RecordingError::mcap("finishing", &self.partial, e))?;
         Ok(self.partial.clone())
     }
 }
