@@ -32,3 +32,47 @@ fn the_default_file_damps_every_dof_at_zeta_0_7() {
         "the paper's yaw loop is almost undamped on this hull: ζ = {yaw:.3}"
     );
 }
+
+/// The bundled default file is the complete declaration of the default loop: it names every
+/// parameter of the table exactly once (a parameter added to the table without a reviewed
+/// default in the file fails here) — except the per-thruster limits, whose defaults are the
+/// vessel file's — and `param save` of what it loads gives the same values.
+#[test]
+fn the_default_file_names_every_parameter_of_the_table_once() {
+    let v = common::vessel_config();
+    let g = controller::allocation::ThrusterGeometry::from_vessel(&v).unwrap();
+    let table = controller::params::ParamTable::new(&g, common::observer_model(&v).inertia);
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../config/controller/shuttle_tanker.toml");
+    let doc: toml::Table = std::fs::read_to_string(&file).unwrap().parse().unwrap();
+    let mut in_file: Vec<String> = Vec::new();
+    for (group, entries) in &doc {
+        for key in entries.as_table().expect("grouped keys").keys() {
+            in_file.push(format!("{group}.{key}"));
+        }
+    }
+    in_file.sort();
+    let mut in_table: Vec<String> = table
+        .specs()
+        .iter()
+        .map(|s| s.name.clone())
+        .filter(|n| !n.starts_with("thruster."))
+        .collect();
+    in_table.sort();
+    let missing: Vec<_> = in_table.iter().filter(|n| !in_file.contains(n)).collect();
+    let unknown: Vec<_> = in_file.iter().filter(|n| !in_table.contains(n)).collect();
+    assert!(
+        missing.is_empty() && unknown.is_empty(),
+        "not in the bundled file: {missing:?}; not parameters: {unknown:?}"
+    );
+    // What it loads, saved and loaded again, is the same parameter set.
+    let p = load("shuttle_tanker.toml");
+    let dir = std::env::temp_dir().join(format!("hf_params_rt_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let saved = dir.join("saved.toml");
+    std::fs::write(&saved, table.file_text(&p)).unwrap();
+    let mut q = controller::params::ControllerParams::defaults(&g);
+    table.load_file(&mut q, &saved).unwrap();
+    assert_eq!(table.file_text(&q), table.file_text(&p));
+    let _ = std::fs::remove_dir_all(&dir);
+}
