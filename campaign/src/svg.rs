@@ -21,6 +21,24 @@ fn nice_range(lo: f64, hi: f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A ring step of 1, 2, 2.5 or 5 × 10^k such that at most four rings cover `max`.
+fn nice_step(max: f64) -> f64 {
+    let raw = (max / 4.0).max(1e-12);
+    let decade = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * decade)
+        .find(|step| *step >= raw * (1.0 - 1e-12))
+        .unwrap_or(10.0 * decade)
+}
+
+/// `v` with as many decimals as `step` needs (0.5 → "0.5", 2.5 → "2.5", 20 → "20").
+fn tick_label(v: f64, step: f64) -> String {
+    let decimals = (-(step.log10().floor())).max(0.0) as usize
+        + usize::from((step / 10f64.powf(step.log10().floor()) - 2.5).abs() < 1e-9);
+    format!("{v:.decimals$}")
+}
+
 /// Time series: `series` are (label, points (x, y)).
 pub fn line_plot(
     title: &str,
@@ -111,12 +129,16 @@ pub fn line_plot(
 /// Polar plot of `values` against directions (deg, towards, clockwise from north at the top).
 pub fn polar_plot(title: &str, unit: &str, directions_deg: &[f64], values: &[f64]) -> String {
     let (w, cx, cy, rad) = (420.0, 210.0, 225.0, 160.0);
-    let vmax = values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-9);
+    let largest = values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-9);
+    // Rings at round values; the outer ring is the first that holds the largest value.
+    let step = nice_step(largest);
+    let rings = ((largest / step) - 1e-9).ceil().clamp(1.0, 4.0) as usize;
+    let vmax = step * rings as f64;
     let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"440\" font-family=\"sans-serif\" font-size=\"12\">\n");
     let _ = writeln!(s, "<rect width=\"100%\" height=\"100%\" fill=\"white\"/><text x=\"{}\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">{}</text>", w / 2.0, esc(title));
-    for k in 1..=4 {
-        let r = rad * k as f64 / 4.0;
-        let _ = writeln!(s, "<circle cx=\"{cx}\" cy=\"{cy}\" r=\"{r:.1}\" fill=\"none\" stroke=\"#ccc\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"#888\">{:.3} {}</text>", cx + 3.0, cy - r - 2.0, vmax * k as f64 / 4.0, esc(unit));
+    for k in 1..=rings {
+        let r = rad * k as f64 / rings as f64;
+        let _ = writeln!(s, "<circle cx=\"{cx}\" cy=\"{cy}\" r=\"{r:.1}\" fill=\"none\" stroke=\"#ccc\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"#888\">{} {}</text>", cx + 3.0, cy - r - 2.0, tick_label(step * k as f64, step), esc(unit));
     }
     for deg in (0..360).step_by(45) {
         let a = (deg as f64).to_radians();
@@ -141,4 +163,28 @@ pub fn polar_plot(title: &str, unit: &str, directions_deg: &[f64], values: &[f64
         COLOURS[0]
     );
     s + "</svg>\n"
+}
+
+#[cfg(test)]
+mod tick_tests {
+    use super::*;
+
+    #[test]
+    fn polar_rings_are_round_values_covering_the_largest() {
+        assert_eq!(nice_step(2.58), 1.0);
+        assert_eq!(nice_step(4.0), 1.0);
+        assert_eq!(nice_step(4.1), 2.0);
+        assert_eq!(nice_step(9.0), 2.5);
+        assert_eq!(nice_step(12.86), 5.0);
+        assert_eq!(nice_step(0.3), 0.1);
+        assert_eq!(tick_label(0.5, 0.5), "0.5");
+        assert_eq!(tick_label(7.5, 2.5), "7.5");
+        assert_eq!(tick_label(20.0, 5.0), "20");
+        assert_eq!(tick_label(0.75, 0.25), "0.75");
+        let svg = polar_plot("t", "m", &[0.0, 90.0, 180.0], &[1.0, 2.58, 0.5]);
+        for ring in ["1 m<", "2 m<", "3 m<"] {
+            assert!(svg.contains(ring), "{ring}: {svg}");
+        }
+        assert!(!svg.contains("4 m<") && !svg.contains("0.645"), "{svg}");
+    }
 }
