@@ -433,7 +433,7 @@ pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
             .spawn(move || plc_thread(cfg, vessel, op))?
     };
     println!(
-        "[{}] λ = {}, γ = {}; QTM {}:{} body `{}`; PLC {}:{}; thrusters disabled until `holdfast thrusters enable`",
+        "[{}] λ = {}, γ = {}; QTM {}:{} body `{}`; PLC {}:{}; thrusters disabled: a PLC starts with its watchdog tripped, so `holdfast thrusters reset`, then `holdfast thrusters enable`",
         options.name, cfg.scale.lambda, cfg.scale.gamma, cfg.qtm.host, cfg.qtm.port, cfg.qtm.body, cfg.plc.host, cfg.plc.port
     );
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;

@@ -274,6 +274,7 @@ fn run_set(name: &str, args: SetArgs, extra_gateway_args: &[String]) -> ExitCode
         .unwrap_or_else(|| supervisor::default_set_file(name));
     let run = supervisor::RunOptions {
         prefix: args.ipc_prefix,
+        dry_run: !extra_gateway_args.is_empty(),
         extra_gateway_args: extra_gateway_args.to_vec(),
         record: args.record,
     };

@@ -170,6 +170,8 @@ pub struct RunOptions {
     pub extra_gateway_args: Vec<String>,
     /// Folder for the recorder process's files; without it the set's recorder is not started.
     pub record: Option<PathBuf>,
+    /// The gateway talks to emulators whose body ignores thrust (said in the summary).
+    pub dry_run: bool,
 }
 
 fn spawn(
@@ -364,7 +366,15 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
             println!("[holdfast] {}: {}", r.name, describe_status(s));
         }
     }
-    println!("[holdfast] {}", station.summary());
+    println!(
+        "[holdfast] {}{}",
+        station.summary(),
+        if run.dry_run {
+            " (dry run: the emulated body follows a script and ignores thrust, so these say nothing about the controller)"
+        } else {
+            ""
+        }
+    );
     Ok(match outcome {
         Some(o) => o,
         None if clean => Outcome::Stopped,

@@ -569,6 +569,16 @@ fn basin_dry_run_rehearses_with_both_emulators() {
         "{}",
         l.output()
     );
+    // The gateway says how to start thrusters; the summary says the dry run proves nothing.
+    let out = l.output();
+    assert!(
+        out.contains("`holdfast thrusters reset`, then `holdfast thrusters enable`"),
+        "{out}"
+    );
+    assert!(
+        out.contains("dry run: the emulated body follows a script"),
+        "{out}"
+    );
 }
 
 fn thrusters_cli(prefix: &str, action: &str) -> (bool, String) {
