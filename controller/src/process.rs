@@ -52,7 +52,7 @@ pub struct ControllerArgs {
     #[arg(long)]
     pub plant_config: PathBuf,
     /// Controller step h in full-scale vessel time (s).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = shared_types::config::DEFAULT_CONTROLLER_STEP_S)]
     pub step_s: f64,
     /// One cycle per received state instead of a fixed rate.
     #[arg(long)]

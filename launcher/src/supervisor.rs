@@ -102,13 +102,7 @@ pub fn check_before_start(set: &ProcessSetConfig) -> anyhow::Result<()> {
         if p.program != Program::Controller {
             continue;
         }
-        let h = p
-            .args
-            .iter()
-            .position(|a| a == "--step-s")
-            .and_then(|k| p.args.get(k + 1))
-            .and_then(|v| v.parse::<f64>().ok())
-            .unwrap_or(0.1);
+        let h = p.controller_step_s();
         let (want, why) = match (has_plant, lambda) {
             (true, _) => (1.0 / h, "1/h in the sim".to_string()),
             (false, Some(l)) => (l.sqrt() / h, format!("√λ/h in the basin (λ = {l})")),

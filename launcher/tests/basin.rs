@@ -64,25 +64,20 @@ fn emulators(dropouts: bool) -> Emulators {
 }
 
 fn gateway(prefix: &str, qtm: SocketAddr, plc: SocketAddr) -> Watched {
-    let mut cmd = Command::new(holdfast());
-    cmd.args([
-        "proc",
+    let gateway = repo("config/gateway/basin.toml").display().to_string();
+    let (qtm, plc) = (qtm.to_string(), plc.to_string());
+    Watched::spawn(proc_command(
         "hw-gateway",
-        "--name",
-        "hw-gateway",
-        "--rate-hz",
-        "50",
-        "--vessel",
-    ])
-    .arg(repo("config/vessels/shuttle_tanker.toml"))
-    .arg("--gateway-config")
-    .arg(repo("config/gateway/basin.toml"))
-    .arg("--qtm-addr")
-    .arg(qtm.to_string())
-    .arg("--plc-addr")
-    .arg(plc.to_string())
-    .env(ipc::PREFIX_ENV, prefix);
-    Watched::spawn(cmd)
+        prefix,
+        &[
+            "--gateway-config",
+            &gateway,
+            "--qtm-addr",
+            &qtm,
+            "--plc-addr",
+            &plc,
+        ],
+    ))
 }
 
 fn control(

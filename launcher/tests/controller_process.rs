@@ -10,22 +10,10 @@ use shared_types::ipc::{self, THRUST_COMMAND, VESSEL_STATE};
 use shared_types::{validity, StateSource, ThrustCommand, VesselState};
 
 fn start_controller(prefix: &str, extra: &[&str]) -> Watched {
-    let mut cmd = Command::new(holdfast());
-    cmd.args([
-        "proc",
-        "controller",
-        "--name",
-        "controller",
-        "--rate-hz",
-        "50",
-        "--vessel",
-    ])
-    .arg(repo("config/vessels/shuttle_tanker.toml"))
-    .arg("--plant-config")
-    .arg(repo("config/plant/shuttle_tanker.toml"))
-    .args(extra)
-    .env(ipc::PREFIX_ENV, prefix);
-    Watched::spawn(cmd)
+    let plant = bundled_plant();
+    let mut args = vec!["--plant-config", plant.as_str()];
+    args.extend_from_slice(extra);
+    Watched::spawn(proc_command("controller", prefix, &args))
 }
 
 /// A state as a live source sends it: each one a little later in vessel time (the controller

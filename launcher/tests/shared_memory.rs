@@ -3,7 +3,6 @@
 
 mod common;
 
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 use common::*;
@@ -14,21 +13,11 @@ use shared_types::{validity, StateSource, ThrustCommand};
 #[test]
 fn state_and_command_cross_between_processes() {
     let prefix = unique_prefix("shm");
-    let mut cmd = Command::new(holdfast());
-    cmd.args([
-        "proc",
+    let mut plant = Watched::spawn(proc_command(
         "plant-sim",
-        "--name",
-        "plant-sim",
-        "--rate-hz",
-        "50",
-        "--vessel",
-    ])
-    .arg(repo("config/vessels/shuttle_tanker.toml"))
-    .arg("--plant-config")
-    .arg(repo("config/plant/shuttle_tanker.toml"))
-    .env(ipc::PREFIX_ENV, &prefix);
-    let mut plant = Watched::spawn(cmd);
+        &prefix,
+        &["--plant-config", &bundled_plant()],
+    ));
 
     let config = ipc::config_for_prefix(&prefix).unwrap();
     let node = ipc::create_node("test", &config).unwrap();
@@ -110,22 +99,16 @@ fn state_and_command_cross_between_processes() {
 
 /// A plant-sim process at 50 Hz whose command timeout is 300 ms.
 fn plant_with_command_timeout(prefix: &str) -> Watched {
-    let mut cmd = Command::new(holdfast());
-    cmd.args([
-        "proc",
+    Watched::spawn(proc_command(
         "plant-sim",
-        "--name",
-        "plant-sim",
-        "--rate-hz",
-        "50",
-        "--vessel",
-    ])
-    .arg(repo("config/vessels/shuttle_tanker.toml"))
-    .arg("--plant-config")
-    .arg(repo("config/plant/shuttle_tanker.toml"))
-    .args(["--command-timeout-ms", "300"])
-    .env(ipc::PREFIX_ENV, prefix);
-    Watched::spawn(cmd)
+        prefix,
+        &[
+            "--plant-config",
+            &bundled_plant(),
+            "--command-timeout-ms",
+            "300",
+        ],
+    ))
 }
 
 #[test]

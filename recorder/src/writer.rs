@@ -97,17 +97,12 @@ pub fn set_meta(set: &shared_types::config::ProcessSetConfig, set_file: &Path) -
         .iter()
         .find(|p| p.program == shared_types::config::Program::Controller)
     {
-        let step = c
-            .args
-            .iter()
-            .position(|a| a == "--step-s")
-            .and_then(|k| c.args.get(k + 1))
-            .cloned()
-            .unwrap_or_else(|| "0.1".into());
-        meta = meta.with("controller_step_s", step).with(
-            "controller_hold_on_start",
-            (!c.args.iter().any(|a| a == "--standby")).to_string(),
-        );
+        meta = meta
+            .with("controller_step_s", c.controller_step_s().to_string())
+            .with(
+                "controller_hold_on_start",
+                (!c.args.iter().any(|a| a == "--standby")).to_string(),
+            );
     }
     for (key, file) in [
         ("parameter_file", &set.controller_params),

@@ -80,6 +80,32 @@ args = ["--step-s", "{step}"]
     file
 }
 
+/// One `holdfast proc <program>` at 50 Hz with the bundled vessel, on `prefix`; `extra`
+/// follows (e.g. `--plant-config …`).
+pub fn proc_command(program: &str, prefix: &str, extra: &[&str]) -> Command {
+    let mut cmd = Command::new(holdfast());
+    cmd.args([
+        "proc",
+        program,
+        "--name",
+        program,
+        "--rate-hz",
+        "50",
+        "--vessel",
+    ])
+    .arg(repo("config/vessels/shuttle_tanker.toml"))
+    .args(extra)
+    .env(shared_types::ipc::PREFIX_ENV, prefix);
+    cmd
+}
+
+/// The bundled plant file, as an argument.
+pub fn bundled_plant() -> String {
+    repo("config/plant/shuttle_tanker.toml")
+        .display()
+        .to_string()
+}
+
 pub fn temp_dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(unique_prefix(tag));
     std::fs::create_dir_all(&d).unwrap();

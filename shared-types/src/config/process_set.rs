@@ -64,6 +64,24 @@ fn yes() -> bool {
     true
 }
 
+/// The controller's step h (vessel s) when its `--step-s` is not given.
+pub const DEFAULT_CONTROLLER_STEP_S: f64 = 0.1;
+
+impl ProcessConfig {
+    /// The value after `flag` in the process's `args`, if given.
+    pub fn arg(&self, flag: &str) -> Option<&str> {
+        let k = self.args.iter().position(|a| a == flag)?;
+        self.args.get(k + 1).map(String::as_str)
+    }
+
+    /// A controller's step h (vessel s): its `--step-s`, else the default.
+    pub fn controller_step_s(&self) -> f64 {
+        self.arg("--step-s")
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(DEFAULT_CONTROLLER_STEP_S)
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ProcessSetFile {
