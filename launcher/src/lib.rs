@@ -1,8 +1,7 @@
-//! The `holdfast` launcher: starts and supervises process sets, and carries the operator
-//! commands.
+//! The `holdfast` launcher: starts and supervises process sets; the operator commands are the
+//! `operator` crate's, the live console the `console` crate's.
 
 pub mod dry_run;
-pub mod operator;
 pub mod output_folder;
 pub mod replay;
 pub mod scenario_run;

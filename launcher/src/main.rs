@@ -2,8 +2,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use holdfast::operator::{format_param, Operator};
 use holdfast::supervisor::{self, Outcome};
+use operator::{format_param, Operator};
 use shared_types::SetpointMode;
 
 #[derive(Parser)]
@@ -183,6 +183,15 @@ enum Cmd {
         attach: AttachArgs,
         #[command(subcommand)]
         cmd: AlarmCmd,
+    },
+    /// Foxglove WebSocket console on a running set: live topics, parameters, setpoints,
+    /// thruster services, alarms (open ws://localhost:8765 in Foxglove; layout
+    /// docs/foxglove/holdfast.json). Runs until Ctrl-C.
+    Console {
+        #[command(flatten)]
+        attach: AttachArgs,
+        #[command(flatten)]
+        args: console::ConsoleArgs,
     },
     /// The latency benchmarker (same as the `bench` binary; heap-allocation counting only there).
     Bench(bench::cli::BenchArgs),
@@ -452,6 +461,9 @@ fn main() -> ExitCode {
                 Ok(())
             }),
         ),
+        Cmd::Console { attach, args } => {
+            exit_with("holdfast console", console::run(&attach.ipc_prefix, &args))
+        }
         Cmd::Sim(a) => run_set("sim", a, &[]),
         Cmd::Basin { set, dry_run: false } => run_set("basin", set, &[]),
         Cmd::Basin { set, dry_run: true } => match holdfast::dry_run::start_emulators() {

@@ -8,11 +8,15 @@
 //!
 //! - [`Recorder`] writes, [`Recording`] reads back (the one decoder path of the report, the
 //!   CSV export and any replay), [`export_csv`] writes one CSV per topic.
+//! - [`LiveTopics`] drains every topic of a running set into a [`MessageSink`] (the recorder
+//!   process, the live console).
 //! - [`process`] is the recorder process of a set (`holdfast sim --record DIR`).
 
 mod csv;
 mod error;
+pub mod frame_transform;
 mod json;
+mod live;
 pub mod process;
 mod reader;
 mod writer;
@@ -20,6 +24,7 @@ mod writer;
 pub use csv::export_csv;
 pub use error::RecordingError;
 pub use json::Recordable;
+pub use live::{DrainError, LiveTopics, MessageSink};
 pub use reader::{decode, Recording};
 pub use writer::{
     partial_path, set_meta, Recorder, RecordingMeta, TimeBase, VESSEL_TIME_ORIGIN_UNIX_NS,

@@ -14,13 +14,9 @@ use clap::Args;
 use fixed_rate::health::HealthReporter;
 use fixed_rate::{FixedRateLoop, LoopArgs};
 use shared_types::config::ProcessSetConfig;
-use shared_types::ipc::{
-    self, TopicSubscriber, CONTROLLER_CYCLE_INPUTS, CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH,
-    LOOP_HEALTH, PARAMETER_CHANGE, SETPOINT, STATE_ESTIMATE, THRUSTER_FEEDBACK, THRUST_COMMAND,
-    VESSEL_STATE,
-};
+use shared_types::ipc::{self, LOOP_HEALTH};
 
-use crate::json::Recordable;
+use crate::live::LiveTopics;
 use crate::writer::Recorder;
 
 /// Default cycle rate (Hz): every subscriber is drained 10 times a second.
@@ -65,47 +61,6 @@ pub fn utc_stamp(unix_s: u64) -> String {
     )
 }
 
-struct Subscribers {
-    states: TopicSubscriber<shared_types::VesselState>,
-    commands: TopicSubscriber<shared_types::ThrustCommand>,
-    feedback: TopicSubscriber<shared_types::ThrusterFeedback>,
-    setpoints: TopicSubscriber<shared_types::Setpoint>,
-    telemetry: TopicSubscriber<shared_types::ControllerTelemetry>,
-    estimates: TopicSubscriber<shared_types::StateEstimate>,
-    truth: TopicSubscriber<shared_types::EnvironmentTruth>,
-    health: TopicSubscriber<shared_types::LoopHealth>,
-    cycle_inputs: TopicSubscriber<shared_types::ControllerCycleInputs>,
-    parameter_changes: TopicSubscriber<shared_types::ParameterChange>,
-}
-
-fn drain<T: Recordable + std::fmt::Debug + shared_types::ipc::ZeroCopySend>(
-    sub: &mut TopicSubscriber<T>,
-    rec: &mut Recorder,
-) -> anyhow::Result<()> {
-    let mut result = Ok(());
-    sub.drain(|m| {
-        if result.is_ok() {
-            result = rec.record(m);
-        }
-    })?;
-    Ok(result?)
-}
-
-impl Subscribers {
-    fn drain_into(&mut self, rec: &mut Recorder) -> anyhow::Result<()> {
-        drain(&mut self.parameter_changes, rec)?;
-        drain(&mut self.setpoints, rec)?;
-        drain(&mut self.states, rec)?;
-        drain(&mut self.commands, rec)?;
-        drain(&mut self.feedback, rec)?;
-        drain(&mut self.telemetry, rec)?;
-        drain(&mut self.estimates, rec)?;
-        drain(&mut self.truth, rec)?;
-        drain(&mut self.cycle_inputs, rec)?;
-        drain(&mut self.health, rec)
-    }
-}
-
 pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
     let options = args
         .loop_args
@@ -125,23 +80,9 @@ pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
         .with_context(|| format!("creating {}", args.record.display()))?;
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
     let node = ipc::create_node(&options.name, &ipc_config)?;
-    let mut subs = Subscribers {
-        states: VESSEL_STATE.subscriber(&node)?,
-        commands: THRUST_COMMAND.subscriber(&node)?,
-        feedback: THRUSTER_FEEDBACK.subscriber(&node)?,
-        setpoints: SETPOINT.subscriber(&node)?,
-        telemetry: CONTROLLER_TELEMETRY.subscriber(&node)?,
-        estimates: STATE_ESTIMATE.subscriber(&node)?,
-        truth: ENVIRONMENT_TRUTH.subscriber(&node)?,
-        health: LOOP_HEALTH.subscriber(&node)?,
-        cycle_inputs: CONTROLLER_CYCLE_INPUTS.subscriber(&node)?,
-        parameter_changes: PARAMETER_CHANGE.subscriber(&node)?,
-    };
+    let mut subs = LiveTopics::open(&node)?;
     let health_pub = LOOP_HEALTH.publisher(&node)?;
-    let started_s = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0);
+    let started_s = shared_types::time::unix_time_ns() / 1_000_000_000;
     let stem = format!("{}_{}", set.name, utc_stamp(started_s));
     let mut index = 0u32;
     let open = |index: u32| -> anyhow::Result<(Recorder, PathBuf)> {
@@ -189,7 +130,7 @@ pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
     }
     rt.finish_cycle();
     // What arrived since the last cycle is kept too.
-    let last = subs.drain_into(&mut rec);
+    let last = subs.drain_into(&mut rec).map_err(anyhow::Error::from);
     let messages = rec.messages();
     match (&result, last) {
         (Ok(()), Ok(())) => files.push(rec.finish()?),

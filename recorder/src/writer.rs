@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use serde_json::json;
 use shared_types::VesselState;
 
 use crate::error::RecordingError;
+use crate::frame_transform;
 use crate::json::Recordable;
 
 type Result<T> = std::result::Result<T, RecordingError>;
@@ -124,36 +124,6 @@ pub fn partial_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
-fn wall_clock_ns() -> u64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_nanos() as u64)
-        .unwrap_or(0)
-}
-
-const FRAME_TRANSFORM_TOPIC: &str = "tf";
-
-/// Foxglove's well-known schema for a transform between two frames (JSON Schema form).
-fn frame_transform_schema() -> serde_json::Value {
-    let vec3 = json!({"type": "object", "properties": {
-        "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}}});
-    json!({
-        "title": "foxglove.FrameTransform",
-        "type": "object",
-        "properties": {
-            "timestamp": {"type": "object", "properties": {
-                "sec": {"type": "integer", "minimum": 0},
-                "nsec": {"type": "integer", "minimum": 0}}},
-            "parent_frame_id": {"type": "string"},
-            "child_frame_id": {"type": "string"},
-            "translation": vec3,
-            "rotation": {"type": "object", "properties": {
-                "x": {"type": "number"}, "y": {"type": "number"},
-                "z": {"type": "number"}, "w": {"type": "number"}}},
-        }
-    })
-}
-
 /// Writes a recording under `<name>.partial` and gives it its final name only when it is
 /// complete ([`Recorder::finish`]), so an interrupted run never leaves a partial file under the
 /// name of a complete one.
@@ -210,7 +180,7 @@ impl Recorder {
             })
             .map_err(|e| RecordingError::mcap("writing", &self.partial, e))?;
         let at = match self.time_base {
-            TimeBase::Wall => wall_clock_ns(),
+            TimeBase::Wall => shared_types::time::unix_time_ns(),
             TimeBase::Vessel => VESSEL_TIME_ORIGIN_UNIX_NS,
         };
         for file in &meta.files {
@@ -241,6 +211,7 @@ impl Recorder {
     }
 
     /// Records `m` (its header must already carry sequence and times).
+    #[inline]
     pub fn record<T: Recordable>(&mut self, m: &T) -> Result<()> {
         self.write(m)
             .map_err(|e| RecordingError::mcap("writing", &self.partial, e))
@@ -267,7 +238,7 @@ impl Recorder {
 
     fn log_time(&self, vessel_time_s: f64) -> u64 {
         match self.time_base {
-            TimeBase::Wall => wall_clock_ns(),
+            TimeBase::Wall => shared_types::time::unix_time_ns(),
             TimeBase::Vessel => {
                 VESSEL_TIME_ORIGIN_UNIX_NS + (vessel_time_s.max(0.0) * 1e9).round() as u64
             }
@@ -304,46 +275,17 @@ impl Recorder {
     /// The pose as `foxglove.FrameTransform` from frame `ned` to `vessel` (x north, y east,
     /// z down; rotation from roll, pitch, yaw). A lost (non-finite) pose has no transform.
     fn write_transform(&mut self, s: &VesselState, log_time: u64) -> mcap::McapResult<()> {
-        if !s.eta.iter().all(|v| v.is_finite()) {
+        if !frame_transform::has_pose(s) {
             return Ok(());
         }
         let channel = self.channel(
-            FRAME_TRANSFORM_TOPIC,
-            "foxglove.FrameTransform",
-            frame_transform_schema,
+            frame_transform::TOPIC,
+            frame_transform::SCHEMA,
+            frame_transform::json_schema,
         )?;
-        let (phi, theta, psi) = (s.eta[3] / 2.0, s.eta[4] / 2.0, s.eta[5] / 2.0);
-        let (cr, sr, cp, sp, cy, sy) = (
-            phi.cos(),
-            phi.sin(),
-            theta.cos(),
-            theta.sin(),
-            psi.cos(),
-            psi.sin(),
-        );
-        let q = [
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy,
-        ];
         self.text.clear();
-        use std::fmt::Write;
-        let _ = write!(
-            self.text,
-            "{{\"timestamp\":{{\"sec\":{},\"nsec\":{}}},\"parent_frame_id\":\"ned\",\"child_frame_id\":\"vessel\",\
-             \"translation\":{{\"x\":{:?},\"y\":{:?},\"z\":{:?}}},\"rotation\":{{\"x\":{:?},\"y\":{:?},\"z\":{:?},\"w\":{:?}}}}}",
-            log_time / 1_000_000_000,
-            log_time % 1_000_000_000,
-            s.eta[0],
-            s.eta[1],
-            s.eta[2],
-            q[0],
-            q[1],
-            q[2],
-            q[3]
-        );
-        self.put(channel, FRAME_TRANSFORM_TOPIC, log_time)
+        frame_transform::write_json(s, log_time, &mut self.text);
+        self.put(channel, frame_transform::TOPIC, log_time)
     }
 
     /// Messages written so far (the pose transforms included).
@@ -383,5 +325,12 @@ impl Recorder {
             .finish()
             .map_err(|e| RecordingError::mcap("finishing", &self.partial, e))?;
         Ok(self.partial.clone())
+    }
+}
+
+impl crate::live::MessageSink for Recorder {
+    type Error = RecordingError;
+    fn message<T: Recordable>(&mut self, m: &T) -> Result<()> {
+        self.record(m)
     }
 }

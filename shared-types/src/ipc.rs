@@ -24,6 +24,9 @@ use crate::time::monotonic_ns;
 /// The bound of every payload type (so that other crates can be generic over topics).
 pub use iceoryx2::prelude::ZeroCopySend;
 
+/// A process's iceoryx2 node (inter-process services).
+pub type IpcNode = Node<ipc::Service>;
+
 /// Environment variable holding the iceoryx2 file prefix of a run.
 pub const PREFIX_ENV: &str = "HOLDFAST_IPC_PREFIX";
 /// Prefix used when [`PREFIX_ENV`] is unset: the operator's default run.

@@ -2,6 +2,15 @@
 //! was produced; the clock is system-wide on Linux, so any reader can compute age and latency.
 //! This is *wall* time, not vessel time: vessel time travels in `MessageHeader::vessel_time_s`.
 
+/// Wall-clock nanoseconds since the Unix epoch (0 if the clock is before 1970): log times of
+/// live recordings and of the live console.
+pub fn unix_time_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0)
+}
+
 /// Nanoseconds on CLOCK_MONOTONIC.
 pub fn monotonic_ns() -> u64 {
     let mut ts = libc::timespec {

@@ -1,5 +1,7 @@
-//! Operator commands against a running set: parameters, setpoints, alarms. They attach to the
-//! run by its iceoryx2 prefix, like any other process of the set.
+//! Operator actions on a running set: parameters, setpoints, alarms, basin thrusters. They attach to
+//! the run by its iceoryx2 prefix, like any other process of the set. The CLI (`holdfast param`,
+//! `setpoint`, `thrusters`, `alarms`, `status`) and the Foxglove console both act through
+//! [`Operator`], so the same checks and confirmations hold for both.
 
 use std::path::Path;
 use std::time::{Duration, Instant};

@@ -1,0 +1,118 @@
+//! The set's topics as Foxglove channels: the recordings' JSON encoding and JSON Schemas (one
+//! encoding for files and the live view), the pose also on `tf`.
+
+use std::sync::Arc;
+
+use foxglove::{ChannelBuilder, FoxgloveError, RawChannel, Schema};
+use recorder::{frame_transform, MessageSink, Recordable};
+use shared_types::{ControllerTelemetry, VesselState};
+
+fn open_channel(
+    topic: &str,
+    schema_name: &str,
+    schema: serde_json::Value,
+) -> Result<Arc<RawChannel>, FoxgloveError> {
+    ChannelBuilder::new(topic)
+        .message_encoding("json")
+        .schema(Schema::new(
+            schema_name,
+            "jsonschema",
+            schema.to_string().into_bytes(),
+        ))
+        .build_raw()
+}
+
+/// Forwards every drained message to its channel (opened at its first message); a channel no
+/// viewer subscribes to costs no encoding.
+pub struct FoxgloveSink {
+    channels: Vec<(&'static str, Arc<RawChannel>)>,
+    tf: Option<Arc<RawChannel>>,
+    text: String,
+    telemetry: Option<ControllerTelemetry>,
+    vessel_time_s: f64,
+    forwarded: u64,
+}
+
+impl FoxgloveSink {
+    pub fn new() -> Self {
+        Self {
+            channels: Vec::with_capacity(16),
+            tf: None,
+            text: String::with_capacity(4096),
+            telemetry: None,
+            vessel_time_s: 0.0,
+            forwarded: 0,
+        }
+    }
+
+    fn channel<T: Recordable>(&mut self) -> Result<Arc<RawChannel>, FoxgloveError> {
+        if let Some((_, c)) = self.channels.iter().find(|(t, _)| *t == T::TOPIC) {
+            return Ok(c.clone());
+        }
+        let c = open_channel(T::TOPIC, T::SCHEMA, T::json_schema())?;
+        self.channels.push((T::TOPIC, c.clone()));
+        Ok(c)
+    }
+
+    fn transform(&mut self, s: &VesselState) -> Result<(), FoxgloveError> {
+        if !frame_transform::has_pose(s) {
+            return Ok(());
+        }
+        let tf = match &self.tf {
+            Some(c) => c.clone(),
+            None => {
+                let c = open_channel(
+                    frame_transform::TOPIC,
+                    frame_transform::SCHEMA,
+                    frame_transform::json_schema(),
+                )?;
+                self.tf = Some(c.clone());
+                c
+            }
+        };
+        if tf.has_sinks() {
+            self.text.clear();
+            frame_transform::write_json(s, shared_types::time::unix_time_ns(), &mut self.text);
+            tf.log(self.text.as_bytes());
+            self.forwarded += 1;
+        }
+        Ok(())
+    }
+
+    /// The newest controller telemetry seen.
+    pub fn latest_telemetry(&self) -> Option<&ControllerTelemetry> {
+        self.telemetry.as_ref()
+    }
+
+    /// The newest vessel time seen (for the console's loop health).
+    pub fn vessel_time_s(&self) -> f64 {
+        self.vessel_time_s
+    }
+
+    /// Messages sent to at least one viewer.
+    pub fn forwarded(&self) -> u64 {
+        self.forwarded
+    }
+}
+
+impl MessageSink for FoxgloveSink {
+    type Error = FoxgloveError;
+
+    fn message<T: Recordable>(&mut self, m: &T) -> Result<(), FoxgloveError> {
+        let c = self.channel::<T>()?;
+        if c.has_sinks() {
+            self.text.clear();
+            m.to_json(&mut self.text);
+            c.log(self.text.as_bytes());
+            self.forwarded += 1;
+        }
+        let any = m as &dyn std::any::Any;
+        if let Some(s) = any.downcast_ref::<VesselState>() {
+            self.vessel_time_s = s.header.vessel_time_s;
+            self.transform(s)?;
+        } else if let Some(t) = any.downcast_ref::<ControllerTelemetry>() {
+            self.telemetry = Some(*t);
+        }
+        Ok(())
+    }
+}

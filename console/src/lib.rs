@@ -1,0 +1,105 @@
+//! `holdfast console`: the live view and the operator's desk of a running set, in Foxglove.
+//!
+//! A non-real-time process that attaches to a set by its iceoryx2 prefix and serves the Foxglove
+//! WebSocket protocol (`foxglove.websocket.v1`):
+//! - every topic of the set as a channel, decoded (JSON with the recordings' JSON Schemas,
+//!   `holdfast.<Type>`), and the pose as `foxglove.FrameTransform` on `tf` for the 3D panel;
+//! - the controller's parameters in the viewer's Parameters panel; a refused value comes back as
+//!   an error status with the controller's reason, and the panel shows the value in force;
+//! - setpoints published by the viewer on `setpoint` (JSON `{"x_m", "y_m", "psi_deg",
+//!   "standby"}`), each confirmed or refused by the controller as a status;
+//! - services `thrusters/enable|disable|reset|status` and `alarms/reset`;
+//! - latched alarms as error statuses (one per alarm, removed when cleared).
+//!
+//! Every operator action goes through [`operator::Operator`], the same code and checks as the
+//! CLI. The console never blocks a real-time loop: it only reads shared memory and calls the
+//! controller's parameter service, as `holdfast param` does.
+
+mod actions;
+mod alarms;
+mod channels;
+mod server;
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::Context;
+use fixed_rate::health::HealthReporter;
+use fixed_rate::{FixedRateLoop, LoopOptions};
+use shared_types::ipc::{self, LOOP_HEALTH};
+
+pub use actions::SetpointRequest;
+
+/// Topic on which the viewer publishes setpoints.
+pub const SETPOINT_TOPIC: &str = "setpoint";
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ConsoleArgs {
+    /// Address to listen on (127.0.0.1: this machine only; 0.0.0.0: the lab network).
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: String,
+    /// WebSocket port (0: any free port; the one taken is printed).
+    #[arg(long, default_value_t = 8765)]
+    pub port: u16,
+    /// How often what arrived is forwarded (Hz); every message is forwarded, none dropped here.
+    #[arg(long, default_value_t = 20.0)]
+    pub rate_hz: f64,
+}
+
+/// Runs the console on the set at `prefix` until SIGINT/SIGTERM.
+pub fn run(prefix: &str, args: &ConsoleArgs) -> anyhow::Result<()> {
+    if !(args.rate_hz.is_finite() && args.rate_hz > 0.0 && args.rate_hz <= 1000.0) {
+        anyhow::bail!("--rate-hz must be within (0, 1000], got {}", args.rate_hz);
+    }
+    let name = format!("holdfast-console-{}", std::process::id());
+    let ipc_config = ipc::config_for_prefix(prefix)?;
+    let node = ipc::create_node(&name, &ipc_config)?;
+    let mut topics = recorder::LiveTopics::open(&node)?;
+    let health_pub = LOOP_HEALTH.publisher(&node)?;
+
+    let desk = actions::Desk::start(prefix).context("attaching the console's operator desk")?;
+    let server = Arc::new(server::start(args, &desk)?);
+    desk.server_started(server.clone());
+    println!(
+        "[console] Foxglove WebSocket server on ws://{}:{}/ for the set on prefix `{prefix}`",
+        args.bind,
+        server.port()
+    );
+    println!(
+        "[console] open it: Foxglove → Open connection → Foxglove WebSocket → ws://localhost:{}; layout: docs/foxglove/holdfast.json",
+        server.port()
+    );
+
+    let options = LoopOptions::plain("console", Duration::from_secs_f64(1.0 / args.rate_hz));
+    let mut rt = FixedRateLoop::start(&options)?;
+    let mut health = HealthReporter::new(health_pub, rt.period_ns(), 1.0);
+    let mut sink = channels::FoxgloveSink::new();
+    let mut alarms = alarms::AlarmStatuses::default();
+    let mut result = Ok(());
+    while let Some(_tick) = rt.wait() {
+        let cycle = (|| -> anyhow::Result<()> {
+            topics.drain_into(&mut sink)?;
+            if let Some(t) = sink.latest_telemetry() {
+                alarms.update(t, server::take_new_client_flag(), &server);
+            }
+            health.cycle(&rt, sink.vessel_time_s())?;
+            Ok(())
+        })();
+        if let Err(e) = cycle {
+            result = Err(e.context("console cycle"));
+            break;
+        }
+    }
+    rt.finish_cycle();
+    let actions = desk.stop();
+    // The desk has let go of its handle: close the viewers' connections cleanly.
+    if let Ok(server) = Arc::try_unwrap(server) {
+        server.stop().wait_blocking();
+    }
+    println!("{}", rt.summary());
+    println!(
+        "[console] forwarded {} messages; {actions} operator actions",
+        sink.forwarded()
+    );
+    result
+}
