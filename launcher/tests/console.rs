@@ -1,0 +1,199 @@
+//! `holdfast console` against a real Foxglove WebSocket client: foxglove's own
+//! `@foxglove/ws-protocol` (pinned, run by Node.js) connects to the console of a running sim set,
+//! receives decoded states, lists parameters, sets one, is refused an invalid one, publishes a
+//! setpoint and sees the vessel's setpoint change, and calls a thruster service.
+
+mod common;
+
+use std::collections::HashMap;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::*;
+use shared_types::ipc::{self, CONTROLLER_TELEMETRY, VESSEL_STATE};
+
+fn console_port(line: &str) -> u16 {
+    let after = line.split("ws://127.0.0.1:").nth(1).expect("address in line");
+    after.split('/').next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
+    let peer = repo("scripts/peers/foxglove-client");
+    shared_types::test_peers::require_node_peer(&peer, "@foxglove/ws-protocol");
+    let dir = temp_dir("console");
+    let set = write_sim_set(&dir, 20.0, 10.0);
+    let prefix = unique_prefix("console");
+    let launcher = launch_sim_set(&set, &prefix);
+
+    // The test's own view of the run, straight from shared memory.
+    let config = ipc::config_for_prefix(&prefix).unwrap();
+    let node = ipc::create_node("console-test", &config).unwrap();
+    let mut states = VESSEL_STATE.subscriber(&node).unwrap();
+    let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node).unwrap();
+
+    let mut console = Watched::spawn({
+        let mut c = Command::new(holdfast());
+        c.args(["console", "--port", "0", "--ipc-prefix", &prefix]);
+        c
+    });
+    let line = console
+        .wait_for_line("Foxglove WebSocket server on", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("the console did not start\n{}", console.output()));
+    let port = console_port(&line);
+
+    let spec = serde_json::json!({
+        "param": {"name": "pid.kp_x", "value": 456000.0},
+        "bad_param": {"name": "pid.kp_x", "value": -5.0},
+        "setpoint": {"x_m": 3.0, "y_m": -2.0, "psi_deg": 10.0},
+    });
+    let client = Command::new(shared_types::test_peers::node())
+        .arg(peer.join("client.mjs"))
+        .arg(format!("ws://127.0.0.1:{port}"))
+        .arg(spec.to_string())
+        .current_dir(&peer)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let client_pid = client.id();
+    let waiter = std::thread::spawn(move || client.wait_with_output().unwrap());
+    let mut truth: HashMap<u64, [f64; 6]> = HashMap::new();
+    let mut last_setpoint = [f64::NAN; 3];
+    let end = Instant::now() + Duration::from_secs(60);
+    while !waiter.is_finished() {
+        assert!(
+            Instant::now() < end,
+            "the client (pid {client_pid}) did not finish\n{}",
+            console.output()
+        );
+        states.drain(|s| {
+            truth.insert(s.header.seq, s.eta);
+        })
+        .unwrap();
+        telemetry.drain(|t| last_setpoint = t.setpoint).unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let out = waiter.join().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let seen: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap_or_else(|e| {
+        panic!(
+            "client output is not JSON ({e}): {stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    let context = || format!("client saw {seen:#}\nconsole:\n{}", console.output());
+    assert_eq!(seen["outcome"], "done", "{}", context());
+    assert_eq!(seen["errors"].as_array().unwrap().len(), 0, "{}", context());
+    assert_eq!(seen["subprotocol"], "foxglove.sdk.v1", "{}", context());
+    assert_eq!(seen["server_name"], "holdfast console");
+    for cap in ["clientPublish", "parameters", "services"] {
+        assert!(
+            seen["capabilities"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|c| c == cap),
+            "capability {cap} missing: {}",
+            context()
+        );
+    }
+
+    // Every topic of the sim set is a decodable channel, the pose also as a transform.
+    for (topic, schema) in [
+        ("vessel_state", "holdfast.VesselState"),
+        ("thrust_command", "holdfast.ThrustCommand"),
+        ("controller_telemetry", "holdfast.ControllerTelemetry"),
+        ("state_estimate", "holdfast.StateEstimate"),
+        ("environment_truth", "holdfast.EnvironmentTruth"),
+        ("thruster_feedback", "holdfast.ThrusterFeedback"),
+        ("loop_health", "holdfast.LoopHealth"),
+        ("tf", "foxglove.FrameTransform"),
+    ] {
+        let c = &seen["channels"][topic];
+        assert_eq!(c["encoding"], "json", "{topic}: {}", context());
+        assert_eq!(c["schemaEncoding"], "jsonschema", "{topic}");
+        assert_eq!(c["schemaName"], schema, "{topic}");
+    }
+
+    // Decoded states are the run's states: same sequence number, same pose to the last bit.
+    let decoded = seen["states"].as_array().unwrap();
+    assert!(decoded.len() >= 3, "{}", context());
+    for s in decoded {
+        let seq = s["header"]["seq"].as_u64().unwrap();
+        let eta: Vec<f64> = s["eta"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let run = truth
+            .get(&seq)
+            .unwrap_or_else(|| panic!("state {seq} not seen in shared memory"));
+        assert_eq!(eta.as_slice(), run.as_slice(), "state {seq}");
+        assert!(s["header"]["vessel_time_s"].as_f64().unwrap() > 0.0);
+        assert!(s["nu"].as_array().unwrap().len() == 6);
+    }
+
+    // Parameters: the whole table listed; a good value applied, a bad one refused with the
+    // controller's reason and the value in force shown again.
+    let listed = seen["parameters"].as_array().unwrap();
+    let cli_list = Command::new(holdfast())
+        .args(["param", "list", "--ipc-prefix", &prefix])
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&cli_list.stdout).lines().count();
+    assert!(table > 50, "param list: {table} lines");
+    assert_eq!(listed.len(), table, "{}", context());
+    assert_eq!(seen["after_set"][0]["value"], 456000.0, "{}", context());
+    assert_eq!(seen["after_bad_set"][0]["value"], 456000.0, "{}", context());
+    let statuses = seen["statuses"].as_array().unwrap();
+    let status = |level: u64, starts: &str| {
+        statuses
+            .iter()
+            .any(|s| s["level"] == level && s["message"].as_str().unwrap().starts_with(starts))
+    };
+    assert!(
+        status(2, "parameter pid.kp_x refused: rejected: -5 is out of range"),
+        "{}",
+        context()
+    );
+    let cli = Command::new(holdfast())
+        .args(["param", "get", "pid.kp_x", "--ipc-prefix", &prefix])
+        .output()
+        .unwrap();
+    assert!(
+        String::from_utf8_lossy(&cli.stdout).contains("456000"),
+        "the CLI does not see the console's value: {}",
+        String::from_utf8_lossy(&cli.stdout)
+    );
+
+    // The setpoint published from the viewer is the vessel's setpoint; a malformed one is
+    // refused by name.
+    assert!(
+        status(0, "setpoint x 3 m, y -2 m, heading 10°"),
+        "{}",
+        context()
+    );
+    assert!(status(2, "setpoint not understood"), "{}", context());
+    assert_eq!(last_setpoint[0], 3.0);
+    assert_eq!(last_setpoint[1], -2.0);
+    assert!((last_setpoint[2] - 10f64.to_radians()).abs() < 1e-12);
+
+    // Thruster services follow the CLI's rules: in a sim set there is no gateway to answer.
+    let failure = seen["service_failures"]["thrusters/enable"]
+        .as_str()
+        .unwrap_or_else(|| panic!("no answer to thrusters/enable: {}", context()));
+    assert!(failure.contains("is the basin set running?"), "{failure}");
+
+    // Ctrl-C ends the console cleanly, and the set keeps running.
+    unsafe { libc::kill(console.child.id() as i32, libc::SIGINT) };
+    let status = console.wait_exit(Duration::from_secs(10));
+    assert!(
+        status.is_some_and(|s| s.success()),
+        "console exit {status:?}\n{}",
+        console.output()
+    );
+    assert!(console.output().contains("operator actions"), "{}", console.output());
+    drop(launcher);
+}
