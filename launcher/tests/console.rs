@@ -1,7 +1,8 @@
 //! `holdfast console` against a real Foxglove WebSocket client: foxglove's own
 //! `@foxglove/ws-protocol` (pinned, run by Node.js) connects to the console of a running sim set,
 //! receives decoded states, lists parameters, sets one, is refused an invalid one, publishes a
-//! setpoint and sees the vessel's setpoint change, and calls a thruster service.
+//! setpoint and sees the vessel's setpoint change, sees a refused setpoint's alarm come and go
+//! with `alarms/reset`, and calls a thruster service.
 
 mod common;
 
@@ -46,6 +47,7 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
         "param": {"name": "pid.kp_x", "value": 456000.0},
         "bad_param": {"name": "pid.kp_x", "value": -5.0},
         "setpoint": {"x_m": 3.0, "y_m": -2.0, "psi_deg": 10.0},
+        "far_setpoint": {"x_m": 1.0e6, "y_m": 0.0, "psi_deg": 0.0},
     });
     let client = Command::new(shared_types::test_peers::node())
         .arg(peer.join("client.mjs"))
@@ -179,6 +181,27 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
     assert_eq!(last_setpoint[0], 3.0);
     assert_eq!(last_setpoint[1], -2.0);
     assert!((last_setpoint[2] - 10f64.to_radians()).abs() < 1e-12);
+
+    // A setpoint the controller refuses: the refusal by name, its alarm as a status (with the
+    // vessel time it latched at) until alarms/reset removes it.
+    assert!(
+        status(2, "setpoint: the controller refused the setpoint: it is farther"),
+        "{}",
+        context()
+    );
+    assert!(
+        status(2, "ALARM setpoint refused latched at vessel time"),
+        "{}",
+        context()
+    );
+    assert_eq!(
+        seen["service_responses"]["alarms/reset"],
+        r#"{"state":"alarms cleared"}"#,
+        "{}",
+        context()
+    );
+    assert_eq!(seen["removed_status_ids"][0], "alarm-2", "{}", context());
+    assert_eq!(last_setpoint[0], 3.0, "the refused setpoint must not be in force");
 
     // Thruster services follow the CLI's rules: in a sim set there is no gateway to answer.
     let failure = seen["service_failures"]["thrusters/enable"]

@@ -1,7 +1,8 @@
 // A real Foxglove WebSocket client (foxglove's @foxglove/ws-protocol over `ws`) driving the
 // holdfast console through one scripted session. Prints one JSON object of what it saw on
 // stdout; the Rust test judges it. Usage: node client.mjs ws://127.0.0.1:PORT SPEC_JSON
-// SPEC: {"param": {"name", "value"}, "bad_param": {"name", "value"}, "setpoint": {...}}
+// SPEC: {"param": {"name", "value"}, "bad_param": {"name", "value"}, "setpoint": {...},
+//        "far_setpoint": {...}} (one the controller refuses)
 import protocol from "@foxglove/ws-protocol";
 import WebSocket from "ws";
 
@@ -12,7 +13,7 @@ const spec = JSON.parse(specText);
 const seen = {
   server_name: null, capabilities: [], channels: {}, services: [], states: [], statuses: [],
   parameters: null, after_set: null, after_bad_set: null, service_responses: {}, service_failures: {},
-  telemetry_setpoints: [], errors: [],
+  telemetry_setpoints: [], removed_status_ids: [], errors: [],
 };
 const deadline = setTimeout(() => finish("timeout"), 40000);
 const decoder = new TextDecoder();
@@ -44,6 +45,7 @@ client.on("serverInfo", (info) => {
   seen.server_name = info.name; seen.capabilities = info.capabilities; seen.subprotocol = ws.protocol; poke();
 });
 client.on("status", (s) => { seen.statuses.push({ level: s.level, message: s.message }); poke(); });
+client.on("removeStatus", ({ statusIds }) => { seen.removed_status_ids.push(...statusIds); poke(); });
 client.on("advertise", (channels) => {
   for (const c of channels) {
     channelById.set(c.id, c);
@@ -97,6 +99,15 @@ client.on("open", async () => {
       Math.abs(t.setpoint[0] - sp.x_m) < 1e-9 && Math.abs(t.setpoint[1] - sp.y_m) < 1e-9));
     client.sendMessage(ch, new TextEncoder().encode("{\"x_m\": 1}"));
     await when(() => seen.statuses.some((s) => s.message.startsWith("setpoint not understood")));
+    // A setpoint the controller refuses (too far): refused by name, and its alarm latches as a
+    // status until alarms/reset clears it.
+    client.sendMessage(ch, new TextEncoder().encode(JSON.stringify(spec.far_setpoint)));
+    await when(() => seen.statuses.some((s) => s.message.startsWith("setpoint: the controller refused")));
+    await when(() => seen.statuses.some((s) => s.message.startsWith("ALARM setpoint refused")));
+    const reset = seen.services.find((s) => s.name === "alarms/reset");
+    client.sendServiceCallRequest({ serviceId: reset.id, callId: 2, encoding: "json", data: new TextEncoder().encode("{}") });
+    await when(() => "alarms/reset" in seen.service_responses || "alarms/reset" in seen.service_failures);
+    await when(() => seen.removed_status_ids.length > 0);
     const svc = seen.services.find((s) => s.name === "thrusters/enable");
     if (svc) {
       client.sendServiceCallRequest({ serviceId: svc.id, callId: 1, encoding: "json", data: new TextEncoder().encode("{}") });
