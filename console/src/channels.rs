@@ -10,23 +10,28 @@ use shared_types::{ControllerTelemetry, VesselState};
 fn open_channel(
     topic: &str,
     schema_name: &str,
-    schema: serde_json::Value,
+    schema: String,
 ) -> Result<Arc<RawChannel>, FoxgloveError> {
     ChannelBuilder::new(topic)
         .message_encoding("json")
         .schema(Schema::new(
             schema_name,
             "jsonschema",
-            schema.to_string().into_bytes(),
+            schema.into_bytes(),
         ))
         .build_raw()
 }
+
+/// Topic of the station-keeping error the console derives for plots.
+pub const STATION_KEEPING_TOPIC: &str = "station_keeping_error";
+const STATION_KEEPING_SCHEMA: &str = r#"{"title":"holdfast.StationKeepingError","type":"object","description":"the vessel's pose against the controller's setpoint, derived by the console at each state","properties":{"vessel_time_s":{"type":"number","description":"s (vessel time)"},"north_error_m":{"type":"number","description":"m, north position minus setpoint"},"east_error_m":{"type":"number","description":"m, east position minus setpoint"},"offset_m":{"type":"number","description":"m, horizontal distance to the setpoint"},"heading_error_deg":{"type":"number","description":"deg, heading minus setpoint heading, within ±180"}}}"#;
 
 /// Forwards every drained message to its channel (opened at its first message); a channel no
 /// viewer subscribes to costs no encoding.
 pub struct FoxgloveSink {
     channels: Vec<(&'static str, Arc<RawChannel>)>,
     tf: Option<Arc<RawChannel>>,
+    station_keeping: Option<Arc<RawChannel>>,
     text: String,
     telemetry: Option<ControllerTelemetry>,
     vessel_time_s: f64,
@@ -38,6 +43,7 @@ impl FoxgloveSink {
         Self {
             channels: Vec::with_capacity(16),
             tf: None,
+            station_keeping: None,
             text: String::with_capacity(4096),
             telemetry: None,
             vessel_time_s: 0.0,
@@ -49,7 +55,7 @@ impl FoxgloveSink {
         if let Some((_, c)) = self.channels.iter().find(|(t, _)| *t == T::TOPIC) {
             return Ok(c.clone());
         }
-        let c = open_channel(T::TOPIC, T::SCHEMA, T::json_schema())?;
+        let c = open_channel(T::TOPIC, T::SCHEMA, T::json_schema().to_string())?;
         self.channels.push((T::TOPIC, c.clone()));
         Ok(c)
     }
@@ -64,7 +70,7 @@ impl FoxgloveSink {
                 let c = open_channel(
                     frame_transform::TOPIC,
                     frame_transform::SCHEMA,
-                    frame_transform::json_schema(),
+                    frame_transform::json_schema().to_string(),
                 )?;
                 self.tf = Some(c.clone());
                 c
@@ -74,6 +80,45 @@ impl FoxgloveSink {
             self.text.clear();
             frame_transform::write_json(s, shared_types::time::unix_time_ns(), &mut self.text);
             tf.log(self.text.as_bytes());
+            self.forwarded += 1;
+        }
+        Ok(())
+    }
+
+    /// The pose of `s` against the newest setpoint (none before the first telemetry, or for a
+    /// lost pose).
+    fn station_keeping(&mut self, s: &VesselState) -> Result<(), FoxgloveError> {
+        let Some(t) = self.telemetry else {
+            return Ok(());
+        };
+        if !frame_transform::has_pose(s) {
+            return Ok(());
+        }
+        let c = match &self.station_keeping {
+            Some(c) => c.clone(),
+            None => {
+                let c = open_channel(
+                    STATION_KEEPING_TOPIC,
+                    "holdfast.StationKeepingError",
+                    STATION_KEEPING_SCHEMA.into(),
+                )?;
+                self.station_keeping = Some(c.clone());
+                c
+            }
+        };
+        if c.has_sinks() {
+            let (dn, de) = (s.eta[0] - t.setpoint[0], s.eta[1] - t.setpoint[1]);
+            let dpsi = shared_types::frames::angle_difference(s.eta[5], t.setpoint[2]);
+            self.text.clear();
+            use std::fmt::Write;
+            let _ = write!(
+                self.text,
+                "{{\"vessel_time_s\":{:?},\"north_error_m\":{dn:?},\"east_error_m\":{de:?},\"offset_m\":{:?},\"heading_error_deg\":{:?}}}",
+                s.header.vessel_time_s,
+                dn.hypot(de),
+                dpsi.to_degrees()
+            );
+            c.log(self.text.as_bytes());
             self.forwarded += 1;
         }
         Ok(())
@@ -110,6 +155,7 @@ impl MessageSink for FoxgloveSink {
         if let Some(s) = any.downcast_ref::<VesselState>() {
             self.vessel_time_s = s.header.vessel_time_s;
             self.transform(s)?;
+            self.station_keeping(s)?;
         } else if let Some(t) = any.downcast_ref::<ControllerTelemetry>() {
             self.telemetry = Some(*t);
         }

@@ -61,6 +61,7 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
     let client_pid = client.id();
     let waiter = std::thread::spawn(move || client.wait_with_output().unwrap());
     let mut truth: HashMap<u64, [f64; 6]> = HashMap::new();
+    let mut pose_at_time: HashMap<u64, [f64; 6]> = HashMap::new();
     let mut last_setpoint = [f64::NAN; 3];
     let end = Instant::now() + Duration::from_secs(60);
     while !waiter.is_finished() {
@@ -71,6 +72,7 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
         );
         states.drain(|s| {
             truth.insert(s.header.seq, s.eta);
+            pose_at_time.insert(s.header.vessel_time_s.to_bits(), s.eta);
         })
         .unwrap();
         telemetry.drain(|t| last_setpoint = t.setpoint).unwrap();
@@ -111,6 +113,7 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
         ("thruster_feedback", "holdfast.ThrusterFeedback"),
         ("loop_health", "holdfast.LoopHealth"),
         ("tf", "foxglove.FrameTransform"),
+        ("station_keeping_error", "holdfast.StationKeepingError"),
     ] {
         let c = &seen["channels"][topic];
         assert_eq!(c["encoding"], "json", "{topic}: {}", context());
@@ -202,6 +205,22 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
     );
     assert_eq!(seen["removed_status_ids"][0], "alarm-2", "{}", context());
     assert_eq!(last_setpoint[0], 3.0, "the refused setpoint must not be in force");
+
+    // The derived station-keeping error is the state against the setpoint in force.
+    let derived = seen["station_keeping"].as_array().unwrap();
+    assert!(!derived.is_empty(), "{}", context());
+    for d in derived {
+        let t = d["vessel_time_s"].as_f64().unwrap();
+        let eta = pose_at_time
+            .get(&t.to_bits())
+            .unwrap_or_else(|| panic!("no state at vessel time {t}"));
+        let (dn, de) = (eta[0] - 3.0, eta[1] + 2.0);
+        assert_eq!(d["north_error_m"].as_f64().unwrap(), dn, "{d}");
+        assert_eq!(d["east_error_m"].as_f64().unwrap(), de, "{d}");
+        assert_eq!(d["offset_m"].as_f64().unwrap(), dn.hypot(de), "{d}");
+        let dpsi = shared_types::frames::angle_difference(eta[5], 10f64.to_radians());
+        assert!((d["heading_error_deg"].as_f64().unwrap() - dpsi.to_degrees()).abs() < 1e-9);
+    }
 
     // Thruster services follow the CLI's rules: in a sim set there is no gateway to answer.
     let failure = seen["service_failures"]["thrusters/enable"]

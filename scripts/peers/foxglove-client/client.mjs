@@ -13,7 +13,7 @@ const spec = JSON.parse(specText);
 const seen = {
   server_name: null, capabilities: [], channels: {}, services: [], states: [], statuses: [],
   parameters: null, after_set: null, after_bad_set: null, service_responses: {}, service_failures: {},
-  telemetry_setpoints: [], removed_status_ids: [], errors: [],
+  telemetry_setpoints: [], station_keeping: [], removed_status_ids: [], errors: [],
 };
 const deadline = setTimeout(() => finish("timeout"), 40000);
 const decoder = new TextDecoder();
@@ -50,7 +50,7 @@ client.on("advertise", (channels) => {
   for (const c of channels) {
     channelById.set(c.id, c);
     seen.channels[c.topic] = { encoding: c.encoding, schemaName: c.schemaName, schemaEncoding: c.schemaEncoding };
-    if (c.topic === "vessel_state" || c.topic === "controller_telemetry") {
+    if (["vessel_state", "controller_telemetry", "station_keeping_error"].includes(c.topic)) {
       subscriptionTopic.set(client.subscribe(c.id), c.topic);
     }
   }
@@ -62,6 +62,7 @@ client.on("message", ({ subscriptionId, data }) => {
   const msg = JSON.parse(decoder.decode(data));
   if (topic === "vessel_state" && seen.states.length < 5) seen.states.push(msg);
   if (topic === "controller_telemetry") seen.telemetry_setpoints.push({ setpoint: msg.setpoint, mode: msg.mode });
+  if (topic === "station_keeping_error") { seen.station_keeping.push(msg); if (seen.station_keeping.length > 5) seen.station_keeping.shift(); }
   poke();
 });
 client.on("parameterValues", ({ parameters, id }) => {
