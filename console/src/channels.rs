@@ -24,7 +24,8 @@ fn open_channel(
 
 /// Topic of the station-keeping error the console derives for plots.
 pub const STATION_KEEPING_TOPIC: &str = "station_keeping_error";
-const STATION_KEEPING_SCHEMA: &str = r#"{"title":"holdfast.StationKeepingError","type":"object","description":"the vessel's pose against the controller's setpoint, derived by the console at each state","properties":{"vessel_time_s":{"type":"number","description":"s (vessel time)"},"north_error_m":{"type":"number","description":"m, north position minus setpoint"},"east_error_m":{"type":"number","description":"m, east position minus setpoint"},"offset_m":{"type":"number","description":"m, horizontal distance to the setpoint"},"heading_error_deg":{"type":"number","description":"deg, heading minus setpoint heading, within ±180"}}}"#;
+/// Its JSON Schema.
+pub const STATION_KEEPING_SCHEMA: &str = r#"{"title":"holdfast.StationKeepingError","type":"object","description":"the vessel's pose against the controller's setpoint, derived by the console at each state","properties":{"vessel_time_s":{"type":"number","description":"s (vessel time)"},"north_error_m":{"type":"number","description":"m, north position minus setpoint"},"east_error_m":{"type":"number","description":"m, east position minus setpoint"},"offset_m":{"type":"number","description":"m, horizontal distance to the setpoint"},"heading_error_deg":{"type":"number","description":"deg, heading minus setpoint heading, within ±180"}}}"#;
 
 /// Forwards every drained message to its channel (opened at its first message); a channel no
 /// viewer subscribes to costs no encoding.

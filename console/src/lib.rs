@@ -29,6 +29,12 @@ use fixed_rate::{FixedRateLoop, LoopOptions};
 use shared_types::ipc::{self, LOOP_HEALTH};
 
 pub use actions::SetpointRequest;
+pub use channels::{STATION_KEEPING_SCHEMA, STATION_KEEPING_TOPIC};
+
+/// The names of the console's services, as the viewer lists them.
+pub fn service_names() -> impl Iterator<Item = &'static str> {
+    actions::ServiceCall::ALL.iter().map(|(name, _)| *name)
+}
 
 /// Topic on which the viewer publishes setpoints.
 pub const SETPOINT_TOPIC: &str = "setpoint";
