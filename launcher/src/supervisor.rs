@@ -298,7 +298,7 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
     };
     println!(
         "[holdfast] running; Ctrl-C stops it. In another terminal: `holdfast status{attach} --watch` (position, thrust, alarms), \
-         `holdfast setpoint{attach} X Y PSI`, `holdfast param{attach} list|set`, `holdfast alarms{attach} list`, `holdfast bench live{attach}`"
+         `holdfast setpoint{attach} X Y PSI`, `holdfast param{attach} list|set`, `holdfast alarms{attach} list`, `holdfast console{attach}` (Foxglove: ws://localhost:8765), `holdfast bench live{attach}`"
     );
     let mut alarms = 0u32;
     let mut outcome = None;
