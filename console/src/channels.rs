@@ -14,11 +14,7 @@ fn open_channel(
 ) -> Result<Arc<RawChannel>, FoxgloveError> {
     ChannelBuilder::new(topic)
         .message_encoding("json")
-        .schema(Schema::new(
-            schema_name,
-            "jsonschema",
-            schema.into_bytes(),
-        ))
+        .schema(Schema::new(schema_name, "jsonschema", schema.into_bytes()))
         .build_raw()
 }
 

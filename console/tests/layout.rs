@@ -10,7 +10,10 @@ use serde_json::Value;
 use shared_types::{ControllerTelemetry, StateEstimate, ThrustCommand, VesselState};
 
 fn layout() -> Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/foxglove/holdfast.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../docs/foxglove/holdfast.json"
+    );
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
@@ -18,7 +21,10 @@ fn schemas() -> BTreeMap<&'static str, Value> {
     let mut m = BTreeMap::new();
     m.insert(VesselState::TOPIC, VesselState::json_schema());
     m.insert(ThrustCommand::TOPIC, ThrustCommand::json_schema());
-    m.insert(ControllerTelemetry::TOPIC, ControllerTelemetry::json_schema());
+    m.insert(
+        ControllerTelemetry::TOPIC,
+        ControllerTelemetry::json_schema(),
+    );
     m.insert(StateEstimate::TOPIC, StateEstimate::json_schema());
     m.insert(
         console::STATION_KEEPING_TOPIC,
@@ -40,7 +46,9 @@ fn panels_in(tree: &Value, out: &mut Vec<String>) {
 
 /// Checks `topic.field[index]` against the schemas; returns the topic.
 fn check_path(path: &str, schemas: &BTreeMap<&'static str, Value>) -> String {
-    let (topic, rest) = path.split_once('.').unwrap_or_else(|| panic!("{path}: no field"));
+    let (topic, rest) = path
+        .split_once('.')
+        .unwrap_or_else(|| panic!("{path}: no field"));
     let schema = schemas
         .get(topic)
         .unwrap_or_else(|| panic!("{path}: the console has no channel `{topic}`"));
@@ -70,7 +78,10 @@ fn the_layout_names_only_what_the_console_serves() {
     sorted.sort();
     let mut configured: Vec<String> = config.keys().cloned().collect();
     configured.sort();
-    assert_eq!(sorted, configured, "panels in the tree vs configured panels");
+    assert_eq!(
+        sorted, configured,
+        "panels in the tree vs configured panels"
+    );
 
     let schemas = schemas();
     let mut plotted = std::collections::BTreeSet::new();
@@ -92,10 +103,16 @@ fn the_layout_names_only_what_the_console_serves() {
             }
             "CallService" => {
                 let name = c["serviceName"].as_str().unwrap();
-                assert!(services.contains(&name), "no service `{name}` in {services:?}");
+                assert!(
+                    services.contains(&name),
+                    "no service `{name}` in {services:?}"
+                );
                 buttons.push(name.to_string());
             }
-            "3D" => assert_eq!(c["followTf"], "vessel", "the 3D view follows the vessel frame"),
+            "3D" => assert_eq!(
+                c["followTf"], "vessel",
+                "the 3D view follows the vessel frame"
+            ),
             "Parameters" => {}
             other => panic!("unexpected panel kind {other}"),
         }

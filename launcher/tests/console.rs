@@ -14,7 +14,10 @@ use common::*;
 use shared_types::ipc::{self, CONTROLLER_TELEMETRY, VESSEL_STATE};
 
 fn console_port(line: &str) -> u16 {
-    let after = line.split("ws://127.0.0.1:").nth(1).expect("address in line");
+    let after = line
+        .split("ws://127.0.0.1:")
+        .nth(1)
+        .expect("address in line");
     after.split('/').next().unwrap().parse().unwrap()
 }
 
@@ -70,11 +73,12 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
             "the client (pid {client_pid}) did not finish\n{}",
             console.output()
         );
-        states.drain(|s| {
-            truth.insert(s.header.seq, s.eta);
-            pose_at_time.insert(s.header.vessel_time_s.to_bits(), s.eta);
-        })
-        .unwrap();
+        states
+            .drain(|s| {
+                truth.insert(s.header.seq, s.eta);
+                pose_at_time.insert(s.header.vessel_time_s.to_bits(), s.eta);
+            })
+            .unwrap();
         telemetry.drain(|t| last_setpoint = t.setpoint).unwrap();
         std::thread::sleep(Duration::from_millis(10));
     }
@@ -159,7 +163,10 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
             .any(|s| s["level"] == level && s["message"].as_str().unwrap().starts_with(starts))
     };
     assert!(
-        status(2, "parameter pid.kp_x refused: rejected: -5 is out of range"),
+        status(
+            2,
+            "parameter pid.kp_x refused: rejected: -5 is out of range"
+        ),
         "{}",
         context()
     );
@@ -188,7 +195,10 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
     // A setpoint the controller refuses: the refusal by name, its alarm as a status (with the
     // vessel time it latched at) until alarms/reset removes it.
     assert!(
-        status(2, "setpoint: the controller refused the setpoint: it is farther"),
+        status(
+            2,
+            "setpoint: the controller refused the setpoint: it is farther"
+        ),
         "{}",
         context()
     );
@@ -204,7 +214,10 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
         context()
     );
     assert_eq!(seen["removed_status_ids"][0], "alarm-2", "{}", context());
-    assert_eq!(last_setpoint[0], 3.0, "the refused setpoint must not be in force");
+    assert_eq!(
+        last_setpoint[0], 3.0,
+        "the refused setpoint must not be in force"
+    );
 
     // The derived station-keeping error is the state against the setpoint in force.
     let derived = seen["station_keeping"].as_array().unwrap();
@@ -236,6 +249,10 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
         "console exit {status:?}\n{}",
         console.output()
     );
-    assert!(console.output().contains("operator actions"), "{}", console.output());
+    assert!(
+        console.output().contains("operator actions"),
+        "{}",
+        console.output()
+    );
     drop(launcher);
 }

@@ -44,7 +44,10 @@ pub fn require_node_peer(peer_dir: &std::path::Path, package: &str) {
          which installs it into .venv-test/ and names it in HOLDFAST_TEST_NODE",
         node()
     );
-    let installed = peer_dir.join("node_modules").join(package).join("package.json");
+    let installed = peer_dir
+        .join("node_modules")
+        .join(package)
+        .join("package.json");
     assert!(
         installed.exists(),
         "test peer missing: npm package `{package}` is not installed in {}; run the tests with \
