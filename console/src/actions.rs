@@ -4,7 +4,6 @@
 //! gateway) has.
 
 use std::sync::mpsc;
-use std::sync::Arc;
 use std::thread::JoinHandle;
 
 use anyhow::Context;
@@ -12,7 +11,6 @@ use foxglove::websocket::service::Responder;
 use foxglove::websocket::{
     AnyClient, GetParametersResponder, Parameter, ParameterValue, SetParametersResponder, Status,
 };
-use foxglove::WebSocketServerHandle;
 use operator::{Operator, ParamReport};
 use shared_types::{thruster_op, SetpointMode};
 
@@ -76,7 +74,6 @@ impl ServiceCall {
 }
 
 pub enum Action {
-    ServerStarted(Arc<WebSocketServerHandle>),
     GetParameters {
         names: Vec<String>,
         responder: GetParametersResponder,
@@ -137,10 +134,6 @@ impl Desk {
         self.queue.clone()
     }
 
-    pub fn server_started(&self, server: Arc<WebSocketServerHandle>) {
-        let _ = self.queue.send(Action::ServerStarted(server));
-    }
-
     /// Finishes the request in hand, then stops; returns how many requests were served.
     pub fn stop(self) -> u64 {
         let _ = self.queue.send(Action::Stop);
@@ -168,16 +161,11 @@ fn value_text(v: &Option<ParameterValue>) -> Result<String, String> {
 }
 
 fn serve(op: &Operator, requests: &mpsc::Receiver<Action>) -> u64 {
-    let mut server: Option<Arc<WebSocketServerHandle>> = None;
     let mut served = 0u64;
     while let Ok(action) = requests.recv() {
         served += 1;
         match action {
             Action::Stop => return served - 1,
-            Action::ServerStarted(s) => {
-                served -= 1;
-                server = Some(s);
-            }
             Action::GetParameters { names, responder } => match op.list() {
                 Ok(list) => responder.respond(
                     list.iter()
@@ -217,9 +205,8 @@ fn serve(op: &Operator, requests: &mpsc::Receiver<Action>) -> u64 {
                         }
                     }
                 }
-                if let Some(s) = &server {
-                    s.publish_parameter_values(now_in_force.clone());
-                }
+                // Subscribed viewers hear of an applied change from the controller's
+                // parameter_change topic (crate::channels), like a change made by the CLI.
                 responder.respond(now_in_force);
             }
             Action::Setpoint { request, client } => {

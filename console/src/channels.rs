@@ -3,9 +3,12 @@
 
 use std::sync::Arc;
 
+use foxglove::websocket::Parameter;
 use foxglove::{ChannelBuilder, FoxgloveError, RawChannel, Schema};
 use recorder::{frame_transform, MessageSink, Recordable};
-use shared_types::{ControllerTelemetry, VesselState};
+use shared_types::{
+    parameter_change_op, read_fixed_str, ControllerTelemetry, ParameterChange, VesselState,
+};
 
 fn open_channel(
     topic: &str,
@@ -31,6 +34,9 @@ pub struct FoxgloveSink {
     station_keeping: Option<Arc<RawChannel>>,
     text: String,
     telemetry: Option<ControllerTelemetry>,
+    /// Parameters the controller changed since the last [`FoxgloveSink::take_parameter_changes`]
+    /// (from any client: the console, the CLI, a script).
+    parameter_changes: Vec<Parameter>,
     vessel_time_s: f64,
     forwarded: u64,
 }
@@ -43,6 +49,7 @@ impl FoxgloveSink {
             station_keeping: None,
             text: String::with_capacity(4096),
             telemetry: None,
+            parameter_changes: Vec::with_capacity(16),
             vessel_time_s: 0.0,
             forwarded: 0,
         }
@@ -121,6 +128,11 @@ impl FoxgloveSink {
         Ok(())
     }
 
+    /// The parameters changed since the last call, as the viewer's parameter type.
+    pub fn take_parameter_changes(&mut self) -> Vec<Parameter> {
+        std::mem::take(&mut self.parameter_changes)
+    }
+
     /// The newest controller telemetry seen.
     pub fn latest_telemetry(&self) -> Option<&ControllerTelemetry> {
         self.telemetry.as_ref()
@@ -155,6 +167,15 @@ impl MessageSink for FoxgloveSink {
             self.station_keeping(s)?;
         } else if let Some(t) = any.downcast_ref::<ControllerTelemetry>() {
             self.telemetry = Some(*t);
+        } else if let Some(c) = any.downcast_ref::<ParameterChange>() {
+            if c.op == parameter_change_op::SET {
+                let (name, choice) = (read_fixed_str(&c.name), read_fixed_str(&c.text));
+                self.parameter_changes.push(if choice.is_empty() {
+                    Parameter::float64(name, c.value)
+                } else {
+                    Parameter::string(name, choice)
+                });
+            }
         }
         Ok(())
     }

@@ -5,7 +5,9 @@
 //! - every topic of the set as a channel, decoded (JSON with the recordings' JSON Schemas,
 //!   `holdfast.<Type>`), and the pose as `foxglove.FrameTransform` on `tf` for the 3D panel;
 //! - the controller's parameters in the viewer's Parameters panel; a refused value comes back as
-//!   an error status with the controller's reason, and the panel shows the value in force;
+//!   an error status with the controller's reason, and the panel shows the value in force; every
+//!   change the controller applies (from the console, the CLI or a script) reaches the viewers
+//!   subscribed to that parameter;
 //! - setpoints published by the viewer on `setpoint` (JSON `{"x_m", "y_m", "psi_deg",
 //!   "standby"}`), each confirmed or refused by the controller as a status;
 //! - services `thrusters/enable|disable|reset|status` and `alarms/reset`;
@@ -20,7 +22,6 @@ mod alarms;
 mod channels;
 mod server;
 
-use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context;
@@ -64,8 +65,7 @@ pub fn run(prefix: &str, args: &ConsoleArgs) -> anyhow::Result<()> {
     let health_pub = LOOP_HEALTH.publisher(&node)?;
 
     let desk = actions::Desk::start(prefix).context("attaching the console's operator desk")?;
-    let server = Arc::new(server::start(args, &desk)?);
-    desk.server_started(server.clone());
+    let server = server::start(args, &desk)?;
     println!(
         "[console] Foxglove WebSocket server on ws://{}:{}/ for the set on prefix `{prefix}`",
         args.bind,
@@ -85,6 +85,11 @@ pub fn run(prefix: &str, args: &ConsoleArgs) -> anyhow::Result<()> {
     while let Some(_tick) = rt.wait() {
         let cycle = (|| -> anyhow::Result<()> {
             topics.drain_into(&mut sink)?;
+            // Viewers subscribed to a parameter see every change, whoever made it.
+            let changed = sink.take_parameter_changes();
+            if !changed.is_empty() {
+                server.publish_parameter_values(changed);
+            }
             if let Some(t) = sink.latest_telemetry() {
                 alarms.update(t, server::take_new_client_flag(), &server);
             }
@@ -98,10 +103,7 @@ pub fn run(prefix: &str, args: &ConsoleArgs) -> anyhow::Result<()> {
     }
     rt.finish_cycle();
     let actions = desk.stop();
-    // The desk has let go of its handle: close the viewers' connections cleanly.
-    if let Ok(server) = Arc::try_unwrap(server) {
-        server.stop().wait_blocking();
-    }
+    server.stop().wait_blocking();
     println!("{}", rt.summary());
     println!(
         "[console] forwarded {} messages; {actions} operator actions",

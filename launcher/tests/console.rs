@@ -156,6 +156,16 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
     assert_eq!(listed.len(), table, "{}", context());
     assert_eq!(seen["after_set"][0]["value"], 456000.0, "{}", context());
     assert_eq!(seen["after_bad_set"][0]["value"], 456000.0, "{}", context());
+    // A viewer subscribed to the parameter hears of the applied change (from the controller's
+    // parameter_change topic, as it would of a change made by the CLI).
+    let updates = seen["parameter_updates"].as_array().unwrap();
+    assert!(
+        updates
+            .iter()
+            .any(|p| p["name"] == "pid.kp_x" && p["value"] == 456000.0),
+        "{}",
+        context()
+    );
     let statuses = seen["statuses"].as_array().unwrap();
     let status = |level: u64, starts: &str| {
         statuses

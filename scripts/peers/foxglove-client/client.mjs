@@ -13,7 +13,7 @@ const spec = JSON.parse(specText);
 const seen = {
   server_name: null, capabilities: [], channels: {}, services: [], states: [], statuses: [],
   parameters: null, after_set: null, after_bad_set: null, service_responses: {}, service_failures: {},
-  telemetry_setpoints: [], station_keeping: [], removed_status_ids: [], errors: [],
+  telemetry_setpoints: [], station_keeping: [], parameter_updates: [], removed_status_ids: [], errors: [],
 };
 const deadline = setTimeout(() => finish("timeout"), 40000);
 const decoder = new TextDecoder();
@@ -69,6 +69,7 @@ client.on("parameterValues", ({ parameters, id }) => {
   if (id === "list") seen.parameters = parameters;
   if (id === "set") seen.after_set = parameters;
   if (id === "bad") seen.after_bad_set = parameters;
+  if (id === undefined) seen.parameter_updates.push(...parameters);
   poke();
 });
 client.on("serviceCallResponse", (r) => {
@@ -87,8 +88,10 @@ client.on("open", async () => {
     await when(() => seen.states.length >= 3);
     client.getParameters([], "list");
     await when(() => seen.parameters !== null);
+    client.subscribeParameterUpdates([spec.param.name]);
     client.setParameters([{ name: spec.param.name, value: spec.param.value }], "set");
     await when(() => seen.after_set !== null);
+    await when(() => seen.parameter_updates.some((p) => p.name === spec.param.name && p.value === spec.param.value));
     client.setParameters([{ name: spec.bad_param.name, value: spec.bad_param.value }], "bad");
     await when(() => seen.after_bad_set !== null);
     await when(() => seen.statuses.some((s) => s.message.includes(spec.bad_param.name) && s.level === 2));
