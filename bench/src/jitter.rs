@@ -114,6 +114,7 @@ pub fn run_case(
             priority: case.fifo_priority,
             lock_memory: case.fifo_priority.is_some(),
             cpu_dma_latency: case.cpu_dma_latency,
+            trigger: shared_types::config::Trigger::Clock,
         };
         let mut l = FixedRateLoop::start(&options)?;
         let cycles = (seconds * case.rate_hz).ceil() as u64;

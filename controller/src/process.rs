@@ -6,8 +6,10 @@
 //! reset alarms), applied at the start of a cycle and answered in it.
 //!
 //! Fixed-rate mode runs one cycle per period of the wall clock (the set file's rate is
-//! √λ / h in the basin, 1 / h in the sim). Lock-step mode runs one cycle per received state,
-//! for the plant's lock-step mode.
+//! √λ / h in the basin, 1 / h in the sim). With `trigger = "state"` a cycle starts when the
+//! state one step h newer than the last arrives, with a backup deadline at 1.5 periods that runs
+//! the cycle (and so the stale-state policy) when none does. Lock-step mode runs one cycle per
+//! received state, for the plant's lock-step mode.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -17,7 +19,7 @@ use anyhow::Context;
 use clap::Args;
 use fixed_rate::health::HealthReporter;
 use fixed_rate::{signals, FixedRateLoop, LoopArgs, LoopStats};
-use shared_types::config::VesselConfig;
+use shared_types::config::{Trigger, VesselConfig};
 use shared_types::ipc::{
     self, RpcServer, TopicPublisher, TopicSubscriber, CONTROLLER_PARAMETERS, CONTROLLER_TELEMETRY,
     LOOP_HEALTH, SETPOINT, STATE_ESTIMATE, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
@@ -78,9 +80,34 @@ pub struct ControllerModule {
     parameter_changes: TopicPublisher<ParameterChange>,
     parameters: RpcServer<ParamRequest, ParamResponse>,
     latest_state: Option<VesselState>,
+    /// Vessel time of the state that last started a cycle (input-triggered mode).
+    trigger_vessel_time_s: f64,
 }
 
 impl ControllerModule {
+    /// Input-triggered mode: waits at most `timeout` for the state that starts the next cycle,
+    /// one step h (in vessel time) after the last such state, so a source publishing faster than
+    /// 1 / h is decimated and the step stays exact. Returns its host time when it came. States
+    /// in between are kept as the newest state; a state older than the last by more than a step
+    /// (a restarted source) or without a finite time starts a cycle at once.
+    pub fn wait_for_state(&mut self, timeout: Duration) -> Result<Option<u64>, ipc::IpcError> {
+        self.states.wait(timeout)?;
+        let Some(s) = self.states.latest()? else {
+            return Ok(None);
+        };
+        self.latest_state = Some(s);
+        let h = self.dp.step_s();
+        let t = s.header.vessel_time_s;
+        let last = self.trigger_vessel_time_s;
+        // A quarter step of tolerance: a source's time may carry rounding or frame jitter.
+        let due = !t.is_finite() || !last.is_finite() || t >= last + 0.75 * h || t < last - h;
+        if !due {
+            return Ok(None);
+        }
+        self.trigger_vessel_time_s = t;
+        Ok(Some(s.header.host_time_ns))
+    }
+
     /// Serves parameter requests, takes the newest setpoint and state, runs the pipeline and
     /// publishes. `woke_ns` is when the cycle started; the telemetry carries its compute time.
     pub fn run_cycle(
@@ -210,6 +237,7 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         parameter_changes: ipc::PARAMETER_CHANGE.publisher(&node)?,
         parameters: CONTROLLER_PARAMETERS.server(&node)?,
         latest_state: None,
+        trigger_vessel_time_s: f64::NAN,
     };
     let mut health_publisher = LOOP_HEALTH.publisher(&node)?;
     println!(
@@ -219,7 +247,13 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         module.dp.allocator().thrusters().len(),
         module.dp.params().estimator.name(),
         module.dp.params().allocator.name(),
-        if args.lock_step { ", lock-step" } else { "" }
+        if args.lock_step {
+            ", lock-step"
+        } else if options.trigger == Trigger::State {
+            ", cycles start on each state one step newer (backup 1.5 periods)"
+        } else {
+            ""
+        }
     );
     let result = if args.lock_step {
         run_lock_step(&options.name, &mut module, &mut health_publisher)
@@ -227,7 +261,19 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         let mut rt = FixedRateLoop::start(&options)?;
         let mut health = HealthReporter::new(health_publisher, rt.period_ns(), 1.0);
         let mut result = Ok(());
-        while let Some(tick) = rt.wait() {
+        loop {
+            let tick = match options.trigger {
+                Trigger::Clock => rt.wait(),
+                Trigger::State => match rt.wait_for_input(|t| module.wait_for_state(t)) {
+                    Ok(t) => t,
+                    Err(e) => {
+                        result =
+                            Err(anyhow::Error::new(e).context("controller waiting for a state"));
+                        break;
+                    }
+                },
+            };
+            let Some(tick) = tick else { break };
             let misses = rt.stats().deadline_misses;
             let r = module
                 .run_cycle(tick.woke_ns, tick.lateness_ns, misses)

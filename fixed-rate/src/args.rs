@@ -4,7 +4,7 @@
 use std::time::Duration;
 
 use clap::Args;
-use shared_types::config::ProcessConfig;
+use shared_types::config::{ProcessConfig, Trigger};
 
 use crate::LoopOptions;
 
@@ -31,6 +31,18 @@ pub struct LoopArgs {
     /// Hold /dev/cpu_dma_latency at 0.
     #[arg(long)]
     pub cpu_dma_latency: bool,
+    /// What starts a cycle: the clock, or the loop's input (`state`: controllers) with a backup
+    /// deadline at 1.5 periods.
+    #[arg(long, value_parser = parse_trigger, default_value = "clock")]
+    pub trigger: Trigger,
+}
+
+fn parse_trigger(s: &str) -> Result<Trigger, String> {
+    match s {
+        "clock" => Ok(Trigger::Clock),
+        "state" => Ok(Trigger::State),
+        _ => Err(format!("expected `clock` or `state`, got `{s}`")),
+    }
 }
 
 impl LoopArgs {
@@ -43,6 +55,7 @@ impl LoopArgs {
             spin_margin_us: p.spin_margin_us,
             lock_memory: p.lock_memory,
             cpu_dma_latency: p.cpu_dma_latency,
+            trigger: p.trigger,
         }
     }
 
@@ -67,6 +80,9 @@ impl LoopArgs {
         if self.cpu_dma_latency {
             a.push("--cpu-dma-latency".into());
         }
+        if self.trigger != Trigger::Clock {
+            a.extend(["--trigger".into(), self.trigger.name().into()]);
+        }
         a
     }
 
@@ -90,6 +106,7 @@ impl LoopArgs {
             priority: self.priority,
             lock_memory: self.lock_memory,
             cpu_dma_latency: self.cpu_dma_latency,
+            trigger: self.trigger,
         })
     }
 }
@@ -115,6 +132,7 @@ mod tests {
             spin_margin_us: 50,
             lock_memory: true,
             cpu_dma_latency: false,
+            trigger: Trigger::State,
         };
         let mut argv = vec!["x".to_string()];
         argv.extend(a.to_args());

@@ -2,6 +2,7 @@
 
 use std::time::Duration;
 
+use shared_types::config::Trigger;
 use shared_types::time::monotonic_ns;
 use thiserror::Error;
 
@@ -20,7 +21,14 @@ pub struct LoopOptions {
     pub priority: Option<i32>,
     pub lock_memory: bool,
     pub cpu_dma_latency: bool,
+    /// The clock, or the loop's input ([`FixedRateLoop::wait_for_input`]).
+    pub trigger: Trigger,
 }
+
+/// With [`Trigger::State`], the cycle runs anyway this many periods after the last one when no
+/// input came (PX4's poll timeout): late enough not to pre-empt an input that is merely
+/// jittery, early enough that a lost input is acted on within the period after it was due.
+pub const INPUT_BACKUP_PERIODS: f64 = 1.5;
 
 impl LoopOptions {
     /// A plain loop: SCHED_OTHER, unpinned, no spin, memory not locked.
@@ -33,6 +41,7 @@ impl LoopOptions {
             priority: None,
             lock_memory: false,
             cpu_dma_latency: false,
+            trigger: Trigger::Clock,
         }
     }
 }
@@ -61,6 +70,9 @@ pub struct Tick {
     pub lateness_ns: u64,
     /// Cycles skipped before this one because the previous cycle overran.
     pub skipped_before: u64,
+    /// Started by its input ([`FixedRateLoop::wait_for_input`]); false on the clock and when the
+    /// input's backup deadline ran the cycle.
+    pub on_input: bool,
 }
 
 pub struct FixedRateLoop {
@@ -68,6 +80,7 @@ pub struct FixedRateLoop {
     period_ns: u64,
     spin_margin_ns: u64,
     next_deadline_ns: u64,
+    trigger: Trigger,
     current: Option<Tick>,
     pending_skips: u64,
     /// This thread's allocation count when the current cycle woke.
@@ -138,6 +151,7 @@ impl FixedRateLoop {
             period_ns,
             spin_margin_ns: options.spin_margin.as_nanos() as u64,
             next_deadline_ns: monotonic_ns() + period_ns,
+            trigger: options.trigger,
             current: None,
             pending_skips: 0,
             allocations_at_wake: 0,
@@ -184,10 +198,60 @@ impl FixedRateLoop {
             woke_ns: now,
             lateness_ns: lateness,
             skipped_before: std::mem::take(&mut self.pending_skips),
+            on_input: false,
         };
         self.current = Some(tick);
         self.allocations_at_wake = crate::alloc_counter::thread_allocations();
         Some(tick)
+    }
+
+    /// The cycle of an input-triggered loop ([`Trigger::State`]): waits until `input` says the
+    /// cycle's input is ready, or until [`INPUT_BACKUP_PERIODS`] after the last cycle an input
+    /// started (then every period while no input comes).
+    ///
+    /// `input(timeout)` waits at most `timeout` and returns the host time (CLOCK_MONOTONIC ns)
+    /// at which the ready input was produced, or None. Lateness is then input → wake-up; a
+    /// backup cycle counts as a deadline miss (and in `input_timeouts`), its lateness measured
+    /// from the backup deadline. Returns Ok(None) when a stop was requested.
+    pub fn wait_for_input<E>(
+        &mut self,
+        mut input: impl FnMut(Duration) -> Result<Option<u64>, E>,
+    ) -> Result<Option<Tick>, E> {
+        if self.current.is_some() {
+            self.finish_cycle();
+        }
+        // A stop request interrupts the wait (EINTR); the cap is for a missed signal.
+        const STOP_POLL: Duration = Duration::from_millis(50);
+        let deadline = self.next_deadline_ns;
+        let (woke, lateness, on_input) = loop {
+            if signals::stop_requested() {
+                return Ok(None);
+            }
+            let now = monotonic_ns();
+            if now >= deadline {
+                self.stats.deadline_misses += 1;
+                self.stats.input_timeouts += 1;
+                break (now, now - deadline, false);
+            }
+            let left = Duration::from_nanos(deadline - now).min(STOP_POLL);
+            if let Some(produced_ns) = input(left)? {
+                let now = monotonic_ns();
+                break (now, now.saturating_sub(produced_ns), true);
+            }
+        };
+        self.stats.record_lateness(lateness);
+        self.stats.cycles += 1;
+        let tick = Tick {
+            cycle: self.stats.cycles,
+            deadline_ns: deadline,
+            woke_ns: woke,
+            lateness_ns: lateness,
+            skipped_before: 0,
+            on_input,
+        };
+        self.current = Some(tick);
+        self.allocations_at_wake = crate::alloc_counter::thread_allocations();
+        Ok(Some(tick))
     }
 
     /// Closes the current cycle: records its compute time and schedules the next deadline.
@@ -202,6 +266,20 @@ impl FixedRateLoop {
         self.stats.record_allocations(
             crate::alloc_counter::thread_allocations() - self.allocations_at_wake,
         );
+        if self.trigger == Trigger::State {
+            if now - tick.woke_ns >= self.period_ns {
+                self.stats.deadline_misses += 1;
+            }
+            // After an input the next is due one period on, and the backup waits 1.5 periods;
+            // while the input stays away the clock takes over at the period, so a policy that
+            // counts cycles (the controller's stale hold and ramp) runs at its usual pace.
+            self.next_deadline_ns = if tick.on_input {
+                tick.woke_ns + (self.period_ns as f64 * INPUT_BACKUP_PERIODS) as u64
+            } else {
+                tick.deadline_ns + self.period_ns
+            };
+            return;
+        }
         let mut next = tick.deadline_ns + self.period_ns;
         if now >= next {
             self.stats.deadline_misses += 1;
@@ -218,8 +296,14 @@ impl FixedRateLoop {
     }
 
     pub fn summary(&self) -> LoopSummary {
-        self.stats
-            .summary(&self.name, self.period_ns, &self.realtime.describe())
+        let mut how = self.realtime.describe();
+        if self.trigger == Trigger::State {
+            how += &format!(
+                "; cycles start on their input (lateness = input → wake-up), backup after {INPUT_BACKUP_PERIODS} periods ran {} cycles",
+                self.stats.input_timeouts
+            );
+        }
+        self.stats.summary(&self.name, self.period_ns, &how)
     }
 
     /// Runs `body` once per period until a stop is requested or `body` returns false.
@@ -271,6 +355,80 @@ mod tests {
         // The next cycle is on the grid and in the future, not a burst of late ones.
         assert_eq!((b.deadline_ns - a.deadline_ns) % 2_000_000, 0);
         assert!(b.lateness_ns < 2_000_000 || l.stats().deadline_misses > 1);
+    }
+
+    fn input_loop(period_ms: u64) -> FixedRateLoop {
+        let mut o = LoopOptions::plain("i", Duration::from_millis(period_ms));
+        o.trigger = Trigger::State;
+        FixedRateLoop::start(&o).unwrap()
+    }
+
+    #[test]
+    fn an_input_starts_the_cycle_and_its_age_is_the_lateness() {
+        let mut l = input_loop(10);
+        let produced = monotonic_ns();
+        let t = l
+            .wait_for_input(|_| Ok::<_, ()>(Some(produced)))
+            .unwrap()
+            .unwrap();
+        assert!(t.on_input);
+        assert_eq!(t.lateness_ns, t.woke_ns - produced);
+        assert_eq!(l.stats().deadline_misses, 0);
+        // The second input comes 3 ms later, well before the backup: no miss.
+        let t2 = l
+            .wait_for_input(|timeout| {
+                assert!(timeout <= Duration::from_millis(50));
+                std::thread::sleep(Duration::from_millis(3));
+                Ok::<_, ()>(Some(monotonic_ns()))
+            })
+            .unwrap()
+            .unwrap();
+        assert!(t2.on_input && t2.woke_ns - t.woke_ns < 10_000_000);
+        assert_eq!(
+            (l.stats().deadline_misses, l.stats().input_timeouts),
+            (0, 0)
+        );
+    }
+
+    #[test]
+    fn without_input_the_backup_runs_the_cycle_one_and_a_half_periods_on() {
+        let mut l = input_loop(10);
+        let first = l
+            .wait_for_input(|_| Ok::<_, ()>(Some(monotonic_ns())))
+            .unwrap()
+            .unwrap();
+        let mut asked = 0;
+        let backup = l
+            .wait_for_input(|timeout| {
+                asked += 1;
+                std::thread::sleep(timeout);
+                Ok::<_, ()>(None)
+            })
+            .unwrap()
+            .unwrap();
+        assert!(!backup.on_input);
+        assert!(asked >= 1);
+        assert_eq!(backup.deadline_ns, first.woke_ns + 15_000_000);
+        assert!(backup.woke_ns >= backup.deadline_ns);
+        assert_eq!(
+            (l.stats().deadline_misses, l.stats().input_timeouts),
+            (1, 1)
+        );
+        // While no input comes, the clock runs the cycles at the period.
+        let next = l
+            .wait_for_input(|timeout| {
+                std::thread::sleep(timeout);
+                Ok::<_, ()>(None)
+            })
+            .unwrap()
+            .unwrap();
+        assert_eq!(next.deadline_ns, backup.deadline_ns + 10_000_000);
+        assert_eq!(l.stats().input_timeouts, 2);
+        // An error from the input ends the wait with that error.
+        assert_eq!(
+            l.wait_for_input(|_| Err::<Option<u64>, _>("gone")),
+            Err("gone")
+        );
     }
 
     #[test]

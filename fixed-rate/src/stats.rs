@@ -21,6 +21,8 @@ pub struct LoopStats {
     pub cycles: u64,
     pub deadline_misses: u64,
     pub skipped_cycles: u64,
+    /// Input-triggered loops: cycles run by the backup deadline because no input came.
+    pub input_timeouts: u64,
     /// Heap allocations the loop's thread made inside its cycles, and the most in one cycle
     /// (0 without the counting allocator: see `allocations_counted`).
     pub cycle_allocations: u64,
@@ -36,6 +38,7 @@ impl Default for LoopStats {
             cycles: 0,
             deadline_misses: 0,
             skipped_cycles: 0,
+            input_timeouts: 0,
             cycle_allocations: 0,
             max_cycle_allocations: 0,
             allocations_counted: crate::alloc_counter::installed(),

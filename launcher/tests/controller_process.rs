@@ -273,3 +273,152 @@ fn status_tells_live_from_invalid_and_names_alarms_and_thrusters() {
     unsafe { libc::kill(ctrl.child.id() as i32, libc::SIGTERM) };
     assert!(ctrl.wait_exit(Duration::from_secs(5)).unwrap().success());
 }
+
+#[test]
+fn state_triggered_cycles_answer_each_step_and_the_backup_runs_the_stale_policy() {
+    let dir = temp_dir("trigger");
+    // A short stale policy, so that the pause below runs all of it: stale after 0.3 s, no dead
+    // reckoning, hold 0.4 s, ramp to zero over 0.4 s.
+    let params = dir.join("stale.toml");
+    std::fs::write(
+        &params,
+        "[stale]\nafter_s = 0.3\ndead_reckoning_s = 0.0\nhold_s = 0.4\nramp_down_s = 0.4\n",
+    )
+    .unwrap();
+    let prefix = unique_prefix("trigger");
+    // Period 0.5 s (backup after 0.75 s); the states below come every 0.1 s of wall time, so
+    // every cycle while they come is started by a state.
+    let mut cmd = Command::new(holdfast());
+    cmd.args([
+        "proc",
+        "controller",
+        "--name",
+        "controller",
+        "--rate-hz",
+        "2",
+    ])
+    .args(["--trigger", "state", "--plant-config", &bundled_plant()])
+    .arg("--vessel")
+    .arg(repo("config/vessels/shuttle_tanker.toml"))
+    .arg("--params")
+    .arg(&params)
+    .env(ipc::PREFIX_ENV, &prefix);
+    let mut ctrl = Watched::spawn(cmd);
+    let config = ipc::config_for_prefix(&prefix).unwrap();
+    let node = ipc::create_node("trigger-test", &config).unwrap();
+    let mut states = VESSEL_STATE.publisher(&node).unwrap();
+    let mut commands = THRUST_COMMAND.subscriber(&node).unwrap();
+    let mut telemetry = ipc::CONTROLLER_TELEMETRY.subscriber(&node).unwrap();
+    ctrl.wait_for_line("cycles start on each state", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("controller up\n{}", ctrl.output()));
+    std::thread::sleep(Duration::from_millis(300));
+    commands.drain(|_| {}).unwrap();
+
+    // States one step h = 0.1 s apart in vessel time, each followed by one half a step later:
+    // only the full steps start cycles, and each cycle answers the state that started it.
+    let mut answered = Vec::new();
+    for k in 1..=20u32 {
+        let x = if k == 1 { 0.0 } else { 40.0 }; // hold the first, then stand 40 m off
+        let mut s = state([x, 0.0, 0.0, 0.0, 0.0, 0.0], validity::ALL);
+        s.header.vessel_time_s = f64::from(k) * 0.1;
+        states.publish(s).unwrap();
+        let end = Instant::now() + Duration::from_secs(2);
+        let mut got = None;
+        while got.is_none() && Instant::now() < end {
+            commands.wait(Duration::from_millis(20)).unwrap();
+            commands.drain(|c| got = Some(*c)).unwrap();
+        }
+        let c = got.unwrap_or_else(|| panic!("no command for state {k}\n{}", ctrl.output()));
+        answered.push((c.controller_cycle, c.header.vessel_time_s));
+        let mut half = state([x, 0.0, 0.0, 0.0, 0.0, 0.0], validity::ALL);
+        half.header.vessel_time_s = f64::from(k) * 0.1 + 0.05;
+        states.publish(half).unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let first_cycle = answered[0].0;
+    for (i, (cycle, vt)) in answered.iter().enumerate() {
+        assert_eq!(
+            *cycle,
+            first_cycle + i as u64,
+            "one cycle per full step: {answered:?}"
+        );
+        // The command carries the vessel time of its state plus the step it regulates over.
+        let due = (i + 1) as f64 * 0.1;
+        assert!(
+            (*vt - due).abs() < 0.06,
+            "cycle {cycle} answers the state at {due} s, not the half step: {answered:?}"
+        );
+    }
+    let moving = commands.latest().unwrap();
+    assert!(
+        moving.is_none(),
+        "the half steps started no cycle: {moving:?}"
+    );
+
+    // The source pauses: the backup deadline runs cycles on the stale state, and the stale
+    // policy holds, ramps to zero and latches "position reference lost", as on the clock.
+    let mut paused = Vec::new();
+    // First backup 0.75 s after the last state, then one every 0.5 s: stale (0.3 s), hold four
+    // cycles (0.4 s of steps), ramp four, zero.
+    let end = Instant::now() + Duration::from_secs(7);
+    while Instant::now() < end {
+        commands.wait(Duration::from_millis(50)).unwrap();
+        commands.drain(|c| paused.push(*c)).unwrap();
+    }
+    assert!(
+        paused.len() >= 10,
+        "backup cycles: {}\n{}",
+        paused.len(),
+        ctrl.output()
+    );
+    assert!(
+        paused
+            .iter()
+            .any(|c| c.flags & shared_types::command_flags::HOLDING != 0),
+        "held: {paused:?}"
+    );
+    assert!(
+        paused
+            .iter()
+            .any(|c| c.flags & shared_types::command_flags::RAMPING_DOWN != 0),
+        "ramped: {paused:?}"
+    );
+    let last = paused.last().unwrap();
+    assert!(
+        last.thrust_n.iter().all(|u| *u == 0.0),
+        "ends at zero thrust: {last:?}"
+    );
+    let t = telemetry.latest().unwrap().expect("telemetry");
+    assert_ne!(
+        t.alarms & controller::dp::alarm::POSITION_REFERENCE_LOST,
+        0,
+        "alarm latched: {t:?}"
+    );
+    assert!(
+        t.deadline_misses >= 10,
+        "backup cycles count as misses: {t:?}"
+    );
+    // The backup keeps the period while the state stays away (not 1.5 periods each).
+    let gaps: Vec<u64> = paused
+        .windows(2)
+        .map(|w| w[1].header.host_time_ns - w[0].header.host_time_ns)
+        .collect();
+    let mean = gaps.iter().sum::<u64>() as f64 / gaps.len() as f64 / 1e9;
+    assert!(
+        (mean - 0.5).abs() < 0.1,
+        "mean backup spacing {mean} s: {gaps:?}"
+    );
+
+    // SAFETY: stopping our own child.
+    unsafe { libc::kill(ctrl.child.id() as i32, libc::SIGTERM) };
+    assert!(
+        ctrl.wait_exit(Duration::from_secs(3)).unwrap().success(),
+        "{}",
+        ctrl.output()
+    );
+    assert!(
+        ctrl.output().contains("cycles start on their input"),
+        "{}",
+        ctrl.output()
+    );
+}

@@ -30,6 +30,29 @@ impl Program {
     }
 }
 
+/// What starts a loop's cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Trigger {
+    /// Every period of the wall clock, on an absolute grid.
+    #[default]
+    Clock,
+    /// The arrival of the loop's input (the controller: a state one step h newer than the last
+    /// it ran on), with a backup deadline 1.5 periods after the last input that runs the cycle
+    /// anyway, then every period until an input comes (the controller's stale-state policy
+    /// then acts at its usual pace).
+    State,
+}
+
+impl Trigger {
+    pub fn name(self) -> &'static str {
+        match self {
+            Trigger::Clock => "clock",
+            Trigger::State => "state",
+        }
+    }
+}
+
 /// Loop rates above this are refused: nothing in a DP set needs more, and a typo (70000 for
 /// 70) would otherwise spin a core.
 pub const MAX_RATE_HZ: f64 = 10_000.0;
@@ -55,6 +78,9 @@ pub struct ProcessConfig {
     /// Hold /dev/cpu_dma_latency at 0 while running.
     #[serde(default)]
     pub cpu_dma_latency: bool,
+    /// What starts a cycle: `clock` (default) or `state` (controllers only).
+    #[serde(default)]
+    pub trigger: Trigger,
     /// Extra command-line arguments for the program.
     #[serde(default)]
     pub args: Vec<String>,
@@ -159,6 +185,15 @@ impl ProcessSetConfig {
                         format!("SCHED_FIFO priority must be 1..=99, got {prio}"),
                     ));
                 }
+            }
+            if p.trigger == Trigger::State && p.program != Program::Controller {
+                return Err(c.err(
+                    key("trigger"),
+                    format!(
+                        "only a controller's cycles can start on its input; `{}` runs on the clock",
+                        p.program.as_str()
+                    ),
+                ));
             }
             if p.program == Program::Recorder {
                 // It writes to disk: it must not take a real-time priority or a core from the
