@@ -73,6 +73,9 @@ pub enum BenchCmd {
     Live {
         #[arg(long, default_value_t = 10.0)]
         seconds: f64,
+        /// Raw iceoryx2 event round trips measured after the window, for comparison (0: none).
+        #[arg(long, default_value_t = 3000)]
+        raw_rounds: u64,
         #[arg(long, env = shared_types::ipc::PREFIX_ENV, default_value = shared_types::ipc::DEFAULT_PREFIX)]
         ipc_prefix: String,
     },
@@ -135,9 +138,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         }
         BenchCmd::Live {
             seconds,
+            raw_rounds,
             ipc_prefix,
         } => {
-            let r = live::measure(&ipc_prefix, seconds)?;
+            let r = live::measure(&ipc_prefix, seconds, raw_rounds)?;
             emit(&args.json, live::table(&r), &r)
         }
         BenchCmd::IpcEcho { transport, pin } => ipc_latency::echo(transport, pin),

@@ -238,6 +238,11 @@ fn measure_one(t: Transport, rounds: u64, pinned: bool) -> anyhow::Result<Histog
     Ok(h)
 }
 
+/// `rounds` round trips over `t` between this process and an echo peer, unpinned.
+pub fn round_trip(t: Transport, rounds: u64) -> anyhow::Result<Distribution> {
+    Ok(Distribution::from_ns(&measure_one(t, rounds, false)?))
+}
+
 pub fn measure(rounds: u64, pinned: bool) -> anyhow::Result<Vec<IpcResult>> {
     if pinned {
         pin(0);

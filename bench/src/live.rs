@@ -31,17 +31,28 @@ pub struct LiveLoop {
 }
 
 #[derive(Debug, Serialize)]
+pub struct StageCost {
+    pub stage: &'static str,
+    pub us: Distribution,
+}
+
+#[derive(Debug, Serialize)]
 pub struct LiveReport {
     pub seconds: f64,
     pub loops: Vec<LiveLoop>,
     pub state_to_command_us: Distribution,
     pub controller_compute_us: Distribution,
+    /// The controller's compute split by stage (`shared_types::CONTROLLER_STAGES`).
+    pub controller_stages_us: Vec<StageCost>,
+    /// The raw iceoryx2 event round trip between two processes, measured right after the
+    /// window on the same machine (None with `--raw-rounds 0`).
+    pub raw_iceoryx2_round_trip_us: Option<Distribution>,
     pub states_received: u64,
     pub commands_received: u64,
     pub state_sequence_gaps: u64,
 }
 
-pub fn measure(prefix: &str, seconds: f64) -> anyhow::Result<LiveReport> {
+pub fn measure(prefix: &str, seconds: f64, raw_rounds: u64) -> anyhow::Result<LiveReport> {
     let config = ipc::config_for_prefix(prefix)?;
     let node = ipc::create_node(&format!("bench-live-{}", std::process::id()), &config)?;
     let mut health = LOOP_HEALTH.subscriber(&node)?;
@@ -50,6 +61,14 @@ pub fn measure(prefix: &str, seconds: f64) -> anyhow::Result<LiveReport> {
     let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node)?;
     let mut latency = Histogram::<u64>::new_with_bounds(1, 60_000_000_000, 3)?;
     let mut compute = Histogram::<u64>::new_with_bounds(1, 60_000_000_000, 3)?;
+    let mut stages = shared_types::CONTROLLER_STAGES
+        .map(|_| Histogram::<u64>::new_with_bounds(1, 60_000_000_000, 3));
+    for h in &mut stages {
+        if let Err(e) = h {
+            anyhow::bail!("stage histogram: {e}");
+        }
+    }
+    let mut stages = stages.map(|h| h.expect("checked above"));
     let mut loops: BTreeMap<String, LoopHealth> = BTreeMap::new();
     // Recent states: (vessel time, host time).
     let mut recent: VecDeque<(f64, u64)> = VecDeque::with_capacity(512);
@@ -73,13 +92,26 @@ pub fn measure(prefix: &str, seconds: f64) -> anyhow::Result<LiveReport> {
                 latency.saturating_record(c.header.host_time_ns.saturating_sub(*state_ns).max(1));
             }
         })?;
-        telemetry.drain(|t| compute.saturating_record(t.compute_time_ns.max(1)))?;
+        telemetry.drain(|t| {
+            compute.saturating_record(t.compute_time_ns.max(1));
+            for (h, ns) in stages.iter_mut().zip(t.stage_ns) {
+                h.saturating_record(ns.max(1));
+            }
+        })?;
         std::thread::sleep(Duration::from_millis(2));
     }
     if loops.is_empty() {
         anyhow::bail!("no loop of a set with prefix `{prefix}` reported within {seconds} s: is the set running?");
     }
     let us = |ns: u64| ns as f64 / 1e3;
+    let raw = if raw_rounds > 0 {
+        Some(crate::ipc_latency::round_trip(
+            crate::ipc_latency::Transport::Iceoryx2Event,
+            raw_rounds,
+        )?)
+    } else {
+        None
+    };
     Ok(LiveReport {
         seconds,
         loops: loops
@@ -105,6 +137,15 @@ pub fn measure(prefix: &str, seconds: f64) -> anyhow::Result<LiveReport> {
             .collect(),
         state_to_command_us: Distribution::from_ns(&latency),
         controller_compute_us: Distribution::from_ns(&compute),
+        controller_stages_us: shared_types::CONTROLLER_STAGES
+            .iter()
+            .zip(&stages)
+            .map(|(stage, h)| StageCost {
+                stage,
+                us: Distribution::from_ns(h),
+            })
+            .collect(),
+        raw_iceoryx2_round_trip_us: raw,
         states_received: states.received(),
         commands_received: commands.received(),
         state_sequence_gaps: states.sequence_gaps(),
@@ -158,5 +199,25 @@ pub fn table(r: &LiveReport) -> String {
         "controller cycle compute: p50 {:.1}  p99 {:.1}  max {:.1}\n",
         c.p50, c.p99, c.max
     );
+    if r.controller_stages_us
+        .iter()
+        .any(|st| st.us.count > 0 && st.us.max > 0.001)
+    {
+        s += "controller stages (p50 / p99):";
+        for st in &r.controller_stages_us {
+            s += &format!("  {} {:.1} / {:.1}", st.stage, st.us.p50, st.us.p99);
+        }
+        s += "\n";
+    }
+    if let Some(raw) = r.raw_iceoryx2_round_trip_us {
+        s += &format!(
+            "raw iceoryx2 event round trip (measured after the window): p50 {:.1}  p99 {:.1}  p99.9 {:.1}  max {:.1}; state → command p50 = {:.1} × raw p50\n",
+            raw.p50,
+            raw.p99,
+            raw.p999,
+            raw.max,
+            d.p50 / raw.p50
+        );
+    }
     s
 }

@@ -127,6 +127,11 @@ pub struct DpController {
     alarm_latched_at_s: [f64; shared_types::ALARM_SLOTS],
     last_outcome: Option<AllocationOutcome>,
     command: Actuation,
+    /// Time the estimate, control and allocation stages (the live process does; in-process
+    /// campaigns and replays do not, so their outputs stay the same bytes).
+    time_stages: bool,
+    /// Wall ns of the last step's estimate, control and allocation stages.
+    stage_ns: [u64; 3],
     cycle: u64,
     rejected_setpoints: u64,
     last_refusal: u32,
@@ -193,6 +198,8 @@ impl DpController {
             alarm_latched_at_s: [f64::NAN; shared_types::ALARM_SLOTS],
             last_outcome: None,
             command,
+            time_stages: false,
+            stage_ns: [0; 3],
             cycle: 0,
             rejected_setpoints: 0,
             last_refusal: 0,
@@ -334,6 +341,25 @@ impl DpController {
         self.h_s
     }
 
+    /// Times the estimate, control and allocation stages of each step ([`Self::stage_ns`]).
+    pub fn time_stages(&mut self, on: bool) {
+        self.time_stages = on;
+    }
+
+    /// Wall ns of the last step's estimate, control and allocation stages (0 unless
+    /// [`Self::time_stages`] is on).
+    pub fn stage_ns(&self) -> [u64; 3] {
+        self.stage_ns
+    }
+
+    fn stage_clock(&self) -> u64 {
+        if self.time_stages {
+            shared_types::time::monotonic_ns()
+        } else {
+            0
+        }
+    }
+
     pub fn rejected_setpoints(&self) -> u64 {
         self.rejected_setpoints
     }
@@ -404,6 +430,7 @@ impl DpController {
     /// monotonic time, for its age.
     pub fn step(&mut self, state: Option<&VesselState>, now_ns: u64) -> CycleOutput {
         self.cycle += 1;
+        self.stage_ns = [0; 3];
         if let Some(t) = state
             .map(|s| s.header.vessel_time_s)
             .filter(|t| t.is_finite())
@@ -453,9 +480,11 @@ impl DpController {
                     self.allocator.set_actuation(self.command);
                 }
                 self.input = Input::Fresh;
+                let t = self.stage_clock();
                 self.estimate =
                     self.estimator
                         .update(kind, h, Some(&eta), tau_in, &self.params.observer);
+                self.stage_ns[0] += self.stage_clock() - t;
                 if self.restart_reference {
                     self.reference.reset(eta);
                     self.restart_reference = false;
@@ -493,9 +522,11 @@ impl DpController {
                 };
                 if self.input != Input::NeverHad && self.estimator.is_initialised() {
                     // Keep predicting, so a short dropout resumes from a current estimate.
+                    let t = self.stage_clock();
                     self.estimate =
                         self.estimator
                             .update(kind, h, None, tau_in, &self.params.observer);
+                    self.stage_ns[0] += self.stage_clock() - t;
                 }
                 match self.input {
                     Input::DeadReckoning { .. } => {
@@ -556,6 +587,7 @@ impl DpController {
                 None
             }
             SetpointMode::PositionHold => {
+                let t_control = self.stage_clock();
                 match self.params.reference_filter {
                     ReferenceFilterKind::ThirdOrder => {
                         let limits = self.reference_limits();
@@ -588,9 +620,12 @@ impl DpController {
                 for k in 0..3 {
                     tau[k] += wind[k];
                 }
+                let t_allocation = self.stage_clock();
+                self.stage_ns[1] += t_allocation - t_control;
                 let o =
                     self.allocator
                         .allocate(self.params.allocator, tau, h, &self.params.allocation);
+                self.stage_ns[2] += self.stage_clock() - t_allocation;
                 tau = if tau.iter().all(|t| t.is_finite()) {
                     tau
                 } else {

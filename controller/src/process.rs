@@ -125,6 +125,7 @@ impl ControllerModule {
             ..Default::default()
         };
         inputs.header.vessel_time_s = vessel_time_s;
+        let t_parameters = monotonic_ns();
         let dp = &mut self.dp;
         let changes = &mut self.parameter_changes;
         let mut change_error = None;
@@ -142,6 +143,7 @@ impl ControllerModule {
         if let Some(e) = change_error {
             return Err(e);
         }
+        let t_receive = monotonic_ns();
         if let Some(sp) = self.setpoints.latest()? {
             self.dp.apply_setpoint(&sp);
             inputs.setpoint_seq = sp.header.seq;
@@ -163,11 +165,22 @@ impl ControllerModule {
         }
         inputs.state_seq = self.latest_state.map(|s| s.header.seq).unwrap_or(0);
         inputs.now_ns = monotonic_ns();
+        let received = inputs.now_ns - t_receive;
         let mut out = self.dp.step(self.latest_state.as_ref(), inputs.now_ns);
         inputs.header.vessel_time_s = out.command.header.vessel_time_s;
+        let t_publish = monotonic_ns();
         self.commands.publish(out.command)?;
         self.estimates.publish(out.estimate)?;
         self.cycle_inputs.publish(inputs)?;
+        let [estimate, control, allocation] = self.dp.stage_ns();
+        out.telemetry.stage_ns = [
+            received,
+            estimate,
+            control,
+            allocation,
+            monotonic_ns() - t_publish,
+            t_receive - t_parameters,
+        ];
         out.telemetry.wake_lateness_ns = lateness_ns;
         out.telemetry.deadline_misses = deadline_misses;
         out.telemetry.compute_time_ns = monotonic_ns().saturating_sub(woke_ns);
@@ -221,7 +234,8 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         .loop_args
         .options("controller", DEFAULT_RATE_HZ)
         .map_err(anyhow::Error::msg)?;
-    let dp = build_controller(args)?;
+    let mut dp = build_controller(args)?;
+    dp.time_stages(true);
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
     let node = ipc::create_node(&options.name, &ipc_config)?;
     let mut module = ControllerModule {

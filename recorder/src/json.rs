@@ -336,6 +336,7 @@ recordable!(ControllerTelemetry, "controller_telemetry", "holdfast.ControllerTel
     rejected_setpoints: "",
     last_setpoint_refusal: "",
     alarm_latched_at_s: "s (vessel time)",
+    stage_ns: "ns (wall): receive, estimate, control, allocation, publish, parameters",
 });
 recordable!(StateEstimate, "state_estimate", "holdfast.StateEstimate", {
     header: "",

@@ -230,7 +230,24 @@ pub struct ControllerTelemetry {
     pub last_setpoint_refusal: u32,
     /// Vessel time (s) at which alarm bit i latched; NaN while bit i is clear.
     pub alarm_latched_at_s: [f64; ALARM_SLOTS],
+    /// Wall time (ns) this cycle spent in each of [`CONTROLLER_STAGES`] (0 where not measured:
+    /// in-process campaigns and replays do not time their cycles).
+    pub stage_ns: [u64; CONTROLLER_STAGES.len()],
 }
+
+/// The stages of a controller cycle, in [`ControllerTelemetry::stage_ns`] order (PX4-style perf
+/// counters): receive = the newest setpoint, feedback, wind and state from shared memory;
+/// estimate = the observer; control = reference filter and motion controller; allocation = the
+/// thrust allocation; publish = command, estimate and cycle inputs; parameters = the parameter
+/// service. What a cycle's compute time holds beyond their sum is bookkeeping (telemetry).
+pub const CONTROLLER_STAGES: [&str; 6] = [
+    "receive",
+    "estimate",
+    "control",
+    "allocation",
+    "publish",
+    "parameters",
+];
 
 /// Why the controller refused a setpoint ([`ControllerTelemetry::last_setpoint_refusal`]).
 pub mod setpoint_refusal {
