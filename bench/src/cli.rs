@@ -76,6 +76,9 @@ pub enum BenchCmd {
         /// Raw iceoryx2 event round trips measured after the window, for comparison (0: none).
         #[arg(long, default_value_t = 3000)]
         raw_rounds: u64,
+        /// The set's Froude scale λ, to give latencies in vessel time too (1: the sim).
+        #[arg(long, default_value_t = 1.0)]
+        froude_scale: f64,
         #[arg(long, env = shared_types::ipc::PREFIX_ENV, default_value = shared_types::ipc::DEFAULT_PREFIX)]
         ipc_prefix: String,
     },
@@ -139,9 +142,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchCmd::Live {
             seconds,
             raw_rounds,
+            froude_scale,
             ipc_prefix,
         } => {
-            let r = live::measure(&ipc_prefix, seconds, raw_rounds)?;
+            let r = live::measure(&ipc_prefix, seconds, raw_rounds, froude_scale)?;
             emit(&args.json, live::table(&r), &r)
         }
         BenchCmd::IpcEcho { transport, pin } => ipc_latency::echo(transport, pin),

@@ -8,7 +8,9 @@ use std::time::{Duration, Instant};
 
 use hdrhistogram::Histogram;
 use serde::Serialize;
-use shared_types::ipc::{self, CONTROLLER_TELEMETRY, LOOP_HEALTH, THRUST_COMMAND, VESSEL_STATE};
+use shared_types::ipc::{
+    self, CONTROLLER_TELEMETRY, LOOP_HEALTH, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
+};
 use shared_types::LoopHealth;
 
 use crate::report::Distribution;
@@ -44,6 +46,15 @@ pub struct LiveReport {
     pub controller_compute_us: Distribution,
     /// The controller's compute split by stage (`shared_types::CONTROLLER_STAGES`).
     pub controller_stages_us: Vec<StageCost>,
+    /// The chain from a measurement to the thrusters, in wall (model-scale) time: measurement
+    /// (QTM datagram arrival) → state published, command → PLC write acknowledged, measurement
+    /// → PLC write. Empty where the set has no such stage (a plant is its own measurement; the
+    /// sim writes no PLC).
+    pub measurement_to_state_us: Option<Distribution>,
+    pub command_to_plc_write_us: Option<Distribution>,
+    pub measurement_to_plc_write_us: Option<Distribution>,
+    /// √λ of `--froude-scale` (vessel time per wall second in the basin; 1 in the sim).
+    pub vessel_time_per_wall_s: f64,
     /// The raw iceoryx2 event round trip between two processes, measured right after the
     /// window on the same machine (None with `--raw-rounds 0`).
     pub raw_iceoryx2_round_trip_us: Option<Distribution>,
@@ -52,13 +63,26 @@ pub struct LiveReport {
     pub state_sequence_gaps: u64,
 }
 
-pub fn measure(prefix: &str, seconds: f64, raw_rounds: u64) -> anyhow::Result<LiveReport> {
+pub fn measure(
+    prefix: &str,
+    seconds: f64,
+    raw_rounds: u64,
+    froude_scale: f64,
+) -> anyhow::Result<LiveReport> {
+    if !(froude_scale.is_finite() && froude_scale >= 1.0) {
+        anyhow::bail!("--froude-scale must be ≥ 1 (1 for the sim), got {froude_scale}");
+    }
     let config = ipc::config_for_prefix(prefix)?;
     let node = ipc::create_node(&format!("bench-live-{}", std::process::id()), &config)?;
     let mut health = LOOP_HEALTH.subscriber(&node)?;
     let mut states = VESSEL_STATE.subscriber(&node)?;
     let mut commands = THRUST_COMMAND.subscriber(&node)?;
     let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node)?;
+    let mut feedback = THRUSTER_FEEDBACK.subscriber(&node)?;
+    let new_histogram = || Histogram::<u64>::new_with_bounds(1, 60_000_000_000, 3);
+    let mut to_state = new_histogram()?;
+    let mut to_write = new_histogram()?;
+    let mut chain = new_histogram()?;
     let mut latency = Histogram::<u64>::new_with_bounds(1, 60_000_000_000, 3)?;
     let mut compute = Histogram::<u64>::new_with_bounds(1, 60_000_000_000, 3)?;
     let mut stages = shared_types::CONTROLLER_STAGES
@@ -78,6 +102,10 @@ pub fn measure(prefix: &str, seconds: f64, raw_rounds: u64) -> anyhow::Result<Li
             loops.insert(h.name().to_string(), *h);
         })?;
         states.drain(|s| {
+            // A state measured before it was published (a basin state: its QTM datagram).
+            if s.header.source_time_ns < s.header.host_time_ns {
+                to_state.saturating_record(s.header.host_time_ns - s.header.source_time_ns);
+            }
             if recent.len() == 512 {
                 recent.pop_front();
             }
@@ -90,6 +118,13 @@ pub fn measure(prefix: &str, seconds: f64, raw_rounds: u64) -> anyhow::Result<Li
                 .find(|(t, _)| *t == c.header.vessel_time_s)
             {
                 latency.saturating_record(c.header.host_time_ns.saturating_sub(*state_ns).max(1));
+            }
+        })?;
+        feedback.drain(|f| {
+            if f.written_ns > 0 && f.command_host_ns > 0 {
+                to_write.saturating_record(f.written_ns.saturating_sub(f.command_host_ns).max(1));
+                chain
+                    .saturating_record(f.written_ns.saturating_sub(f.header.source_time_ns).max(1));
             }
         })?;
         telemetry.drain(|t| {
@@ -146,10 +181,19 @@ pub fn measure(prefix: &str, seconds: f64, raw_rounds: u64) -> anyhow::Result<Li
             })
             .collect(),
         raw_iceoryx2_round_trip_us: raw,
+        measurement_to_state_us: non_empty(&to_state),
+        command_to_plc_write_us: non_empty(&to_write),
+        measurement_to_plc_write_us: non_empty(&chain),
+        vessel_time_per_wall_s: froude_scale.sqrt(),
         states_received: states.received(),
         commands_received: commands.received(),
         state_sequence_gaps: states.sequence_gaps(),
     })
+}
+
+/// None for a stage the set does not have (null in the JSON, absent from the table).
+fn non_empty(h: &Histogram<u64>) -> Option<Distribution> {
+    (!h.is_empty()).then(|| Distribution::from_ns(h))
 }
 
 pub fn table(r: &LiveReport) -> String {
@@ -189,11 +233,35 @@ pub fn table(r: &LiveReport) -> String {
                 .unwrap_or_else(|| "n/a".into())
         );
     }
+    let k = r.vessel_time_per_wall_s;
+    let line = |name: &str, d: &Distribution| {
+        let mut l = format!(
+            "{name:<26} p50 {:>9.1}  p99 {:>9.1}  p99.9 {:>9.1}  max {:>9.1}  ({} matched)",
+            d.p50, d.p99, d.p999, d.max, d.count
+        );
+        if k != 1.0 {
+            l += &format!(
+                "; vessel time p50 {:.1}  p99 {:.1}  p99.9 {:.1}  max {:.1}",
+                d.p50 * k,
+                d.p99 * k,
+                d.p999 * k,
+                d.max * k
+            );
+        }
+        l + "\n"
+    };
+    if k != 1.0 {
+        s += &format!("latencies in wall (model-scale) µs, and × √λ = {k:.3} in vessel time\n");
+    }
     let d = r.state_to_command_us;
-    s += &format!(
-        "state → command latency: p50 {:.1}  p99 {:.1}  p99.9 {:.1}  max {:.1}  ({} matched)\n",
-        d.p50, d.p99, d.p999, d.max, d.count
-    );
+    if let Some(m) = &r.measurement_to_state_us {
+        s += &line("QTM frame → state", m);
+    }
+    s += &line("state → command latency", &d);
+    if let (Some(w), Some(c)) = (&r.command_to_plc_write_us, &r.measurement_to_plc_write_us) {
+        s += &line("command → PLC write", w);
+        s += &line("QTM frame → PLC write", c);
+    }
     let c = r.controller_compute_us;
     s += &format!(
         "controller cycle compute: p50 {:.1}  p99 {:.1}  max {:.1}\n",

@@ -97,7 +97,10 @@ fn ipc() {
         .map(|r| r["transport"].as_str().unwrap().to_string())
         .collect();
     assert_eq!(names, ["iceoryx2-event", "iceoryx2-poll", "udp", "tcp"]);
-    assert_eq!(v[0]["payload_bytes"], 128);
+    assert_eq!(
+        v[0]["payload_bytes"],
+        std::mem::size_of::<shared_types::VesselState>()
+    );
 }
 
 #[test]

@@ -671,6 +671,8 @@ impl DpController {
             ..Default::default()
         };
         command.header.vessel_time_s = vessel_time_s;
+        // The command derives from the state's measurement (0 without one: then it is its own).
+        command.header.source_time_ns = state.map(|s| s.header.source_time_ns).unwrap_or(0);
         for i in 0..thrusters.len() {
             command.thrust_n[i] = self.command.thrust_n[i];
             command.azimuth_rad[i] = wrap_to_pi(self.command.azimuth_rad[i]);

@@ -22,7 +22,7 @@ use anyhow::Context;
 use clap::Args;
 use fixed_rate::health::HealthReporter;
 use fixed_rate::{signals, FixedRateLoop, LoopArgs, LoopOptions};
-use shared_types::config::VesselConfig;
+use shared_types::config::{Trigger, VesselConfig};
 use shared_types::froude::FroudeScale;
 use shared_types::ipc::{
     self, LOOP_HEALTH, THRUSTER_CONTROL, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
@@ -224,6 +224,8 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
             loop {
                 match session.udp.recv_from(&mut buf) {
                     Ok((n, from)) => {
+                        // The measurement's time: when its datagram reached this host.
+                        let received_ns = monotonic_ns();
                         counters.datagrams.fetch_add(1, Ordering::Relaxed);
                         if from.ip() != session.qtm_ip
                             || stream_port.is_some_and(|p| p != from.port())
@@ -245,7 +247,8 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
                                     body_missing_reported = false;
                                 }
                                 match tracker.update(f.timestamp_us, &f.body) {
-                                    Some(s) => {
+                                    Some(mut s) => {
+                                        s.header.source_time_ns = received_ns;
                                         last_vessel_time = s.header.vessel_time_s;
                                         states.publish(s)?;
                                         counters.published_valid.fetch_add(1, Ordering::Relaxed);
@@ -330,17 +333,34 @@ fn plc_thread(
         model_water_density: cfg.scale.model_water_density_kg_m3,
         command_timeout: Duration::from_millis(cfg.plc.command_timeout_ms),
     });
+    // The registers are written when a command arrives (the loop is triggered by its input);
+    // while commands stay away the loop keeps the PLC rate, so the heartbeat goes on and a
+    // stopped controller becomes zero rpm (below), and a stopped gateway trips the watchdog.
     let period = Duration::from_secs_f64(1.0 / cfg.plc.rate_hz);
-    let mut rt = FixedRateLoop::start(&LoopOptions::plain("hw-gateway-plc", period))?;
-    let dt = period.as_secs_f64();
+    let mut options = LoopOptions::plain("hw-gateway-plc", period);
+    options.trigger = Trigger::State;
+    let mut rt = FixedRateLoop::start(&options)?;
+    let mut health = HealthReporter::new(LOOP_HEALTH.publisher(&node)?, rt.period_ns(), 1.0);
     let mut latest: Option<shared_types::ThrustCommand> = None;
     let mut reported = false;
     let mut cycles = shared_types::time::ChangeWatch::default();
     let mut commands_stopped = false;
-    while let Some(_tick) = rt.wait() {
-        if let Some(c) = commands.latest()? {
-            latest = Some(c);
-        }
+    let mut last_woke_ns: Option<u64> = None;
+    loop {
+        let tick = rt.wait_for_input(|timeout| {
+            commands.wait(timeout)?;
+            Ok::<_, ipc::IpcError>(commands.latest()?.map(|c| {
+                latest = Some(c);
+                c.header.host_time_ns
+            }))
+        })?;
+        let Some(tick) = tick else { break };
+        // Rate limits act over the time since the last write (cycles are not evenly spaced).
+        let dt = last_woke_ns
+            .map(|w| (tick.woke_ns - w) as f64 * 1e-9)
+            .unwrap_or(period.as_secs_f64())
+            .min(2.0 * period.as_secs_f64());
+        last_woke_ns = Some(tick.woke_ns);
         // Old, frozen (the controller cycle stopped moving) or malformed commands become zero
         // rpm.
         let now = monotonic_ns();
@@ -369,6 +389,12 @@ fn plc_thread(
             Ok(mut f) => {
                 reported = false;
                 f.header.vessel_time_s = usable.map(|c| c.header.vessel_time_s).unwrap_or(0.0);
+                // The write derives from the command's measurement (the QTM frame).
+                f.header.source_time_ns = usable.map(|c| c.header.source_time_ns).unwrap_or(0);
+                f.command_host_ns = usable.map(|c| c.header.host_time_ns).unwrap_or(0);
+                if usable.is_none() {
+                    f.written_ns = 0;
+                }
                 feedback.publish(f)?;
             }
             Err(e) => {
@@ -387,7 +413,10 @@ fn plc_thread(
                 feedback.publish(f)?;
             }
         }
+        health.cycle(&rt, latest.map(|c| c.header.vessel_time_s).unwrap_or(0.0))?;
     }
+    rt.finish_cycle();
+    let dt = period.as_secs_f64();
     // Orderly stop: zero rpm and no enable bit on the PLC before the gateway exits.
     match link.stop(&mut scaling, &op, 5, dt) {
         Ok(()) => println!("[hw-gateway] orderly stop: zero rpm written and every enable bit cleared on the PLC"),

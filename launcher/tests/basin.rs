@@ -180,6 +180,12 @@ fn qtm_to_full_scale_state_and_commands_to_plc_registers() {
                 if !s.is_usable(validity::ALL) {
                     return;
                 }
+                // Stamped with its datagram's arrival, before it was published.
+                assert!(
+                    s.header.source_time_ns > 0 && s.header.source_time_ns < s.header.host_time_ns,
+                    "{:?}",
+                    s.header
+                );
                 let t = s.header.vessel_time_s / LAMBDA.sqrt();
                 let (p, yaw_deg) = qtm::trajectory(t);
                 let north = p[0] / 1000.0 * LAMBDA;
@@ -238,11 +244,13 @@ fn qtm_to_full_scale_state_and_commands_to_plc_registers() {
             .round()
         })
         .collect();
+    let mut feedback = THRUSTER_FEEDBACK.subscriber(&node).unwrap();
+    let mut sent = Vec::new();
     let mut hb = Vec::new();
     let landed = wait_until(Duration::from_secs(5), || {
         let mut c = command(thrust, az);
         c.header.vessel_time_s = 1.0;
-        commands.publish(c).unwrap();
+        sent.push(commands.publish(c).unwrap());
         let (cmd, _) = read_plc(emu.plc);
         hb.push(cmd[0]);
         (0..4).all(|i| map::decode_rpm(cmd[2 + 2 * i]) == expected_rpm[i])
@@ -255,6 +263,24 @@ fn qtm_to_full_scale_state_and_commands_to_plc_registers() {
         "registers {cmd:?}, expected rpm {expected_rpm:?}\n{}",
         gw.output()
     );
+    // Each write names the command it wrote and when the PLC acknowledged it; the chain's
+    // source is the command's.
+    let mut written = 0;
+    feedback
+        .drain(|f| {
+            if f.command_host_ns == 0 {
+                return;
+            }
+            let c = sent
+                .iter()
+                .find(|h| h.host_time_ns == f.command_host_ns)
+                .unwrap_or_else(|| panic!("feedback names no command sent: {f:?}"));
+            assert_eq!(f.header.source_time_ns, c.source_time_ns);
+            assert!(f.written_ns > f.command_host_ns, "{f:?}");
+            written += 1;
+        })
+        .unwrap();
+    assert!(written > 0, "no write named its command\n{}", gw.output());
     // The tunnel's fixed 90° is sent whatever the command says; heartbeat advances every cycle.
     assert!(
         hb.windows(2).filter(|w| w[1] != w[0]).count() >= hb.len() / 2,

@@ -321,7 +321,7 @@ fn state_triggered_cycles_answer_each_step_and_the_backup_runs_the_stale_policy(
         let x = if k == 1 { 0.0 } else { 40.0 }; // hold the first, then stand 40 m off
         let mut s = state([x, 0.0, 0.0, 0.0, 0.0, 0.0], validity::ALL);
         s.header.vessel_time_s = f64::from(k) * 0.1;
-        states.publish(s).unwrap();
+        let sent = states.publish(s).unwrap();
         let end = Instant::now() + Duration::from_secs(2);
         let mut got = None;
         while got.is_none() && Instant::now() < end {
@@ -329,6 +329,8 @@ fn state_triggered_cycles_answer_each_step_and_the_backup_runs_the_stale_policy(
             commands.drain(|c| got = Some(*c)).unwrap();
         }
         let c = got.unwrap_or_else(|| panic!("no command for state {k}\n{}", ctrl.output()));
+        // The command carries the time of the measurement it answers.
+        assert_eq!(c.header.source_time_ns, sent.source_time_ns, "state {k}");
         answered.push((c.controller_cycle, c.header.vessel_time_s));
         let mut half = state([x, 0.0, 0.0, 0.0, 0.0, 0.0], validity::ALL);
         half.header.vessel_time_s = f64::from(k) * 0.1 + 0.05;

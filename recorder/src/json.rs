@@ -275,6 +275,7 @@ object!(MessageHeader, "holdfast.MessageHeader", {
     seq: "",
     vessel_time_s: "s (vessel time)",
     host_time_ns: "ns (host monotonic clock)",
+    source_time_ns: "ns (host monotonic clock) of the measurement it derives from",
 });
 
 recordable!(VesselState, "vessel_state", "holdfast.VesselState", {
@@ -301,6 +302,8 @@ recordable!(ThrusterFeedback, "thruster_feedback", "holdfast.ThrusterFeedback", 
     thrust_n: "N",
     azimuth_rad: "rad",
     rpm: "rpm",
+    command_host_ns: "ns (host monotonic clock)",
+    written_ns: "ns (host monotonic clock)",
 });
 recordable!(Setpoint, "setpoint", "holdfast.Setpoint", {
     header: "",

@@ -215,13 +215,17 @@ fn csv_export_has_named_columns_with_units() {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header[1], "header.vessel_time_s [s (vessel time)]");
-    assert_eq!(header[3], "eta[0] [m]");
-    assert_eq!(header[8], "eta[5] [rad]");
-    assert_eq!(header[9], "nu[0] [m/s]");
+    assert_eq!(
+        header[3],
+        "header.source_time_ns [ns (host monotonic clock) of the measurement it derives from]"
+    );
+    assert_eq!(header[4], "eta[0] [m]");
+    assert_eq!(header[9], "eta[5] [rad]");
+    assert_eq!(header[10], "nu[0] [m/s]");
     let row: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(row.len(), header.len());
     assert_eq!(
-        (row[1], row[3], row[8], row[9]),
+        (row[1], row[4], row[9], row[10]),
         ("2.5", "10.0", "0.25", "NaN")
     );
     let _ = std::fs::remove_dir_all(&d);

@@ -380,6 +380,9 @@ impl<T: Debug + Copy + ZeroCopySend + Stamped + 'static> TopicPublisher<T> {
         let header = msg.header_mut();
         header.seq = self.seq;
         header.host_time_ns = monotonic_ns();
+        if header.source_time_ns == 0 {
+            header.source_time_ns = header.host_time_ns;
+        }
         let sent = *header;
         let sample = self
             .publisher

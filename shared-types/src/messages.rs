@@ -24,6 +24,12 @@ pub struct MessageHeader {
     pub vessel_time_s: f64,
     /// CLOCK_MONOTONIC (ns) at which the message was produced (see [`crate::time`]).
     pub host_time_ns: u64,
+    /// CLOCK_MONOTONIC (ns) of the measurement the content derives from: a basin state's QTM
+    /// datagram arrival, a plant state's publication, and for a command (and the PLC feedback
+    /// of writing it) those of the state it answered. The latency of the whole chain is any
+    /// reader's `host_time_ns − source_time_ns`. Set by the publisher when left 0 (the message
+    /// is its own source).
+    pub source_time_ns: u64,
 }
 
 /// Where a [`VesselState`] comes from. The controller must not need to know; it is there for
@@ -138,6 +144,10 @@ pub struct ThrusterFeedback {
     pub azimuth_rad: [f64; MAX_THRUSTERS],
     /// Shaft speed, full scale (rpm); NaN where unknown.
     pub rpm: [f64; MAX_THRUSTERS],
+    /// Basin: `host_time_ns` of the command this cycle wrote, and CLOCK_MONOTONIC (ns) when the
+    /// PLC acknowledged the write (0 when no command was written, and in the sim).
+    pub command_host_ns: u64,
+    pub written_ns: u64,
 }
 
 /// Flags of [`ThrusterFeedback`].

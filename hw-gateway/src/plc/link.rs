@@ -311,10 +311,14 @@ impl PlcLink {
         let mut fb = [0u16; FEEDBACK_LEN as usize];
         let result = client
             .write_multiple(self.settings.map.command_start, &block)
-            .and_then(|_| client.read_holding_into(self.settings.map.feedback_start, &mut fb))
-            .map(|_| fb);
+            .map(|_| shared_types::time::monotonic_ns())
+            .and_then(|written_ns| {
+                client
+                    .read_holding_into(self.settings.map.feedback_start, &mut fb)
+                    .map(|_| (written_ns, fb))
+            });
         match result {
-            Ok(fb) => {
+            Ok((written_ns, fb)) => {
                 self.transactions += 1;
                 let st = fb[map::feedback::STATUS];
                 if st & status::ESTOP != 0 {
@@ -326,6 +330,7 @@ impl PlcLink {
                 op.plc_status.store(st as u32, Ordering::SeqCst);
                 op.feedback_cycles.fetch_add(1, Ordering::SeqCst);
                 let mut f = scaling.feedback(&fb, &block);
+                f.written_ns = written_ns;
                 if clamped {
                     f.flags |= feedback_flags::CLAMPED;
                 }
