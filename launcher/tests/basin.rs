@@ -84,14 +84,19 @@ fn control(
     node: &iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
     op: u32,
 ) -> shared_types::ThrusterControlResponse {
-    THRUSTER_CONTROL
-        .client(node)
-        .unwrap()
-        .call(
+    let client = THRUSTER_CONTROL.client(node).unwrap();
+    // A gateway that is still starting has no server yet: ask again until it answers.
+    let end = Instant::now() + Duration::from_secs(10);
+    loop {
+        match client.call(
             ThrusterControlRequest { op, _reserved: 0 },
-            Duration::from_secs(3),
-        )
-        .unwrap()
+            Duration::from_secs(1),
+        ) {
+            Ok(r) => return r,
+            Err(e) if Instant::now() >= end => panic!("thruster control: {e}"),
+            Err(_) => {}
+        }
+    }
 }
 
 /// What an operator does before thrusters run: wait for the PLC link, reset a tripped

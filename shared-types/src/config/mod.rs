@@ -44,7 +44,18 @@ pub fn load_toml<T: DeserializeOwned>(file: &Path) -> Result<T, ConfigError> {
 
 /// Parses TOML `text` as if read from `file` (see [`load_toml`]).
 pub fn parse_toml<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T, ConfigError> {
-    let de = toml::Deserializer::new(text);
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        let line = e.span().map(|s| line_of(text, s.start));
+        let message = e.message().to_string();
+        ConfigError::new(
+            file,
+            "",
+            match line {
+                Some(l) => format!("{message} (line {l})"),
+                None => message,
+            },
+        )
+    })?;
     serde_path_to_error::deserialize(de).map_err(|err| {
         let path = err.path().to_string();
         let inner = err.inner();
