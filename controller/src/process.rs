@@ -18,7 +18,7 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::Args;
 use fixed_rate::health::HealthReporter;
-use fixed_rate::{signals, FixedRateLoop, LoopArgs, LoopStats};
+use fixed_rate::{FixedRateLoop, LockStepLoop, LoopArgs};
 use shared_types::config::{Trigger, VesselConfig};
 use shared_types::ipc::{
     self, RpcServer, TopicPublisher, TopicSubscriber, CONTROLLER_PARAMETERS, CONTROLLER_TELEMETRY,
@@ -253,7 +253,7 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         latest_state: None,
         trigger_vessel_time_s: f64::NAN,
     };
-    let mut health_publisher = LOOP_HEALTH.publisher(&node)?;
+    let health_publisher = LOOP_HEALTH.publisher(&node)?;
     println!(
         "[{}] step h = {} s (vessel time), {} thrusters, estimator {}, allocator {}{}",
         options.name,
@@ -270,7 +270,7 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         }
     );
     let result = if args.lock_step {
-        run_lock_step(&options.name, &mut module, &mut health_publisher)
+        run_lock_step(&options.name, &mut module, health_publisher)
     } else {
         let mut rt = FixedRateLoop::start(&options)?;
         let mut health = HealthReporter::new(health_publisher, rt.period_ns(), 1.0);
@@ -313,31 +313,14 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
 fn run_lock_step(
     name: &str,
     module: &mut ControllerModule,
-    health: &mut TopicPublisher<shared_types::LoopHealth>,
+    health: TopicPublisher<shared_types::LoopHealth>,
 ) -> anyhow::Result<()> {
-    signals::install_stop_handlers();
-    let mut stats = LoopStats::default();
-    while !signals::stop_requested() {
-        // Sleep until the plant publishes; wake now and then to notice a stop request.
-        let woke_by_state = module.states.wait(Duration::from_millis(100))?;
-        if !woke_by_state {
-            continue;
-        }
-        let start = monotonic_ns();
-        let allocations = fixed_rate::alloc_counter::thread_allocations();
-        module.run_cycle(start, 0, 0)?;
-        stats.cycles += 1;
-        stats.record_compute(monotonic_ns() - start);
-        stats.record_allocations(fixed_rate::alloc_counter::thread_allocations() - allocations);
-        if stats.cycles % 100 == 0 {
-            let h = fixed_rate::health::stats_health(name, 0, &stats);
-            health.publish(h)?;
-        }
+    let mut rt = LockStepLoop::start(name, "lock-step (one cycle per state)", health);
+    // Sleep until the plant publishes.
+    while rt.wait(|timeout| module.states.wait(timeout))? {
+        module.run_cycle(monotonic_ns(), 0, 0)?;
     }
-    println!(
-        "{}",
-        stats.summary(name, 0, "lock-step (one cycle per state)")
-    );
+    println!("{}", rt.summary());
     Ok(())
 }
 

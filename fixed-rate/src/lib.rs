@@ -3,6 +3,8 @@
 //! - [`FixedRateLoop`]: absolute deadlines on CLOCK_MONOTONIC (clock_nanosleep with
 //!   TIMER_ABSTIME), an optional sleep-then-spin margin, wake-up lateness and compute time in
 //!   hdrhistograms, deadline misses counted with catch-up skipped.
+//! - [`FixedRateLoop::wait_for_input`]: the same loop started by its input, with a backup
+//!   deadline; [`LockStepLoop`]: one cycle per input, no clock (lock-step runs).
 //! - [`realtime`]: SCHED_FIFO, mlockall, core pinning, /dev/cpu_dma_latency — each refusal is
 //!   reported once and the loop runs anyway.
 //! - [`signals`]: SIGINT/SIGTERM set a flag the loop checks; nothing else happens in the handler.
@@ -12,11 +14,13 @@
 pub mod alloc_counter;
 mod args;
 pub mod health;
+mod lock_step;
 pub mod realtime;
 mod schedule;
 pub mod signals;
 mod stats;
 
 pub use args::LoopArgs;
+pub use lock_step::LockStepLoop;
 pub use schedule::{FixedRateLoop, LoopError, LoopOptions, Tick};
 pub use stats::{LoopStats, LoopSummary, Percentiles};

@@ -9,12 +9,11 @@
 //! state every 100 ms so a controller started later can begin.
 
 use std::path::PathBuf;
-use std::time::Duration;
 
 use anyhow::Context;
 use clap::Args;
 use fixed_rate::health::HealthReporter;
-use fixed_rate::{signals, FixedRateLoop, LoopArgs, LoopStats};
+use fixed_rate::{FixedRateLoop, LockStepLoop, LoopArgs};
 use shared_types::ipc::{
     self, ENVIRONMENT_TRUTH, LOOP_HEALTH, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
 };
@@ -77,7 +76,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     let mut states = VESSEL_STATE.publisher(&node)?;
     let mut feedback = THRUSTER_FEEDBACK.publisher(&node)?;
     let mut truth = ENVIRONMENT_TRUTH.publisher(&node)?;
-    let mut health_pub = LOOP_HEALTH.publisher(&node)?;
+    let health_pub = LOOP_HEALTH.publisher(&node)?;
     println!(
         "[{}] 6-DOF Cummins model, {} thrusters, step {dt_s} s{}{}",
         options.name,
@@ -96,45 +95,39 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     };
     let result = if args.lock_step {
         let substeps = (args.command_period_s / dt_s).round().max(1.0) as usize;
-        signals::install_stop_handlers();
-        let mut stats = LoopStats::default();
+        let mut rt = LockStepLoop::start(
+            &options.name,
+            "lock-step (one controller period per command)",
+            health_pub,
+        );
         publish(&plant)?;
         let mut started = false;
-        let mut result = Ok(());
-        while !signals::stop_requested() {
-            let woke = commands.wait(Duration::from_millis(100))?;
-            let Some(cmd) = commands.latest()? else {
-                if !woke && !started {
-                    publish(&plant)?;
+        let mut cmd = None;
+        let result = (|| -> anyhow::Result<()> {
+            loop {
+                let next = rt.wait(|timeout| -> anyhow::Result<bool> {
+                    let woke = commands.wait(timeout)?;
+                    cmd = commands.latest()?;
+                    // Until the controller answers, the first state goes out again (it may have
+                    // missed it while starting).
+                    if cmd.is_none() && !woke && !started {
+                        publish(&plant)?;
+                    }
+                    Ok(cmd.is_some())
+                })?;
+                let Some(c) = cmd.filter(|_| next) else { break };
+                started = true;
+                plant.command(&c);
+                for _ in 0..substeps {
+                    plant.step();
                 }
-                continue;
-            };
-            started = true;
-            let t0 = monotonic_ns();
-            let allocations = fixed_rate::alloc_counter::thread_allocations();
-            plant.command(&cmd);
-            for _ in 0..substeps {
-                plant.step();
+                publish(&plant)?;
             }
-            if let Err(e) = publish(&plant) {
-                result = Err(e);
-                break;
-            }
-            stats.cycles += 1;
-            stats.record_compute(monotonic_ns() - t0);
-            stats.record_allocations(fixed_rate::alloc_counter::thread_allocations() - allocations);
-            if stats.cycles % 100 == 0 {
-                health_pub.publish(fixed_rate::health::stats_health(&options.name, 0, &stats))?;
-            }
-        }
-        println!(
-            "{}",
-            stats.summary(
-                &options.name,
-                0,
-                "lock-step (one controller period per command)"
-            )
-        );
+            rt.finish_cycle()?;
+            Ok(())
+        })();
+        // The summary also when the loop ended on an error.
+        println!("{}", rt.summary());
         result
     } else {
         if args.command_timeout_ms == 0 {

@@ -1,0 +1,79 @@
+//! The lock-step loop: one cycle per input, no clock, no deadline (a plant and a controller
+//! stepping each other as fast as they can, in vessel time only). Measured like every loop.
+
+use std::time::Duration;
+
+use shared_types::ipc::{IpcError, TopicPublisher};
+use shared_types::time::monotonic_ns;
+use shared_types::LoopHealth;
+
+use crate::stats::{LoopStats, LoopSummary};
+use crate::{alloc_counter, health, signals};
+
+/// How often the loop wakes without input to notice a stop request.
+const STOP_POLL: Duration = Duration::from_millis(100);
+/// Loop health is published every this many cycles.
+const HEALTH_EVERY_CYCLES: u64 = 100;
+
+pub struct LockStepLoop {
+    name: String,
+    what: &'static str,
+    stats: LoopStats,
+    /// (start ns, allocation count) of the open cycle.
+    open: Option<(u64, u64)>,
+    health: TopicPublisher<LoopHealth>,
+}
+
+impl LockStepLoop {
+    /// Installs the stop handlers. `what` says what a cycle is, for the summary.
+    pub fn start(name: &str, what: &'static str, health: TopicPublisher<LoopHealth>) -> Self {
+        signals::install_stop_handlers();
+        Self {
+            name: name.to_string(),
+            what,
+            stats: LoopStats::default(),
+            open: None,
+            health,
+        }
+    }
+
+    /// Closes the open cycle, then waits until `input(timeout)` returns true (an input is
+    /// there). Returns Ok(false) when a stop was requested.
+    pub fn wait<E: From<IpcError>>(
+        &mut self,
+        mut input: impl FnMut(Duration) -> Result<bool, E>,
+    ) -> Result<bool, E> {
+        self.finish_cycle()?;
+        while !signals::stop_requested() {
+            if input(STOP_POLL)? {
+                self.stats.cycles += 1;
+                self.open = Some((monotonic_ns(), alloc_counter::thread_allocations()));
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// Records the open cycle's compute time and allocations; publishes loop health when due.
+    pub fn finish_cycle(&mut self) -> Result<(), IpcError> {
+        let Some((start, allocations)) = self.open.take() else {
+            return Ok(());
+        };
+        self.stats.record_compute(monotonic_ns() - start);
+        self.stats
+            .record_allocations(alloc_counter::thread_allocations() - allocations);
+        if self.stats.cycles % HEALTH_EVERY_CYCLES == 0 {
+            self.health
+                .publish(health::stats_health(&self.name, 0, &self.stats))?;
+        }
+        Ok(())
+    }
+
+    pub fn stats(&self) -> &LoopStats {
+        &self.stats
+    }
+
+    pub fn summary(&self) -> LoopSummary {
+        self.stats.summary(&self.name, 0, self.what)
+    }
+}
