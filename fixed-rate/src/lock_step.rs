@@ -62,7 +62,7 @@ impl LockStepLoop {
         self.stats.record_compute(monotonic_ns() - start);
         self.stats
             .record_allocations(alloc_counter::thread_allocations() - allocations);
-        if self.stats.cycles % HEALTH_EVERY_CYCLES == 0 {
+        if self.stats.cycles.is_multiple_of(HEALTH_EVERY_CYCLES) {
             self.health
                 .publish(health::stats_health(&self.name, 0, &self.stats))?;
         }
