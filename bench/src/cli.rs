@@ -50,6 +50,10 @@ pub enum BenchCmd {
         plant_config: PathBuf,
         #[arg(long, default_value_t = 20_000)]
         cycles: u64,
+        /// Sleep this long between the allocators' cycles, as a live loop does (e.g. 100 with
+        /// --cycles 300): shows the cost with caches gone cold between cycles.
+        #[arg(long, default_value_t = 0)]
+        pause_ms: u64,
     },
     /// Plant step cost and real-time factor.
     Plant {
@@ -121,8 +125,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             vessel,
             plant_config,
             cycles,
+            pause_ms,
         } => {
-            let r = controller_cost::measure(&vessel, &plant_config, cycles)?;
+            let r = controller_cost::measure(
+                &vessel,
+                &plant_config,
+                cycles,
+                std::time::Duration::from_millis(pause_ms),
+            )?;
             emit(&args.json, controller_cost::table(&r), &r)
         }
         BenchCmd::Plant {

@@ -34,10 +34,13 @@ pub struct ControllerCost {
     pub allocation_counting: bool,
 }
 
+/// Each allocator's closed-loop cycle `cycles` times; with `pause`, the thread sleeps that long
+/// between cycles as a live loop does (its caches then go cold between cycles, as live).
 pub fn measure(
     vessel_file: &Path,
     plant_file: &Path,
     cycles: u64,
+    pause: std::time::Duration,
 ) -> anyhow::Result<Vec<ControllerCost>> {
     let vessel = VesselConfig::load(vessel_file)?;
     let geometry = ThrusterGeometry::from_vessel(&vessel)?;
@@ -88,6 +91,9 @@ pub fn measure(
                 bank.step(h / 2.0);
                 let f = bank.force();
                 model.step(h / 2.0, [f[0] + ex, f[1] + ey, f[2] + 10.0 * ey]);
+            }
+            if !pause.is_zero() && k >= warmup {
+                std::thread::sleep(pause);
             }
         }
         let n = cycles.max(1) as f64;
