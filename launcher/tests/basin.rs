@@ -758,3 +758,108 @@ fn enable_is_refused_while_the_plc_link_is_lost() {
         gw.output()
     );
 }
+
+/// A TCP port whose listener never accepts and whose accept queue is full: a connect to it
+/// hangs until its timeout (as to a PLC that is powered but not answering).
+fn hanging_port() -> (SocketAddr, Vec<std::net::TcpStream>, i32) {
+    // SAFETY: plain socket calls on a descriptor this function owns; the address is valid.
+    unsafe {
+        let fd = libc::socket(libc::AF_INET, libc::SOCK_STREAM, 0);
+        assert!(fd >= 0);
+        let mut addr: libc::sockaddr_in = std::mem::zeroed();
+        addr.sin_family = libc::AF_INET as libc::sa_family_t;
+        addr.sin_addr.s_addr = u32::from_ne_bytes([127, 0, 0, 1]);
+        let len = std::mem::size_of::<libc::sockaddr_in>() as libc::socklen_t;
+        assert_eq!(
+            libc::bind(fd, &addr as *const _ as *const libc::sockaddr, len),
+            0
+        );
+        assert_eq!(libc::listen(fd, 0), 0);
+        let mut bound: libc::sockaddr_in = std::mem::zeroed();
+        let mut blen = len;
+        libc::getsockname(fd, &mut bound as *mut _ as *mut libc::sockaddr, &mut blen);
+        let port = u16::from_be(bound.sin_port);
+        let target: SocketAddr = format!("127.0.0.1:{port}").parse().unwrap();
+        // Fill the accept queue; later handshakes are then dropped.
+        let mut held = Vec::new();
+        for _ in 0..3 {
+            if let Ok(s) = std::net::TcpStream::connect_timeout(&target, Duration::from_millis(200))
+            {
+                held.push(s);
+            }
+        }
+        (target, held, fd)
+    }
+}
+
+#[test]
+fn a_hanging_plc_connect_never_stalls_the_plc_cycle() {
+    let emu = emulators(false);
+    let (plc, _held, fd) = hanging_port();
+    let prefix = unique_prefix("hang");
+    // The bundled gateway file with a 1 s PLC timeout: a connect inline would stall a cycle
+    // for a second.
+    let dir = temp_dir("hang");
+    let config = dir.join("gateway.toml");
+    let bundled = std::fs::read_to_string(repo("config/gateway/basin.toml")).unwrap();
+    assert!(bundled.contains("timeout_ms = 100\n"));
+    std::fs::write(
+        &config,
+        bundled.replace("timeout_ms = 100\n", "timeout_ms = 1000\n"),
+    )
+    .unwrap();
+    let (qtm, plc) = (emu.qtm.to_string(), plc.to_string());
+    let mut gw = Watched::spawn(proc_command(
+        "hw-gateway",
+        &prefix,
+        &[
+            "--gateway-config",
+            config.to_str().unwrap(),
+            "--qtm-addr",
+            &qtm,
+            "--plc-addr",
+            &plc,
+        ],
+    ));
+    gw.wait_for_line("QTM session with", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("{}", gw.output()));
+    let node = ipc::create_node("hang-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+    let mut feedback = THRUSTER_FEEDBACK.subscriber(&node).unwrap();
+    std::thread::sleep(Duration::from_millis(200));
+    feedback.drain(|_| {}).unwrap();
+    // The PLC loop keeps cycling (a link-lost feedback each cycle) while every connect hangs
+    // for its 1 s timeout: no gap near a second between cycles.
+    let mut times = Vec::new();
+    let end = Instant::now() + Duration::from_secs(3);
+    while Instant::now() < end {
+        feedback
+            .drain(|f| {
+                assert_ne!(
+                    f.flags & shared_types::feedback_flags::LINK_LOST,
+                    0,
+                    "{f:?}"
+                );
+                times.push(f.header.host_time_ns);
+            })
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let worst_gap_ms = times
+        .windows(2)
+        .map(|w| (w[1] - w[0]) as f64 / 1e6)
+        .fold(0.0, f64::max);
+    assert!(
+        times.len() > 50 && worst_gap_ms < 500.0,
+        "{} PLC cycles in 3 s, worst gap {worst_gap_ms:.0} ms\n{}",
+        times.len(),
+        gw.output()
+    );
+    unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
+    assert!(
+        gw.wait_exit(Duration::from_secs(10)).unwrap().success(),
+        "{}",
+        gw.output()
+    );
+    // SAFETY: closing the listener this test opened.
+    unsafe { libc::close(fd) };
+}

@@ -6,7 +6,7 @@
 //! reset come only from the operator (see [`OperatorState`]).
 
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
-use std::sync::Arc;
+use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
 use shared_types::config::Thruster;
@@ -239,9 +239,43 @@ impl PlcScaling {
     }
 }
 
+/// Connects off the write path: a thread of its own resolves the PLC's name and opens the TCP
+/// connection when asked, and hands the client back, so a PLC cycle never waits on DNS or a
+/// handshake (a hung connect would stop the heartbeat of a link that is merely slow).
+struct Connector {
+    requests: Option<mpsc::Sender<()>>,
+    results: mpsc::Receiver<Result<ModbusClient, ModbusError>>,
+    pending: bool,
+}
+
+impl Connector {
+    fn start(s: &PlcSettings) -> Self {
+        let (request_tx, request_rx) = mpsc::channel::<()>();
+        let (result_tx, results) = mpsc::channel();
+        let (host, port, unit, timeout) = (s.host.clone(), s.port, s.unit, s.timeout);
+        let spawned = std::thread::Builder::new()
+            .name("plc-connect".into())
+            .spawn(move || {
+                while request_rx.recv().is_ok() {
+                    let r = ModbusClient::connect(&host, port, unit, timeout);
+                    if result_tx.send(r).is_err() {
+                        break;
+                    }
+                }
+            });
+        Self {
+            // Without the thread (the OS refused one) the link connects inline.
+            requests: spawned.ok().map(|_| request_tx),
+            results,
+            pending: false,
+        }
+    }
+}
+
 /// The link's state between cycles.
 pub struct PlcLink {
     settings: PlcSettings,
+    connector: Connector,
     client: Option<ModbusClient>,
     next_connect: Instant,
     heartbeat: u16,
@@ -254,6 +288,7 @@ pub struct PlcLink {
 impl PlcLink {
     pub fn new(settings: PlcSettings) -> Self {
         Self {
+            connector: Connector::start(&settings),
             settings,
             client: None,
             next_connect: Instant::now(),
@@ -291,21 +326,7 @@ impl PlcLink {
         }
         let (block, clamped) = scaling.command_block(cmd, self.heartbeat, word, dt_wall_s);
         if self.client.is_none() {
-            if Instant::now() < self.next_connect {
-                return Err(self
-                    .last_error
-                    .clone()
-                    .unwrap_or_else(|| "PLC link lost".into()));
-            }
-            match ModbusClient::connect(
-                &self.settings.host,
-                self.settings.port,
-                self.settings.unit,
-                self.settings.timeout,
-            ) {
-                Ok(c) => self.client = Some(c),
-                Err(e) => return Err(self.fail(e)),
-            }
+            self.poll_connection()?;
         }
         let client = self.client.as_mut().expect("connected above");
         let mut fb = [0u16; FEEDBACK_LEN as usize];
@@ -352,14 +373,74 @@ impl PlcLink {
         op.drop_enable(DropReason::Stopping);
         let mut last = String::new();
         for _ in 0..attempts {
-            // A reconnect waits a second after a failure; the stop does not.
-            self.next_connect = Instant::now();
+            // The stop may wait for a connection (no loop runs any more).
+            if self.client.is_none() {
+                if let Err(e) = self.connect_now() {
+                    last = e;
+                    continue;
+                }
+            }
             match self.cycle(scaling, None, op, dt_wall_s) {
                 Ok(_) => return Ok(()),
                 Err(e) => last = e,
             }
         }
         Err(last)
+    }
+
+    /// Takes a connection the connector made, or asks it for one when a reconnect is due.
+    /// Err while there is none yet (the cycle then writes nothing).
+    fn poll_connection(&mut self) -> Result<(), String> {
+        let waiting = || {
+            self.last_error.clone().unwrap_or_else(|| {
+                format!(
+                    "PLC link: connecting to {}:{}",
+                    self.settings.host, self.settings.port
+                )
+            })
+        };
+        let Some(requests) = &self.connector.requests else {
+            // No connector thread: connect inline.
+            if Instant::now() < self.next_connect {
+                return Err(waiting());
+            }
+            return self.connect_now();
+        };
+        if self.connector.pending {
+            return match self.connector.results.try_recv() {
+                Ok(r) => {
+                    self.connector.pending = false;
+                    match r {
+                        Ok(c) => {
+                            self.client = Some(c);
+                            Ok(())
+                        }
+                        Err(e) => Err(self.fail(e)),
+                    }
+                }
+                Err(_) => Err(waiting()),
+            };
+        }
+        if Instant::now() >= self.next_connect && requests.send(()).is_ok() {
+            self.connector.pending = true;
+        }
+        Err(waiting())
+    }
+
+    /// Connects in the caller's thread (the orderly stop, which may wait).
+    fn connect_now(&mut self) -> Result<(), String> {
+        match ModbusClient::connect(
+            &self.settings.host,
+            self.settings.port,
+            self.settings.unit,
+            self.settings.timeout,
+        ) {
+            Ok(c) => {
+                self.client = Some(c);
+                Ok(())
+            }
+            Err(e) => Err(self.fail(e)),
+        }
     }
 
     fn fail(&mut self, e: ModbusError) -> String {
