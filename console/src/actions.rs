@@ -163,9 +163,12 @@ fn value_text(v: &Option<ParameterValue>) -> Result<String, String> {
 fn serve(op: &Operator, requests: &mpsc::Receiver<Action>) -> u64 {
     let mut served = 0u64;
     while let Ok(action) = requests.recv() {
+        if matches!(action, Action::Stop) {
+            break;
+        }
         served += 1;
         match action {
-            Action::Stop => return served - 1,
+            Action::Stop => {}
             Action::GetParameters { names, responder } => match op.list() {
                 Ok(list) => responder.respond(
                     list.iter()

@@ -30,8 +30,6 @@ pub const STATION_KEEPING_SCHEMA: &str = r#"{"title":"holdfast.StationKeepingErr
 /// viewer subscribes to costs no encoding.
 pub struct FoxgloveSink {
     channels: Vec<(&'static str, Arc<RawChannel>)>,
-    tf: Option<Arc<RawChannel>>,
-    station_keeping: Option<Arc<RawChannel>>,
     text: String,
     telemetry: Option<ControllerTelemetry>,
     /// Parameters the controller changed since the last [`FoxgloveSink::take_parameter_changes`]
@@ -45,8 +43,6 @@ impl FoxgloveSink {
     pub fn new() -> Self {
         Self {
             channels: Vec::with_capacity(16),
-            tf: None,
-            station_keeping: None,
             text: String::with_capacity(4096),
             telemetry: None,
             parameter_changes: Vec::with_capacity(16),
@@ -55,12 +51,18 @@ impl FoxgloveSink {
         }
     }
 
-    fn channel<T: Recordable>(&mut self) -> Result<Arc<RawChannel>, FoxgloveError> {
-        if let Some((_, c)) = self.channels.iter().find(|(t, _)| *t == T::TOPIC) {
+    /// The channel of `topic`, opened with its schema at first use.
+    fn channel(
+        &mut self,
+        topic: &'static str,
+        schema_name: &str,
+        schema: impl FnOnce() -> String,
+    ) -> Result<Arc<RawChannel>, FoxgloveError> {
+        if let Some((_, c)) = self.channels.iter().find(|(t, _)| *t == topic) {
             return Ok(c.clone());
         }
-        let c = open_channel(T::TOPIC, T::SCHEMA, T::json_schema().to_string())?;
-        self.channels.push((T::TOPIC, c.clone()));
+        let c = open_channel(topic, schema_name, schema())?;
+        self.channels.push((topic, c.clone()));
         Ok(c)
     }
 
@@ -68,18 +70,9 @@ impl FoxgloveSink {
         if !frame_transform::has_pose(s) {
             return Ok(());
         }
-        let tf = match &self.tf {
-            Some(c) => c.clone(),
-            None => {
-                let c = open_channel(
-                    frame_transform::TOPIC,
-                    frame_transform::SCHEMA,
-                    frame_transform::json_schema().to_string(),
-                )?;
-                self.tf = Some(c.clone());
-                c
-            }
-        };
+        let tf = self.channel(frame_transform::TOPIC, frame_transform::SCHEMA, || {
+            frame_transform::json_schema().to_string()
+        })?;
         if tf.has_sinks() {
             self.text.clear();
             frame_transform::write_json(s, shared_types::time::unix_time_ns(), &mut self.text);
@@ -98,18 +91,11 @@ impl FoxgloveSink {
         if !frame_transform::has_pose(s) {
             return Ok(());
         }
-        let c = match &self.station_keeping {
-            Some(c) => c.clone(),
-            None => {
-                let c = open_channel(
-                    STATION_KEEPING_TOPIC,
-                    "holdfast.StationKeepingError",
-                    STATION_KEEPING_SCHEMA.into(),
-                )?;
-                self.station_keeping = Some(c.clone());
-                c
-            }
-        };
+        let c = self.channel(
+            STATION_KEEPING_TOPIC,
+            "holdfast.StationKeepingError",
+            || STATION_KEEPING_SCHEMA.into(),
+        )?;
         if c.has_sinks() {
             let (dn, de) = (s.eta[0] - t.setpoint[0], s.eta[1] - t.setpoint[1]);
             let dpsi = shared_types::frames::angle_difference(s.eta[5], t.setpoint[2]);
@@ -153,7 +139,7 @@ impl MessageSink for FoxgloveSink {
     type Error = FoxgloveError;
 
     fn message<T: Recordable>(&mut self, m: &T) -> Result<(), FoxgloveError> {
-        let c = self.channel::<T>()?;
+        let c = self.channel(T::TOPIC, T::SCHEMA, || T::json_schema().to_string())?;
         if c.has_sinks() {
             self.text.clear();
             m.to_json(&mut self.text);

@@ -189,20 +189,32 @@ impl FixedRateLoop {
             std::hint::spin_loop();
             now = monotonic_ns();
         }
-        let lateness = now - deadline;
-        self.stats.record_lateness(lateness);
+        let skipped = std::mem::take(&mut self.pending_skips);
+        Some(self.open_cycle(deadline, now, now - deadline, skipped, false))
+    }
+
+    /// Starts a cycle: counts it, records its lateness, notes the allocation count.
+    fn open_cycle(
+        &mut self,
+        deadline_ns: u64,
+        woke_ns: u64,
+        lateness_ns: u64,
+        skipped_before: u64,
+        on_input: bool,
+    ) -> Tick {
+        self.stats.record_lateness(lateness_ns);
         self.stats.cycles += 1;
         let tick = Tick {
             cycle: self.stats.cycles,
-            deadline_ns: deadline,
-            woke_ns: now,
-            lateness_ns: lateness,
-            skipped_before: std::mem::take(&mut self.pending_skips),
-            on_input: false,
+            deadline_ns,
+            woke_ns,
+            lateness_ns,
+            skipped_before,
+            on_input,
         };
         self.current = Some(tick);
         self.allocations_at_wake = crate::alloc_counter::thread_allocations();
-        Some(tick)
+        tick
     }
 
     /// The cycle of an input-triggered loop ([`Trigger::State`]): waits until `input` says the
@@ -239,19 +251,7 @@ impl FixedRateLoop {
                 break (now, now.saturating_sub(produced_ns), true);
             }
         };
-        self.stats.record_lateness(lateness);
-        self.stats.cycles += 1;
-        let tick = Tick {
-            cycle: self.stats.cycles,
-            deadline_ns: deadline,
-            woke_ns: woke,
-            lateness_ns: lateness,
-            skipped_before: 0,
-            on_input,
-        };
-        self.current = Some(tick);
-        self.allocations_at_wake = crate::alloc_counter::thread_allocations();
-        Ok(Some(tick))
+        Ok(Some(self.open_cycle(deadline, woke, lateness, 0, on_input)))
     }
 
     /// Closes the current cycle: records its compute time and schedules the next deadline.
