@@ -13,6 +13,7 @@ use shared_types::config::VesselConfig;
 use crate::metrics::{self, meets_allocation_criterion, RunMetrics};
 use crate::runner::{self, Models};
 use crate::scenario::{Scenario, Variant};
+use crate::shard::Shard;
 use crate::svg;
 use controller::params::ControllerParams;
 use recorder::Recording;
@@ -32,7 +33,9 @@ fn direction_of(file: &Path) -> Option<f64> {
 }
 
 /// Runs `scenario` towards every direction for every variant on `threads` threads;
-/// recordings go to `out/recordings/<variant folder>/`. Prints progress. Returns the wall time.
+/// recordings go to `out/recordings/<variant folder>/`. Only the runs of `shard` are made, and
+/// a run whose recording is already there (complete: recordings get their name when finished)
+/// is skipped, so an interrupted campaign resumes. Prints progress. Returns the wall time.
 pub fn run_sweep(
     models: &Models,
     variants: &[(Variant, ControllerParams)],
@@ -40,8 +43,10 @@ pub fn run_sweep(
     directions: &[f64],
     out: &Path,
     threads: usize,
+    shard: Shard,
 ) -> anyhow::Result<f64> {
     let mut tasks = Vec::new();
+    let mut position = 0;
     for (v, params) in variants {
         let dir = out.join("recordings").join(&v.folder);
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -49,7 +54,11 @@ pub fn run_sweep(
             std::fs::write(dir.join(VARIANT_NAME_FILE), &v.name)?;
         }
         for d in directions {
-            tasks.push((v, params, *d, dir.join(recording_name(*d))));
+            let file = dir.join(recording_name(*d));
+            if shard.takes(position) && !file.exists() {
+                tasks.push((v, params, *d, file));
+            }
+            position += 1;
         }
     }
     let next = AtomicUsize::new(0);

@@ -7,4 +7,5 @@ pub mod metrics;
 
 pub mod runner;
 pub mod scenario;
+pub mod shard;
 pub mod svg;

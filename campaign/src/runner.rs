@@ -64,7 +64,7 @@ pub const PLANT_STEP_S: f64 = 0.05;
 /// Stamps like a publisher: sequence per topic and a host time (here: vessel time, so a
 /// recording is reproducible).
 struct Stamp {
-    seq: [u64; 8],
+    seq: [u64; 9],
 }
 
 impl Stamp {
@@ -154,16 +154,37 @@ pub fn run_with(
         .with_file("plant_config", &models.plant_file)
         .with_text("parameters.toml", parameters)
         .with_text("environment.toml", toml::to_string(&scenario.environment)?);
-    let mut rec = Recorder::create(recording, &meta)?;
-    let mut stamp = Stamp { seq: [0; 8] };
+    // Written under a temporary name and renamed when complete: a recording under its own
+    // name is always whole (an interrupted campaign resumes by skipping those).
+    let partial = partial_name(recording);
+    let mut rec = Recorder::create(&partial, &meta)?;
+    let mut stamp = Stamp { seq: [0; 9] };
     // What the next cycle consumes, recorded as the controller process records it (for replay):
     // feedback and wind applied after a step count as inputs of the next.
     let mut inputs = shared_types::ControllerCycleInputs::default();
     let substeps = (CONTROLLER_STEP_S / PLANT_STEP_S).round() as usize;
     let cycles = (scenario.duration_s / CONTROLLER_STEP_S).round() as u64;
     let mut current_setpoint: Option<usize> = None;
+    let mut pending_changes = scenario.parameter_changes.iter().peekable();
     for _ in 0..cycles {
         let t = plant.vessel_time_s();
+        // Half a plant step of tolerance: `at_s` on a cycle's time applies at that cycle.
+        while let Some(c) = pending_changes.next_if(|c| c.at_s <= t + 0.5 * PLANT_STEP_S) {
+            let input = param_input(&c.value).map_err(|e| {
+                anyhow::anyhow!("scenario `{}`: parameter_change {}: {e}", scenario.name, c.name)
+            })?;
+            let mut change = dp.change_param(&c.name, input).map_err(|why| {
+                anyhow::anyhow!(
+                    "scenario `{}`: parameter_change {} at {} s: {why}",
+                    scenario.name,
+                    c.name,
+                    c.at_s
+                )
+            })?;
+            stamp.apply(8, &mut change, t);
+            rec.record(&change)?;
+            inputs.parameter_changes += 1;
+        }
         let idx = scenario.setpoints.iter().rposition(|s| s.at_s <= t);
         if idx != current_setpoint {
             if let Some(i) = idx {
@@ -213,5 +234,14 @@ pub fn run_with(
     }
     rec.finish()
         .with_context(|| format!("finishing {}", recording.display()))?;
+    std::fs::rename(&partial, recording)
+        .with_context(|| format!("renaming {} to {}", partial.display(), recording.display()))?;
     Ok(cycles)
+}
+
+/// Where a recording is written until it is complete.
+pub fn partial_name(recording: &Path) -> std::path::PathBuf {
+    let mut name = recording.as_os_str().to_owned();
+    name.push(".partial");
+    name.into()
 }

@@ -55,6 +55,19 @@ pub struct Scenario {
     /// Seconds at the start left out of the metrics (transient).
     #[serde(default = "transient")]
     pub transient_s: f64,
+    /// Parameter changes at given vessel times (`[[parameter_change]]`), in time order:
+    /// applied before the first controller cycle at or after `at_s`, and recorded as the
+    /// controller process records an operator's change (so a replay repeats them).
+    #[serde(default, rename = "parameter_change")]
+    pub parameter_changes: Vec<TimedParameterChange>,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimedParameterChange {
+    pub at_s: f64,
+    pub name: String,
+    pub value: toml::Value,
 }
 
 fn transient() -> f64 {
@@ -154,6 +167,22 @@ impl Scenario {
                     file,
                     format!("setpoint[{i}].at_s"),
                     "setpoints must be in time order",
+                ));
+            }
+        }
+        for (i, c) in self.parameter_changes.iter().enumerate() {
+            if !(c.at_s.is_finite() && c.at_s >= 0.0) {
+                return Err(ConfigError::new(
+                    file,
+                    format!("parameter_change[{i}].at_s"),
+                    format!("must be finite and ≥ 0, got {}", c.at_s),
+                ));
+            }
+            if i > 0 && c.at_s < self.parameter_changes[i - 1].at_s {
+                return Err(ConfigError::new(
+                    file,
+                    format!("parameter_change[{i}].at_s"),
+                    "parameter changes must be in time order",
                 ));
             }
         }

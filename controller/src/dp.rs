@@ -374,6 +374,27 @@ impl DpController {
         Ok(self.revision)
     }
 
+    /// [`Self::set_param`], returning the record the controller process publishes for it.
+    #[allow(clippy::result_large_err)]
+    pub fn change_param(
+        &mut self,
+        name: &str,
+        value: ParamInput<'_>,
+    ) -> Result<shared_types::ParameterChange, Reason> {
+        let revision = self.set_param(name, value)?;
+        let (number, text) = match value {
+            ParamInput::Number(v) => (v, ""),
+            ParamInput::Text(t) => (f64::NAN, t),
+        };
+        Ok(shared_types::ParameterChange::set(
+            self.cycle + 1,
+            revision,
+            name,
+            number,
+            text,
+        ))
+    }
+
     pub fn reset_alarms(&mut self) {
         self.alarms = 0;
         self.alarm_latched_at_s = [f64::NAN; shared_types::ALARM_SLOTS];

@@ -334,25 +334,23 @@ fn applied_change(
     if r.status != param_status::OK {
         return None;
     }
-    let mut c = ParameterChange {
-        cycle: dp.cycle() + 1,
-        revision: dp.revision(),
-        ..Default::default()
-    };
-    match req.op {
-        param_op::SET => {
-            c.op = op::SET;
-            c.name = req.name;
-            let text = read_fixed_str(&req.text);
-            if text.is_empty() {
-                c.value = req.value;
-            } else {
-                write_fixed_str(&mut c.text, text);
-            }
-        }
-        param_op::RESET_ALARMS => c.op = op::RESET_ALARMS,
+    let (cycle, revision) = (dp.cycle() + 1, dp.revision());
+    let c = match req.op {
+        param_op::SET => ParameterChange::set(
+            cycle,
+            revision,
+            read_fixed_str(&req.name),
+            req.value,
+            read_fixed_str(&req.text),
+        ),
+        param_op::RESET_ALARMS => ParameterChange {
+            cycle,
+            revision,
+            op: op::RESET_ALARMS,
+            ..Default::default()
+        },
         _ => return None,
-    }
+    };
     Some(c)
 }
 

@@ -116,6 +116,35 @@ enum AlarmCmd {
     Reset,
 }
 
+/// How a campaign treats its output folder, and which share of the runs it makes.
+#[derive(clap::Args)]
+struct FolderArgs {
+    /// Replace the recordings of an earlier run in the output folder.
+    #[arg(long, conflicts_with = "resume")]
+    replace: bool,
+    /// Keep the complete recordings already in the output folder and make only the missing
+    /// runs (an interrupted campaign continues).
+    #[arg(long)]
+    resume: bool,
+    /// Make only shard K of N of the runs (`--shard 2/8`), into the same output folder as the
+    /// other shards (implies --resume); `holdfast report` then merges them.
+    #[arg(long, value_name = "K/N", default_value = "1/1")]
+    shard: campaign::shard::Shard,
+}
+
+impl FolderArgs {
+    fn earlier(&self) -> holdfast::output_folder::Earlier {
+        use holdfast::output_folder::Earlier;
+        if self.replace {
+            Earlier::Replace
+        } else if self.resume || !self.shard.is_all() {
+            Earlier::Resume
+        } else {
+            Earlier::Refuse
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Start the sim set (plant simulator + controller) and run until Ctrl-C.
@@ -211,9 +240,8 @@ enum Cmd {
         /// Worker threads (default: one per core).
         #[arg(long)]
         threads: Option<usize>,
-        /// Replace the recordings of an earlier run in the output folder.
-        #[arg(long)]
-        replace: bool,
+        #[command(flatten)]
+        folder: FolderArgs,
     },
     /// Run a scenario in real time through the sim process set, recording every message.
     Run {
@@ -369,10 +397,10 @@ static ALLOCATOR: fixed_rate::alloc_counter::CountingAllocator =
 
 fn main() -> ExitCode {
     match Cli::parse().command {
-        Cmd::Campaign { file, out, vessel, plant_config, controller_params, threads, replace } => exit_with(
+        Cmd::Campaign { file, out, vessel, plant_config, controller_params, threads, folder } => exit_with(
             "holdfast campaign",
             (|| -> anyhow::Result<()> {
-                holdfast::output_folder::prepare(&out, replace)?;
+                holdfast::output_folder::prepare(&out, folder.earlier())?;
                 let (mut c, scenario) = campaign::scenario::CampaignFile::load(&file)?;
                 if let Some(p) = controller_params {
                     // Relative to where the user is, not to the campaign file.
@@ -389,7 +417,11 @@ fn main() -> ExitCode {
                 let dirs = c.directions();
                 let n = dirs.len() * runs.len();
                 println!("campaign `{}`: {n} runs of {} s ({} variants) on {threads} threads", c.name, scenario.duration_s, runs.len());
-                let wall = campaign::campaign::run_sweep(&models, &runs, &scenario, &dirs, &out, threads)?;
+                let wall = campaign::campaign::run_sweep(&models, &runs, &scenario, &dirs, &out, threads, folder.shard)?;
+                if !folder.shard.is_all() {
+                    println!("shard {} done in {wall:.1} s; when every shard is done: holdfast report {} --transient-s {} --title {:?}", folder.shard, out.display(), scenario.transient_s, c.name);
+                    return Ok(());
+                }
                 println!("campaign wall time: {wall:.1} s ({:.0}x real time overall)", n as f64 * scenario.duration_s / wall);
                 let variants = campaign::campaign::report(&out, &vessel, scenario.transient_s, &c.name, Some(wall))?;
                 for v in &variants {
@@ -401,7 +433,7 @@ fn main() -> ExitCode {
         ),
         Cmd::Run { scenario, out, ipc_prefix, vessel, replace } => exit_with(
             "holdfast run",
-            holdfast::output_folder::prepare(&out, replace)
+            holdfast::output_folder::prepare(&out, if replace { holdfast::output_folder::Earlier::Replace } else { holdfast::output_folder::Earlier::Refuse })
                 .and_then(|_| holdfast::scenario_run::run(&scenario, &vessel, &out, &ipc_prefix))
                 .and_then(|_| {
                 let s = campaign::scenario::Scenario::load(&scenario)?;

@@ -202,7 +202,7 @@ pub fn run(inp: &CheckInputs<'_>) -> Result<PlantCheck, String> {
     raos(inp, &model, &mut out)?;
     drift(inp, &mut out)?;
     current(inp, &mut out)?;
-    loads(inp, &mut out)?;
+    loads(inp, &mut out);
     Ok(out)
 }
 
@@ -632,38 +632,33 @@ fn current(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
     Ok(())
 }
 
-fn loads(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
-    let p = Plant::new(
-        inp.vessel,
-        inp.config,
-        inp.db,
-        &EnvironmentConfig::default(),
-        DT_S,
-    )
-    .map_err(|e| e.to_string())?;
+fn loads(inp: &CheckInputs<'_>, out: &mut PlantCheck) {
+    let model = crate::mean_loads::MeanLoadModel::new(inp.vessel, inp.config, inp.db);
     let env = inp.environment;
     let waves = env.waves.clone().unwrap_or_else(|| sea_state(env));
-    let wind = env.wind.as_ref().map(|w| w.speed_m_s).unwrap_or(0.0);
-    let current = env.current.as_ref().map(|c| c.speed_m_s).unwrap_or(0.0);
     for step in 0..24 {
         let d = step as f64 * 15.0;
-        let (s, c) = d.to_radians().sin_cos();
-        // At heading 0, {b} = {n}: the hull moves through air and water at −(velocity).
-        let wl = p.wind_model().load(-wind * c, -wind * s);
-        let cl = p
-            .current_model()
-            .load(inp.db.rho, -current * c, -current * s, 0.0);
-        let mut wc = waves.clone();
-        wc.direction_deg = d;
-        let drift = WaveField::new(&wc, inp.db).spectral_mean_drift(inp.db, 0.0);
+        let mut e = EnvironmentConfig {
+            waves: Some(WaveConditions {
+                direction_deg: d,
+                ..waves.clone()
+            }),
+            ..env.clone()
+        };
+        if let Some(w) = &mut e.wind {
+            w.direction_deg = d;
+        }
+        if let Some(c) = &mut e.current {
+            c.direction_deg = d;
+        }
+        let l = model.loads(&e, 0.0);
         out.loads.push(LoadRow {
             direction_deg: d,
-            wind_kn: [wl[0] / 1e3, wl[1] / 1e3, wl[3] / 1e3],
-            current_kn: [cl[0] / 1e3, cl[1] / 1e3, cl[2] / 1e3],
-            wave_drift_kn: [drift[0] / 1e3, drift[1] / 1e3, drift[2] / 1e3],
+            wind_kn: l.wind.map(|v| v / 1e3),
+            current_kn: l.current.map(|v| v / 1e3),
+            wave_drift_kn: l.wave_drift.map(|v| v / 1e3),
         });
     }
-    Ok(())
 }
 
 /// Loads everything from files and runs the checks.

@@ -8,6 +8,7 @@ pub mod cummins;
 pub mod environment;
 pub mod hydro;
 pub mod lowfreq;
+pub mod mean_loads;
 pub mod plant;
 pub mod process;
 pub mod thrusters;

@@ -154,20 +154,8 @@ impl Plant {
                 .map(|w| WaveField::new(w, db)),
             wind_model: config.wind.clone(),
             wind: env.wind.clone(),
-            current_model: CurrentModel {
-                munk_added_mass_kg: {
-                    let a0 = db
-                        .added_mass_zero
-                        .unwrap_or_else(|| db.added_mass_at(db.omegas[0]));
-                    a0[(1, 1)] - a0[(0, 0)]
-                },
-                ..config.current.clone()
-            },
-            lf_damping: {
-                let lf = crate::cummins::low_frequency_inertia(vessel, db);
-                let t = &config.damping.low_frequency_time_constants_s;
-                [lf[0] / t[0], lf[1] / t[1]]
-            },
+            current_model: crate::mean_loads::current_model(config, db),
+            lf_damping: crate::mean_loads::lf_damping(vessel, config, db),
             current: env.current.clone(),
             rho: db.rho,
             vessel_time_s: 0.0,
@@ -253,18 +241,14 @@ impl Plant {
             None => (0.0, 0.0),
         };
         // The hull's drag through the water acts with or without a current.
-        let f = self
-            .current_model
-            .load(self.rho, nu[0] - cu, nu[1] - cv, nu[5]);
-        // The model's linear LF damping is on ν; D (ν − ν_c) = D ν − D ν_c.
-        let current = [
-            f[0] + self.lf_damping[0] * cu,
-            f[1] + self.lf_damping[1] * cv,
-            0.0,
-            0.0,
-            0.0,
-            f[2],
-        ];
+        let f = crate::mean_loads::current_load(
+            &self.current_model,
+            self.lf_damping,
+            self.rho,
+            [nu[0], nu[1], nu[5]],
+            (cu, cv),
+        );
+        let current = [f[0], f[1], 0.0, 0.0, 0.0, f[2]];
         self.thrusters.step(dt);
         let thrust = self.thrusters.force();
         let thrust6 = [thrust[0], thrust[1], 0.0, 0.0, 0.0, thrust[2]];

@@ -56,11 +56,13 @@ fn every_check_passes_on_the_bundled_vessel() {
     // the hull at heading 0 is pushed to turn to port) and is of MN·m size.
     let munk = find("yaw moment, 0.5 m/s towards 45°").model;
     assert!(munk < -1e6 && munk > -5e6, "{munk}");
-    // 24 directions of loads, beam current ≈ 113 kN (Hoerner), beam drift ≈ 100 kN.
+    // 24 directions of loads, beam current ≈ 113 kN (Hoerner: ½ρ C_D T L U² at 0.5 m/s) plus
+    // the linear LF damping's current share, (M + A22(0)) / 1000 s × 0.5 m/s ≈ 19 kN (the plant
+    // file's comment); beam drift ≈ 100 kN.
     assert_eq!(c.loads.len(), 24);
     let beam = &c.loads[6];
     assert_eq!(beam.direction_deg, 90.0);
-    assert!((beam.current_kn[1] - 113.0).abs() < 3.0, "{beam:?}");
+    assert!((beam.current_kn[1] - (113.0 + 19.0)).abs() < 3.0, "{beam:?}");
     assert!((80.0..140.0).contains(&beam.wave_drift_kn[1]), "{beam:?}");
 }
 

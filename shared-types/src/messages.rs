@@ -417,6 +417,26 @@ pub struct ParameterChange {
     pub text: [u8; PARAM_NAME_LEN],
 }
 
+impl ParameterChange {
+    /// The record of a parameter set to a number or (when `text` is not empty) a choice,
+    /// applied before `cycle`'s step and giving `revision`.
+    pub fn set(cycle: u64, revision: u64, name: &str, value: f64, text: &str) -> Self {
+        let mut c = Self {
+            cycle,
+            revision,
+            op: parameter_change_op::SET,
+            ..Default::default()
+        };
+        write_fixed_str(&mut c.name, name);
+        if text.is_empty() {
+            c.value = value;
+        } else {
+            write_fixed_str(&mut c.text, text);
+        }
+        c
+    }
+}
+
 impl Default for ParameterChange {
     fn default() -> Self {
         Self {

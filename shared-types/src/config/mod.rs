@@ -2,10 +2,14 @@
 //! reason (design §2). Units are SI unless a key's suffix says otherwise (`_deg`, `_deg_per_s`
 //! are converted to radians at load).
 
+mod dnv;
 pub mod exact;
 mod process_set;
 mod vessel;
 
+pub use dnv::{
+    DnvThruster, HullParticulars, Pitch, PropellerType, RedundancyGroup, TunnelInlet,
+};
 pub use process_set::*;
 pub use vessel::*;
 

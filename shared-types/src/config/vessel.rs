@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::{load_toml, parse_toml, Checker, ConfigError};
+use super::dnv::{self, DnvThrusterFile, RedundancyGroupFile};
+use super::{load_toml, parse_toml, Checker, ConfigError, DnvThruster, HullParticulars, RedundancyGroup};
 use crate::messages::MAX_THRUSTERS;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -67,6 +68,8 @@ struct ThrusterFile {
     /// not allowed (e.g. wash onto a neighbour or the hull).
     #[serde(default, deserialize_with = "super::exact::arrays")]
     forbidden_sectors_deg: Vec<[f64; 2]>,
+    /// Propeller data for DP capability analysis (`holdfast capability`).
+    dnv: Option<DnvThrusterFile>,
 }
 
 fn default_time_constant() -> f64 {
@@ -91,6 +94,8 @@ pub struct Thruster {
     /// 0 for fixed thrusters.
     pub slew_rate_rad_per_s: f64,
     pub forbidden_sectors_rad: Vec<[f64; 2]>,
+    /// DNV-ST-0111 inputs (needed by `holdfast capability` only).
+    pub dnv: Option<DnvThruster>,
 }
 
 impl Thruster {
@@ -107,6 +112,9 @@ struct VesselFile {
     mass: MassProperties,
     #[serde(rename = "thruster")]
     thrusters: Vec<ThrusterFile>,
+    hull: Option<HullParticulars>,
+    #[serde(default, rename = "redundancy_group")]
+    redundancy_groups: Vec<RedundancyGroupFile>,
 }
 
 /// A validated vessel.
@@ -117,6 +125,10 @@ pub struct VesselConfig {
     pub main_dimensions: MainDimensions,
     pub mass: MassProperties,
     pub thrusters: Vec<Thruster>,
+    /// DNV-ST-0111 Level 1 hull particulars (needed by `holdfast capability` only).
+    pub hull: Option<HullParticulars>,
+    /// What one single failure loses: the file's groups, or one group per thruster.
+    pub redundancy_groups: Vec<RedundancyGroup>,
 }
 
 impl VesselConfig {
@@ -300,7 +312,12 @@ impl VesselConfig {
                 slew = 0.0;
                 sectors = Vec::new();
             }
+            let dnv = match t.dnv {
+                Some(d) => Some(d.validate(&c, &key, t.kind == ThrusterKind::Tunnel)?),
+                None => None,
+            };
             thrusters.push(Thruster {
+                dnv,
                 name: t.name,
                 kind: t.kind,
                 x_m: t.position_m[0],
@@ -316,12 +333,19 @@ impl VesselConfig {
                 forbidden_sectors_rad: sectors,
             });
         }
+        if let Some(h) = &raw.hull {
+            h.validate(&c, d.lpp_m)?;
+        }
+        let names: Vec<String> = thrusters.iter().map(|t| t.name.clone()).collect();
+        let redundancy_groups = dnv::redundancy_groups(&c, raw.redundancy_groups, &names)?;
         Ok(Self {
             name: raw.name,
             source: file.to_path_buf(),
             main_dimensions: raw.main_dimensions,
             mass: raw.mass,
             thrusters,
+            hull: raw.hull,
+            redundancy_groups,
         })
     }
 }
