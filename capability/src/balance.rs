@@ -14,10 +14,13 @@ use shared_types::config::VesselConfig;
 use crate::error::CapabilityError;
 
 /// Allocator steps per start.
-const STEPS_PER_START: usize = 80;
-/// One step (s) with the rates of [`geometry`]: full thrust in one step, azimuths 0.5 rad
-/// (the linearisation about the previous angle stays good over that).
+const STEPS_PER_START: usize = 100;
+const STALL_STEPS: usize = 15;
+/// One step (s) with the rates of [`geometry`]: full thrust in one step, azimuths
+/// [`AZIMUTH_STEP_RAD`] — small enough that the linearisation about the previous angle holds
+/// (with larger steps the azimuths cycle about the answer).
 const STEP_S: f64 = 5.0;
+const AZIMUTH_STEP_RAD: f64 = 0.1;
 /// What "balanced" means: each force row within 1 % of the demanded horizontal force (at
 /// least 1 kN), the moment within 1 % of the demanded moment (at least 50 kN·m).
 const FORCE_TOLERANCE: (f64, f64) = (0.01, 1e3);
@@ -59,7 +62,7 @@ pub fn geometry(vessel: &VesselConfig, limits: &ThrustLimits) -> Result<Vec<Thru
         t.forbidden_sectors_rad = limits.sectors[i].clone();
         t.thrust_rate_n_per_s = t.max_thrust_n.max(t.max_astern_thrust_n) / STEP_S;
         if t.is_rotatable() {
-            t.slew_rate_rad_per_s = 0.5 / STEP_S;
+            t.slew_rate_rad_per_s = AZIMUTH_STEP_RAD / STEP_S;
         }
     }
     Ok(ThrusterGeometry::from_vessel(&v)?)
@@ -76,21 +79,29 @@ pub fn balance(
     let mut settings = AllocationSettings::defaults(&g);
     settings.slack_weight = [1e4; 3];
     settings.thrust_change_weight = 0.0;
-    settings.azimuth_change_weight = 0.0;
+    // A little azimuth damping, and no singularity avoidance (it moves azimuths for its own
+    // sake): the fixed point is then the balance itself.
+    settings.azimuth_change_weight = 100.0;
+    settings.singularity_weight = 0.0;
     for (i, lost) in limits.lost.iter().enumerate() {
         if *lost {
             settings.max_thrust_n[i] = 0.0;
         }
     }
     let idle = Actuation::idle(&g);
-    let mut along = idle;
+    // Azimuths along the demand, and across it either way (a start beside a forbidden sector
+    // or a local optimum of the linearised QP).
     let bearing = demand[1].atan2(demand[0]);
-    for (i, t) in g.iter().enumerate() {
-        if t.rotatable {
-            along.azimuth_rad[i] = bearing;
+    let turned = |offset: f64| {
+        let mut a = idle;
+        for (i, t) in g.iter().enumerate() {
+            if t.rotatable {
+                a.azimuth_rad[i] = t.normalise_azimuth(bearing + offset);
+            }
         }
-    }
-    let mut starts = Vec::with_capacity(3);
+        a
+    };
+    let mut starts = Vec::with_capacity(5);
     if let Some(w) = warm {
         let mut w = *w;
         for (i, lost) in limits.lost.iter().enumerate() {
@@ -100,26 +111,44 @@ pub fn balance(
         }
         starts.push(w);
     }
-    starts.extend([idle, along]);
+    starts.extend([
+        idle,
+        turned(0.0),
+        turned(std::f64::consts::FRAC_PI_2),
+        turned(-std::f64::consts::FRAC_PI_2),
+    ]);
     let mut allocator = Allocator::new(g)?;
     let mut best: Option<Balance> = None;
+    let size = |r: [f64; 3]| r[0].hypot(r[1]) + r[2].abs() / 50.0;
     for start in starts {
         allocator.set_actuation(start);
+        // A start that has not come 1 % closer in STALL_STEPS steps has converged elsewhere.
+        let (mut closest, mut since) = (f64::INFINITY, 0);
         for _ in 0..STEPS_PER_START {
-            let o = allocator.allocate(AllocatorKind::TaylorQp, demand, STEP_S, &settings);
-            let holds = within_tolerance(demand, o.error);
-            let size = |r: [f64; 3]| r[0].hypot(r[1]) + r[2].abs() / 50.0;
-            if best.as_ref().map(|b| size(o.error) < size(b.residual)).unwrap_or(true) {
-                best = Some(Balance {
-                    holds,
-                    actuation: *allocator.actuation(),
-                    residual: o.error,
-                });
+            let o = allocator.allocate(AllocatorKind::PowerCone, demand, STEP_S, &settings);
+            let now = Balance {
+                holds: within_tolerance(demand, o.error),
+                actuation: *allocator.actuation(),
+                residual: o.error,
+            };
+            if now.holds {
+                return Ok(now);
             }
-            if holds {
-                return Ok(best.expect("set above"));
+            // Otherwise keep the closest (force in N plus moment over a 50 m arm).
+            let s = size(now.residual);
+            if best.as_ref().map(|b| s < size(b.residual)).unwrap_or(true) {
+                best = Some(now);
+            }
+            if s < 0.99 * closest {
+                (closest, since) = (s, 0);
+            } else {
+                since += 1;
+                if since >= STALL_STEPS {
+                    break;
+                }
             }
         }
     }
     Ok(best.expect("at least one start"))
 }
+

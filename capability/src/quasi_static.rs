@@ -322,3 +322,4 @@ pub fn run(inp: &QuasiStaticInputs<'_>) -> Result<QuasiStaticResult, CapabilityE
         ratings_n: analysis.ratings.iter().map(|r| r.ahead_n).collect(),
     })
 }
+

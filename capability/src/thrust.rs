@@ -273,7 +273,7 @@ mod tests {
         // Aft (x = −50 of Lpp 100: C = 0.8), beam seas (B = 1.5), Tz = 10/1.4049 s,
         // T′ = 0.64 √100 / Tz = 0.8991: σ = 0.25 × 5.7 × 1.2 × 0.8991 = 1.5375; Φ((5 − 3)/σ).
         let v = ventilation_factor(-50.0, 100.0, &d, &sea, PI / 2.0);
-        let sigma = 0.25 * 5.7 * 1.2 * (6.4 * 1.4049 / 10.0);
+        let sigma: f64 = 0.25 * 5.7 * 1.2 * (6.4 * 1.4049 / 10.0);
         assert!((sigma - 1.5375).abs() < 1e-4);
         assert!((v - normal_cdf(2.0 / sigma)).abs() < 1e-12, "{v}");
         assert_eq!(ventilation_factor(0.0, 100.0, &d, &SeaState::of_number(0), 0.0), 1.0);
