@@ -128,13 +128,30 @@ pub fn line_plot(
 
 /// Polar plot of `values` against directions (deg, towards, clockwise from north at the top).
 pub fn polar_plot(title: &str, unit: &str, directions_deg: &[f64], values: &[f64]) -> String {
+    polar_series(title, unit, directions_deg, &[(String::new(), values.to_vec())])
+}
+
+/// Polar plot of several closed curves over the same directions (deg, clockwise from the top),
+/// radius |value|, with a legend below the plot (off the data) when there is more than one.
+pub fn polar_series(
+    title: &str,
+    unit: &str,
+    directions_deg: &[f64],
+    series: &[(String, Vec<f64>)],
+) -> String {
     let (w, cx, cy, rad) = (420.0, 210.0, 225.0, 160.0);
-    let largest = values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-9);
+    let legend_rows = if series.len() > 1 { series.len().div_ceil(2) } else { 0 };
+    let height = 440.0 + 18.0 * legend_rows as f64;
+    let largest = series
+        .iter()
+        .flat_map(|(_, v)| v.iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(1e-9);
     // Rings at round values; the outer ring is the first that holds the largest value.
     let step = nice_step(largest);
     let rings = ((largest / step) - 1e-9).ceil().clamp(1.0, 4.0) as usize;
     let vmax = step * rings as f64;
-    let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"440\" font-family=\"sans-serif\" font-size=\"12\">\n");
+    let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{height}\" font-family=\"sans-serif\" font-size=\"12\">\n");
     let _ = writeln!(s, "<rect width=\"100%\" height=\"100%\" fill=\"white\"/><text x=\"{}\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">{}</text>", w / 2.0, esc(title));
     for k in 1..=rings {
         let r = rad * k as f64 / rings as f64;
@@ -145,23 +162,32 @@ pub fn polar_plot(title: &str, unit: &str, directions_deg: &[f64], values: &[f64
         let _ = writeln!(s, "<line x1=\"{cx}\" y1=\"{cy}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{deg}°</text>",
             cx + rad * a.sin(), cy - rad * a.cos(), cx + (rad + 14.0) * a.sin(), cy - (rad + 14.0) * a.cos() + 4.0);
     }
-    let mut d = String::new();
-    for (k, (deg, v)) in directions_deg.iter().zip(values).enumerate() {
-        let a = deg.to_radians();
-        let r = rad * v.abs() / vmax;
-        let _ = write!(
-            d,
-            "{}{:.1},{:.1}",
-            if k == 0 { "M" } else { " L" },
-            cx + r * a.sin(),
-            cy - r * a.cos()
+    for (i, (label, values)) in series.iter().enumerate() {
+        let c = COLOURS[i % COLOURS.len()];
+        let mut d = String::new();
+        for (k, (deg, v)) in directions_deg.iter().zip(values).enumerate() {
+            let a = deg.to_radians();
+            let r = rad * v.abs() / vmax;
+            let _ = write!(
+                d,
+                "{}{:.1},{:.1}",
+                if k == 0 { "M" } else { " L" },
+                cx + r * a.sin(),
+                cy - r * a.cos()
+            );
+        }
+        let fill = if i == 0 { "rgba(31,119,180,0.15)" } else { "none" };
+        let dash = if i > 0 && series.len() > 2 && i + 1 < series.len() { " stroke-dasharray=\"4 3\"" } else { "" };
+        let _ = writeln!(
+            s,
+            "<path d=\"{d} Z\" fill=\"{fill}\" stroke=\"{c}\" stroke-width=\"1.5\"{dash}/>"
         );
+        if legend_rows > 0 {
+            let (col, row) = (i % 2, i / 2);
+            let (x, y) = (20.0 + 200.0 * col as f64, 440.0 + 18.0 * row as f64);
+            let _ = writeln!(s, "<line x1=\"{x}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{c}\" stroke-width=\"2\"{dash}/><text x=\"{:.1}\" y=\"{y:.1}\">{}</text>", y - 4.0, x + 18.0, y - 4.0, x + 24.0, esc(label));
+        }
     }
-    let _ = writeln!(
-        s,
-        "<path d=\"{d} Z\" fill=\"rgba(31,119,180,0.15)\" stroke=\"{}\" stroke-width=\"1.5\"/>",
-        COLOURS[0]
-    );
     s + "</svg>\n"
 }
 

@@ -138,6 +138,23 @@ pub struct CaseResult {
     pub directions: Vec<DirectionResult>,
 }
 
+impl QuasiStaticResult {
+    pub fn level_number(&self) -> u8 {
+        self.level.number()
+    }
+
+    /// Per direction, the lowest limiting wind speed over the groups (the intact one without
+    /// groups).
+    pub fn wcsf_wind(&self) -> Vec<f64> {
+        (0..self.directions_deg.len())
+            .map(|k| {
+                let groups = if self.cases.len() > 1 { &self.cases[1..] } else { &self.cases[..] };
+                groups.iter().map(|c| c.directions[k].limiting_wind_m_s).fold(f64::INFINITY, f64::min)
+            })
+            .collect()
+    }
+}
+
 impl CaseResult {
     pub fn numbers(&self) -> Vec<u8> {
         self.directions.iter().map(|d| d.number).collect()
@@ -197,6 +214,12 @@ impl Analysis<'_> {
         let (limits, beta_t) = self.limits(case, sea, beta)?;
         let b = balance(self.vessel, &limits, demand, warm)?;
         Ok((b.holds, b.actuation, demand, beta_t))
+    }
+
+    /// The balance of `demand` with the thrust losses of `sea` from `beta`.
+    fn balance_demand(&self, case: &Case, sea: &SeaState, beta: f64, demand: [f64; 3], warm: Option<&Actuation>) -> Result<crate::balance::Balance, CapabilityError> {
+        let (limits, _) = self.limits(case, sea, beta)?;
+        balance(self.vessel, &limits, demand, warm)
     }
 
     fn direction(&self, case: &Case, direction_deg: f64) -> Result<DirectionResult, CapabilityError> {
@@ -264,6 +287,30 @@ pub fn directions(step_deg: f64) -> Vec<f64> {
     (0..n).map(|k| k as f64 * 360.0 / n as f64).collect()
 }
 
+/// Runs `work` for every task index on `threads` threads, results in task order.
+fn parallel<T: Send>(tasks: usize, threads: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let results: Mutex<Vec<Option<T>>> = Mutex::new((0..tasks).map(|_| None).collect());
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..threads.clamp(1, tasks.max(1)) {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                if k >= tasks {
+                    break;
+                }
+                let r = work(k);
+                results.lock().expect("results")[k] = Some(r);
+            });
+        }
+    });
+    results
+        .into_inner()
+        .expect("results")
+        .into_iter()
+        .map(|r| r.expect("every task ran"))
+        .collect()
+}
+
 /// Runs the analysis over every case and direction on `threads` threads. Deterministic:
 /// each (case, direction) runs its rows in order, whatever the thread it lands on.
 pub fn run(inp: &QuasiStaticInputs<'_>) -> Result<QuasiStaticResult, CapabilityError> {
@@ -284,27 +331,14 @@ pub fn run(inp: &QuasiStaticInputs<'_>) -> Result<QuasiStaticResult, CapabilityE
     };
     let cases = Case::all(inp.vessel);
     let dirs = directions(inp.step_deg);
-    let tasks: Vec<(usize, usize)> = (0..cases.len()).flat_map(|c| (0..dirs.len()).map(move |d| (c, d))).collect();
-    let results: Mutex<Vec<Option<Result<DirectionResult, CapabilityError>>>> =
-        Mutex::new((0..tasks.len()).map(|_| None).collect());
-    let next = AtomicUsize::new(0);
-    std::thread::scope(|s| {
-        for _ in 0..inp.threads.clamp(1, tasks.len().max(1)) {
-            s.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::SeqCst);
-                let Some(&(c, d)) = tasks.get(k) else { break };
-                let r = analysis.direction(&cases[c], dirs[d]);
-                results.lock().expect("results")[k] = Some(r);
-            });
-        }
-    });
-    let mut results = results.into_inner().expect("results").into_iter();
+    let nd = dirs.len();
+    let mut results = parallel(cases.len() * nd, inp.threads, |k| {
+        analysis.direction(&cases[k / nd], dirs[k % nd])
+    })
+    .into_iter();
     let mut case_results = Vec::with_capacity(cases.len());
     for case in cases {
-        let mut directions = Vec::with_capacity(dirs.len());
-        for _ in 0..dirs.len() {
-            directions.push(results.next().flatten().expect("every task ran")?);
-        }
+        let directions = results.by_ref().take(nd).collect::<Result<Vec<_>, _>>()?;
         case_results.push(CaseResult { case, directions });
     }
     let groups: Vec<Vec<u8>> = case_results[1..].iter().map(|c| c.numbers()).collect();
@@ -323,3 +357,118 @@ pub fn run(inp: &QuasiStaticInputs<'_>) -> Result<QuasiStaticResult, CapabilityE
     })
 }
 
+
+/// One redundancy group's consequence in one direction of the consequence environment.
+#[derive(Debug, Clone, Serialize)]
+pub struct Consequence {
+    pub direction_deg: f64,
+    pub holds: bool,
+    /// What the thrusters leave unbalanced (kN, kN, kN·m), factored.
+    pub residual_kn: [f64; 3],
+    /// Distance (m) and heading change (deg) the residual gives from rest in `drift_off_s`,
+    /// against the low-frequency inertia (damping neglected: an upper bound).
+    pub drift_off_m: f64,
+    pub heading_drift_deg: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ConsequenceReport {
+    pub environment: String,
+    pub load_factor: f64,
+    pub drift_off_s: f64,
+    pub directions_deg: Vec<f64>,
+    /// Intact first, then each group.
+    pub cases: Vec<(Case, Vec<Consequence>)>,
+}
+
+impl ConsequenceReport {
+    /// Per direction, the groups whose loss alone loses the position the intact vessel holds.
+    pub fn single_points_of_failure(&self) -> Vec<(f64, Vec<String>)> {
+        let intact = &self.cases[0].1;
+        self.directions_deg
+            .iter()
+            .enumerate()
+            .map(|(k, d)| {
+                let names = self.cases[1..]
+                    .iter()
+                    .filter(|(_, r)| intact[k].holds && !r[k].holds)
+                    .map(|(c, _)| c.name.clone())
+                    .collect();
+                (*d, names)
+            })
+            .collect()
+    }
+}
+
+/// Consequence analysis: `environment` (turned to come from each direction; its waves also
+/// set the thrust losses) against the intact vessel and each group lost, with the project's
+/// load models and the vessel file's ratings (as Level 2).
+pub fn consequences(
+    inp: &QuasiStaticInputs<'_>,
+    environment: &EnvironmentConfig,
+    environment_name: &str,
+    load_factor: f64,
+    drift_off_s: f64,
+) -> Result<ConsequenceReport, CapabilityError> {
+    let analysis = Analysis {
+        vessel: inp.vessel,
+        loads: LoadModel::Project(MeanLoadModel::new(inp.vessel, inp.plant, inp.db)),
+        ratings: ratings(inp.vessel, Rating::VesselFile)?,
+    };
+    let LoadModel::Project(model) = &analysis.loads else { unreachable!("built above") };
+    let sea = SeaState {
+        wind_m_s: environment.wind.as_ref().map(|w| w.speed_m_s).unwrap_or(0.0),
+        hs_m: environment.waves.as_ref().map(|w| w.hs_m).unwrap_or(0.0),
+        tp_s: environment.waves.as_ref().map(|w| w.tp_s).unwrap_or(1.0),
+        current_m_s: environment.current.as_ref().map(|c| c.speed_m_s).unwrap_or(0.0),
+    };
+    let inertia = plant_sim::cummins::low_frequency_inertia(inp.vessel, inp.db);
+    let cases = Case::all(inp.vessel);
+    let dirs = directions(inp.step_deg);
+    let nd = dirs.len();
+    let mut results = parallel(cases.len() * nd, inp.threads, |k| {
+        let (case, d) = (&cases[k / nd], dirs[k % nd]);
+        let beta = d.to_radians();
+        let mut env = environment.clone();
+        let towards = (d + 180.0).rem_euclid(360.0);
+        if let Some(w) = &mut env.waves {
+            w.direction_deg = towards;
+        }
+        if let Some(w) = &mut env.wind {
+            w.direction_deg = towards;
+            w.gust = None;
+        }
+        if let Some(c) = &mut env.current {
+            c.direction_deg = towards;
+        }
+        env.thruster_faults.clear();
+        let demand = model.loads(&env, 0.0).total().map(|v| -load_factor * v);
+        let b = analysis.balance_demand(case, &sea, beta, demand, None)?;
+        let r = b.residual;
+        let a = (r[0] / inertia[0]).hypot(r[1] / inertia[1]);
+        Ok(Consequence {
+            direction_deg: d,
+            holds: b.holds,
+            residual_kn: r.map(|v| v / 1e3),
+            drift_off_m: if b.holds { 0.0 } else { 0.5 * a * drift_off_s * drift_off_s },
+            heading_drift_deg: if b.holds {
+                0.0
+            } else {
+                (0.5 * r[2].abs() / inertia[2] * drift_off_s * drift_off_s).to_degrees()
+            },
+        })
+    })
+    .into_iter();
+    let mut out = Vec::with_capacity(cases.len());
+    for case in cases {
+        let rows = results.by_ref().take(nd).collect::<Result<Vec<_>, CapabilityError>>()?;
+        out.push((case, rows));
+    }
+    Ok(ConsequenceReport {
+        environment: environment_name.to_string(),
+        load_factor,
+        drift_off_s,
+        directions_deg: dirs,
+        cases: out,
+    })
+}

@@ -243,6 +243,9 @@ enum Cmd {
         #[command(flatten)]
         folder: FolderArgs,
     },
+    /// DP capability after DNV-ST-0111: Level 1, Level 2 (beside Level 1) with the
+    /// consequence analysis, or Level 3 in the time domain (shardable, resumable).
+    Capability(capability::cli::CapabilityArgs),
     /// Run a scenario in real time through the sim process set, recording every message.
     Run {
         scenario: PathBuf,
@@ -256,9 +259,10 @@ enum Cmd {
         #[arg(long)]
         replace: bool,
     },
-    /// Regenerate a campaign's report from its recordings.
+    /// Regenerate a campaign's (or a Level 3 capability run's) report from its recordings;
+    /// merges the shards' recordings in one folder.
     Report {
-        /// A campaign output folder (with recordings/).
+        /// A campaign or capability output folder (with recordings/).
         out: PathBuf,
         #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
         vessel: PathBuf,
@@ -444,8 +448,16 @@ fn main() -> ExitCode {
         ),
         Cmd::Report { out, vessel, transient_s, title } => exit_with(
             "holdfast report",
-            campaign::campaign::report(&out, &vessel, transient_s, &title, None).map(|v| println!("report: {} ({} variants)", out.join("report.md").display(), v.len())),
+            if out.join(capability::PLAN_FILE).exists() {
+                capability::write_level3(&out).map(|n| match n {
+                    Some(n) => println!("{n}\nreport: {}", out.join("capability.md").display()),
+                    None => println!("incomplete: some tracks have no result yet; report: {}", out.join("capability.md").display()),
+                })
+            } else {
+                campaign::campaign::report(&out, &vessel, transient_s, &title, None).map(|v| println!("report: {} ({} variants)", out.join("report.md").display(), v.len()))
+            },
         ),
+        Cmd::Capability(args) => exit_with("holdfast capability", capability::cli::run(args)),
         Cmd::Bench(args) => exit_with("holdfast bench", bench::cli::run(args)),
         Cmd::Param { attach, cmd } => exit_with("holdfast param", param(attach, cmd)),
         Cmd::Setpoint { attach, x_m, y_m, psi_deg, standby } => exit_with(

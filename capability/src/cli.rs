@@ -1,0 +1,170 @@
+//! `holdfast capability`: its arguments and what it does with them.
+
+use std::path::PathBuf;
+
+use anyhow::bail;
+use campaign::shard::Shard;
+
+use crate::driver::{run_quasi_static_report, QuasiStaticRun};
+use crate::quasi_static::{directions, Case, Level};
+use crate::report::write_level3;
+use crate::time_domain::{run_level3, Level3Plan, PLAN_FILE};
+
+#[derive(clap::Args, Debug)]
+pub struct CapabilityArgs {
+    /// 1: the standard's prescriptive static balance; 2: the same with the project's load
+    /// models, beside Level 1; 3: time-domain runs with the full plant and the controller.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
+    pub level: u8,
+    /// Output folder (report, plots, and for Level 3 the recordings).
+    #[arg(long, default_value = "capability-out")]
+    pub out: PathBuf,
+    #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
+    pub vessel: PathBuf,
+    #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
+    pub plant_config: PathBuf,
+    /// Direction step (deg); the standard asks for 10° or finer.
+    #[arg(long, default_value_t = 10.0)]
+    pub step_deg: f64,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Levels 1–2: the environment of the consequence analysis (each redundancy group lost,
+    /// the environment turned to every direction).
+    #[arg(long, default_value = "config/environments/env1_45deg.toml")]
+    pub consequence_environment: PathBuf,
+    /// Levels 1–2: leave out the consequence analysis.
+    #[arg(long)]
+    pub no_consequence: bool,
+    /// Factor on the consequence environment's mean loads.
+    #[arg(long, default_value_t = 1.25)]
+    pub consequence_factor: f64,
+    /// The drift-off time of the consequence analysis (s).
+    #[arg(long, default_value_t = 60.0)]
+    pub drift_off_s: f64,
+    /// Level 3: controller parameter file of the runs.
+    #[arg(long, default_value = "config/controller/shuttle_tanker.toml")]
+    pub controller_params: PathBuf,
+    /// Level 3: highest Beaufort row tried (rows stop at the first that fails).
+    #[arg(long, default_value_t = 11)]
+    pub max_number: u8,
+    /// Level 3: wave and gust realisations per row (the standard: at least 3).
+    #[arg(long, default_value_t = 3)]
+    pub seeds: u32,
+    /// Level 3: simulated time per run (s; the standard: 3 h).
+    #[arg(long, default_value_t = 10800.0)]
+    pub duration_s: f64,
+    /// Level 3: start-up time left out of the criterion (s).
+    #[arg(long, default_value_t = 300.0)]
+    pub transient_s: f64,
+    /// Level 3: cut-off of the low-pass that gives the LF motion (Hz, ≥ 0.04).
+    #[arg(long, default_value_t = 0.04)]
+    pub lf_cutoff_hz: f64,
+    /// Level 3: the groups fail at this vessel time (s) instead of from the start — a
+    /// transient consequence analysis (excursion after the failure, time to recover).
+    #[arg(long)]
+    pub failure_at_s: Option<f64>,
+    /// Level 3: the cases, comma-separated: `intact`, `groups` (every redundancy group), or
+    /// group names.
+    #[arg(long, default_value = "intact,groups")]
+    pub cases: String,
+    /// Level 3: only shard K of N of the (case, direction) tracks (`--shard 3/8`), into the
+    /// same --out as the other shards; `holdfast report OUT` merges them.
+    #[arg(long, value_name = "K/N", default_value = "1/1")]
+    pub shard: Shard,
+    /// Level 3: remove the recordings of an earlier run first (default: keep and resume).
+    #[arg(long)]
+    pub replace: bool,
+}
+
+impl CapabilityArgs {
+    fn threads(&self) -> usize {
+        self.threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1))
+    }
+
+    /// The Level 3 plan these arguments describe.
+    pub fn level3_plan(&self) -> anyhow::Result<Level3Plan> {
+        let vessel = shared_types::config::VesselConfig::load(&self.vessel)?;
+        let all = Case::all(&vessel);
+        let mut cases = Vec::new();
+        for name in self.cases.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match name {
+                "groups" => cases.extend(all[1..].iter().map(|c| c.name.clone())),
+                n if all.iter().any(|c| c.name == n) => cases.push(n.to_string()),
+                n => bail!(
+                    "--cases: `{n}` is neither `intact`, `groups` nor a redundancy group ({})",
+                    all.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+                ),
+            }
+        }
+        cases.dedup();
+        Ok(Level3Plan {
+            vessel_file: self.vessel.clone(),
+            plant_file: self.plant_config.clone(),
+            controller_params: self.controller_params.clone(),
+            directions_deg: directions(self.step_deg),
+            max_number: self.max_number,
+            seeds: self.seeds,
+            duration_s: self.duration_s,
+            transient_s: self.transient_s,
+            lf_cutoff_hz: self.lf_cutoff_hz,
+            failure_at_s: self.failure_at_s,
+            cases,
+        })
+    }
+}
+
+pub fn run(args: CapabilityArgs) -> anyhow::Result<()> {
+    if !(args.step_deg > 0.0 && args.step_deg <= 10.0) {
+        bail!("--step-deg {}: the standard asks for 10° or finer (0 < step ≤ 10)", args.step_deg);
+    }
+    let threads = args.threads();
+    if args.level < 3 {
+        let results = run_quasi_static_report(&QuasiStaticRun {
+            vessel: args.vessel.clone(),
+            plant: args.plant_config.clone(),
+            level: if args.level == 1 { Level::One } else { Level::Two },
+            step_deg: args.step_deg,
+            threads,
+            consequence_environment: (!args.no_consequence).then(|| args.consequence_environment.clone()),
+            consequence_factor: args.consequence_factor,
+            drift_off_s: args.drift_off_s,
+            out: args.out.clone(),
+        })?;
+        for r in &results {
+            println!("{}", r.notation);
+        }
+        println!("report: {}", args.out.join("capability.md").display());
+        return Ok(());
+    }
+    let plan = args.level3_plan()?;
+    plan.validate()?;
+    if args.replace {
+        for sub in ["recordings", "timing"] {
+            let _ = std::fs::remove_dir_all(args.out.join(sub));
+        }
+        let _ = std::fs::remove_file(args.out.join(PLAN_FILE));
+    }
+    println!(
+        "Level 3: {} cases × {} directions, rows 1..{} × {} seeds × {:.0} s, shard {} on {threads} threads",
+        plan.cases.len(),
+        plan.directions_deg.len(),
+        plan.max_number,
+        plan.seeds,
+        plan.duration_s,
+        args.shard
+    );
+    let (made, wall) = run_level3(&args.out, &plan, args.shard, threads)?;
+    println!("{made} runs made in {wall:.0} s");
+    if !args.shard.is_all() {
+        println!("shard {} done; when every shard is done: holdfast report {}", args.shard, args.out.display());
+        return Ok(());
+    }
+    match write_level3(&args.out)? {
+        Some(n) => println!("{n}"),
+        None => println!("incomplete: see the report"),
+    }
+    println!("report: {}", args.out.join("capability.md").display());
+    Ok(())
+}
