@@ -26,6 +26,10 @@ pub struct CapabilityArgs {
     /// Direction step (deg); the standard asks for 10° or finer.
     #[arg(long, default_value_t = 10.0)]
     pub step_deg: f64,
+    /// Level 3: only these directions (deg from the bow, comma-separated) instead of the full
+    /// circle at --step-deg: a reduced analysis (the report says so), e.g. to try a plan.
+    #[arg(long, value_delimiter = ',')]
+    pub directions: Vec<f64>,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -103,7 +107,11 @@ impl CapabilityArgs {
             vessel_file: self.vessel.clone(),
             plant_file: self.plant_config.clone(),
             controller_params: self.controller_params.clone(),
-            directions_deg: directions(self.step_deg),
+            directions_deg: if self.directions.is_empty() {
+                directions(self.step_deg)
+            } else {
+                self.directions.iter().map(|d| d.rem_euclid(360.0)).collect()
+            },
             max_number: self.max_number,
             seeds: self.seeds,
             duration_s: self.duration_s,
@@ -120,6 +128,12 @@ pub fn run(args: CapabilityArgs) -> anyhow::Result<()> {
         bail!("--step-deg {}: the standard asks for 10° or finer (0 < step ≤ 10)", args.step_deg);
     }
     let threads = args.threads();
+    if args.level < 3 && !args.directions.is_empty() {
+        bail!("--directions is for Level 3; Levels 1 and 2 always cover 360° at --step-deg");
+    }
+    if args.directions.iter().any(|d| !d.is_finite()) {
+        bail!("--directions: every direction must be a finite number of degrees");
+    }
     if args.level < 3 {
         let results = run_quasi_static_report(&QuasiStaticRun {
             vessel: args.vessel.clone(),
