@@ -8,7 +8,7 @@ use campaign::shard::Shard;
 use crate::driver::{run_quasi_static_report, QuasiStaticRun};
 use crate::quasi_static::{directions, Case, Level};
 use crate::report::write_level3;
-use crate::time_domain::{run_level3, Level3Plan, PLAN_FILE};
+use crate::time_domain::{run_level3, Keep, Level3Plan, PLAN_FILE};
 
 #[derive(clap::Args, Debug)]
 pub struct CapabilityArgs {
@@ -79,6 +79,10 @@ pub struct CapabilityArgs {
     /// Level 3: remove the recordings of an earlier run first (default: keep and resume).
     #[arg(long)]
     pub replace: bool,
+    /// Level 3: keep only each run's verdict, deleting its recording once judged (a 3-h run
+    /// records about 96 MB; a full analysis is thousands of runs).
+    #[arg(long)]
+    pub verdicts_only: bool,
 }
 
 impl CapabilityArgs {
@@ -169,7 +173,8 @@ pub fn run(args: CapabilityArgs) -> anyhow::Result<()> {
         plan.duration_s,
         args.shard
     );
-    let (made, wall) = run_level3(&args.out, &plan, args.shard, threads)?;
+    let keep = if args.verdicts_only { Keep::Verdicts } else { Keep::Recordings };
+    let (made, wall) = run_level3(&args.out, &plan, args.shard, threads, keep)?;
     println!("{made} runs made in {wall:.0} s");
     if !args.shard.is_all() {
         println!("shard {} done; when every shard is done: holdfast report {}", args.shard, args.out.display());

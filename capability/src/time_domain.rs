@@ -129,7 +129,7 @@ impl LowPass {
 }
 
 /// One run judged by the criterion, from its recording.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunVerdict {
     pub pass: bool,
     pub samples: usize,
@@ -304,13 +304,46 @@ fn cases_of(plan: &Level3Plan, all: &[Case]) -> anyhow::Result<Vec<Case>> {
         .collect()
 }
 
-/// Walks (and with `models`, runs) one track; a run whose recording exists is only judged.
+/// The verdict kept beside (or instead of) a run's recording.
+fn verdict_path(recording: &Path) -> PathBuf {
+    recording.with_extension("verdict.json")
+}
+
+/// What a Level 3 run keeps of each run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Keep {
+    /// The recording (≈ 32 MB per simulated hour) and its verdict.
+    Recordings,
+    /// Only the verdict (the recording is deleted once judged): for full-size analyses.
+    Verdicts,
+}
+
+/// A run's verdict: its verdict file, else judged from its recording (and the verdict kept);
+/// None when neither exists.
+fn verdict_of(file: &Path, plan: &Level3Plan, ratings: &[f64]) -> anyhow::Result<Option<RunVerdict>> {
+    let vfile = verdict_path(file);
+    if let Ok(text) = std::fs::read_to_string(&vfile) {
+        return Ok(Some(serde_json::from_str(&text).with_context(|| format!("reading {}", vfile.display()))?));
+    }
+    if !file.exists() {
+        return Ok(None);
+    }
+    let r = Recording::read(file).with_context(|| format!("reading {}", file.display()))?;
+    let v = judge(&r, plan, ratings);
+    std::fs::write(&vfile, serde_json::to_string_pretty(&v)?)?;
+    Ok(Some(v))
+}
+
+/// Walks (and with `models`, runs) one track; a run already recorded or judged is not run
+/// again.
+#[allow(clippy::too_many_arguments)]
 fn track(
     out: &Path,
     plan: &Level3Plan,
     case: &Case,
     direction_deg: f64,
     models: Option<&Models>,
+    keep: Keep,
     ratings: &[f64],
     made: &AtomicUsize,
 ) -> anyhow::Result<TrackResult> {
@@ -320,17 +353,23 @@ fn track(
         let mut verdicts = Vec::new();
         for seed in 1..=plan.seeds {
             let file = recording_path(out, &case.name, direction_deg, n, seed);
-            if !file.exists() {
-                let Some(m) = models else {
-                    return Ok(TrackResult { case: case.name.clone(), direction_deg, number: None, rows });
-                };
-                std::fs::create_dir_all(file.parent().expect("a folder"))?;
-                let sc = scenario(plan, case, direction_deg, n, seed);
-                run_with(m, &m.params, &sc, &file).with_context(|| sc.name.clone())?;
-                made.fetch_add(1, Ordering::SeqCst);
-            }
-            let r = Recording::read(&file).with_context(|| format!("reading {}", file.display()))?;
-            let v = judge(&r, plan, ratings);
+            let v = match (verdict_of(&file, plan, ratings)?, models) {
+                (Some(v), _) => v,
+                (None, None) => {
+                    return Ok(TrackResult { case: case.name.clone(), direction_deg, number: None, rows })
+                }
+                (None, Some(m)) => {
+                    std::fs::create_dir_all(file.parent().expect("a folder"))?;
+                    let sc = scenario(plan, case, direction_deg, n, seed);
+                    run_with(m, &m.params, &sc, &file).with_context(|| sc.name.clone())?;
+                    made.fetch_add(1, Ordering::SeqCst);
+                    let v = verdict_of(&file, plan, ratings)?.expect("just recorded");
+                    if keep == Keep::Verdicts {
+                        std::fs::remove_file(&file).with_context(|| format!("removing {}", file.display()))?;
+                    }
+                    v
+                }
+            };
             let pass = v.pass;
             verdicts.push(v);
             if !pass {
@@ -352,7 +391,7 @@ fn track(
 
 /// Runs shard `shard` of `plan` into `out` on `threads` threads (each track's rows in order).
 /// Returns (runs made, wall time s).
-pub fn run_level3(out: &Path, plan: &Level3Plan, shard: Shard, threads: usize) -> anyhow::Result<(usize, f64)> {
+pub fn run_level3(out: &Path, plan: &Level3Plan, shard: Shard, threads: usize, keep: Keep) -> anyhow::Result<(usize, f64)> {
     plan.validate()?;
     std::fs::create_dir_all(out.join("recordings"))?;
     let plan_file = out.join(PLAN_FILE);
@@ -382,7 +421,7 @@ pub fn run_level3(out: &Path, plan: &Level3Plan, shard: Shard, threads: usize) -
             s.spawn(|| loop {
                 let k = next.fetch_add(1, Ordering::SeqCst);
                 let Some(&(c, d)) = tracks.get(k) else { break };
-                match track(out, plan, &cases[c], d, Some(&models), &ratings, &made) {
+                match track(out, plan, &cases[c], d, Some(&models), keep, &ratings, &made) {
                     Ok(t) => {
                         let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
                         println!(
@@ -430,7 +469,7 @@ pub fn level3_results(out: &Path) -> anyhow::Result<(Level3Plan, Vec<TrackResult
     let mut tracks = Vec::new();
     for c in &cases {
         for d in &plan.directions_deg {
-            tracks.push(track(out, &plan, c, *d, None, &ratings, &made)?);
+            tracks.push(track(out, &plan, c, *d, None, Keep::Verdicts, &ratings, &made)?);
         }
     }
     Ok((plan, tracks))

@@ -55,22 +55,27 @@ fn level2_reports_both_levels_and_the_consequences() {
 }
 
 fn level3(out: &Path, extra: &[&str]) -> Command {
+    use std::process::Stdio;
     let mut args = vec![
         "--level", "3", "--out", out.to_str().unwrap(), "--directions", "0,90,180,270",
         "--max-number", "3", "--seeds", "1", "--duration-s", "600",
         "--cases", "intact,loss of T3 aft azimuth",
     ];
     args.extend_from_slice(extra);
-    capability(&args)
+    let mut c = capability(&args);
+    c.stdout(Stdio::piped()).stderr(Stdio::piped());
+    c
 }
 
 #[test]
 fn level3_shards_merge_into_the_report_of_one_run_and_a_rerun_resumes() {
     let (merged, single) = (temp_dir("cap3m"), temp_dir("cap3s"));
-    // Two shards at once, as two processes sharing the folder.
-    let shards: Vec<_> = ["1/2", "2/2"]
+    // Two shards at once, as two processes sharing the folder; the second keeps only the
+    // verdicts of its runs, as a full-size analysis would.
+    let shards: Vec<_> = [vec!["--shard", "1/2"], vec!["--shard", "2/2", "--verdicts-only"]]
         .iter()
-        .map(|s| level3(&merged, &["--shard", s, "--threads", "1"]).output())
+        .map(|s| level3(&merged, &[s.as_slice(), &["--threads", "1"]].concat()).spawn().unwrap())
+        .map(|c| c.wait_with_output())
         .collect();
     for s in shards {
         let s = s.unwrap();
@@ -78,6 +83,11 @@ fn level3_shards_merge_into_the_report_of_one_run_and_a_rerun_resumes() {
         assert!(String::from_utf8_lossy(&s.stdout).contains("holdfast report"));
     }
     assert!(!merged.join("capability.md").exists(), "a shard alone writes no report");
+    // Tracks alternate between the shards: intact from 90° is shard 2's (verdict only).
+    let t3 = merged.join("recordings/intact/from_090.0");
+    assert!(t3.join("bf01_seed1.verdict.json").exists() && !t3.join("bf01_seed1.mcap").exists());
+    let t0 = merged.join("recordings/intact/from_000.0");
+    assert!(t0.join("bf01_seed1.verdict.json").exists() && t0.join("bf01_seed1.mcap").exists());
     let mut report = Command::new(holdfast());
     report.current_dir(repo("")).args(["report", merged.to_str().unwrap()]);
     let merged_text = ok(report);
