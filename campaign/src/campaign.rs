@@ -97,6 +97,34 @@ pub fn run_sweep(
     Ok(start.elapsed().as_secs_f64())
 }
 
+/// What `holdfast report` needs to remake a campaign's report as the campaign made it, kept
+/// in its output folder (`report-settings.toml`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportSettings {
+    pub title: String,
+    pub transient_s: f64,
+}
+
+impl ReportSettings {
+    const FILE: &'static str = "report-settings.toml";
+
+    pub fn save(&self, out: &Path) -> anyhow::Result<()> {
+        let file = out.join(Self::FILE);
+        std::fs::write(&file, toml::to_string(self)?).with_context(|| format!("writing {}", file.display()))
+    }
+
+    /// The folder's settings, None for a folder without them (made before they were kept).
+    pub fn load(out: &Path) -> anyhow::Result<Option<Self>> {
+        let file = out.join(Self::FILE);
+        match std::fs::read_to_string(&file) {
+            Ok(text) => Ok(Some(toml::from_str(&text).with_context(|| format!("reading {}", file.display()))?)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(e).with_context(|| format!("reading {}", file.display())),
+        }
+    }
+}
+
 /// File in a variant's recording folder that holds the variant's name.
 pub const VARIANT_NAME_FILE: &str = "variant.txt";
 

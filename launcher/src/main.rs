@@ -266,10 +266,13 @@ enum Cmd {
         out: PathBuf,
         #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
         vessel: PathBuf,
-        #[arg(long, default_value_t = 300.0)]
-        transient_s: f64,
-        #[arg(long, default_value = "Holdfast campaign report")]
-        title: String,
+        /// Start-up seconds left out of the metrics (default: the campaign's, as it recorded
+        /// in the folder; else 300).
+        #[arg(long)]
+        transient_s: Option<f64>,
+        /// Report title (default: the campaign's name, as recorded in the folder).
+        #[arg(long)]
+        title: Option<String>,
     },
     /// Run the controller again on a recording's inputs and compare its commands with the
     /// recorded ones: "identical", or the first cycle that differs.
@@ -421,9 +424,10 @@ fn main() -> ExitCode {
                 let dirs = c.directions();
                 let n = dirs.len() * runs.len();
                 println!("campaign `{}`: {n} runs of {} s ({} variants) on {threads} threads", c.name, scenario.duration_s, runs.len());
+                campaign::campaign::ReportSettings { title: c.name.clone(), transient_s: scenario.transient_s }.save(&out)?;
                 let wall = campaign::campaign::run_sweep(&models, &runs, &scenario, &dirs, &out, threads, folder.shard)?;
                 if !folder.shard.is_all() {
-                    println!("shard {} done in {wall:.1} s; when every shard is done: holdfast report {} --transient-s {} --title {:?}", folder.shard, out.display(), scenario.transient_s, c.name);
+                    println!("shard {} done in {wall:.1} s; when every shard is done: holdfast report {}", folder.shard, out.display());
                     return Ok(());
                 }
                 println!("campaign wall time: {wall:.1} s ({:.0}x real time overall)", n as f64 * scenario.duration_s / wall);
@@ -441,6 +445,7 @@ fn main() -> ExitCode {
                 .and_then(|_| holdfast::scenario_run::run(&scenario, &vessel, &out, &ipc_prefix))
                 .and_then(|_| {
                 let s = campaign::scenario::Scenario::load(&scenario)?;
+                campaign::campaign::ReportSettings { title: s.name.clone(), transient_s: s.transient_s }.save(&out)?;
                 campaign::campaign::report(&out, &vessel, s.transient_s, &s.name, None)?;
                 println!("report: {}", out.join("report.md").display());
                 Ok(())
@@ -454,7 +459,12 @@ fn main() -> ExitCode {
                     None => println!("incomplete: some tracks have no result yet; report: {}", out.join("capability.md").display()),
                 })
             } else {
-                campaign::campaign::report(&out, &vessel, transient_s, &title, None).map(|v| println!("report: {} ({} variants)", out.join("report.md").display(), v.len()))
+                campaign::campaign::ReportSettings::load(&out).and_then(|saved| {
+                    let transient_s = transient_s.or(saved.as_ref().map(|s| s.transient_s)).unwrap_or(300.0);
+                    let title = title.or(saved.map(|s| s.title)).unwrap_or_else(|| "Holdfast campaign report".into());
+                    campaign::campaign::report(&out, &vessel, transient_s, &title, None)
+                })
+                .map(|v| println!("report: {} ({} variants)", out.join("report.md").display(), v.len()))
             },
         ),
         Cmd::Capability(args) => exit_with("holdfast capability", capability::cli::run(args)),
