@@ -139,6 +139,9 @@ pub fn run_with(
         &scenario.environment,
         PLANT_STEP_S,
     )?;
+    if let Some(p) = &scenario.start {
+        plant.place([p.x_m, p.y_m, 0.0, 0.0, 0.0, p.psi_deg.to_radians()]);
+    }
     let meta = RecordingMeta::new(TimeBase::Vessel)
         .with("scenario", scenario.name.clone())
         .with("duration_s", scenario.duration_s.to_string())

@@ -60,6 +60,17 @@ pub struct Scenario {
     /// controller process records an operator's change (so a replay repeats them).
     #[serde(default, rename = "parameter_change")]
     pub parameter_changes: Vec<TimedParameterChange>,
+    /// Where the vessel starts, at rest (default: the origin, heading north).
+    #[serde(default)]
+    pub start: Option<StartPose>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartPose {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub psi_deg: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -168,6 +179,11 @@ impl Scenario {
                     format!("setpoint[{i}].at_s"),
                     "setpoints must be in time order",
                 ));
+            }
+        }
+        if let Some(p) = &self.start {
+            if ![p.x_m, p.y_m, p.psi_deg].iter().all(|v| v.is_finite()) {
+                return Err(ConfigError::new(file, "start", "needs finite x_m, y_m, psi_deg"));
             }
         }
         for (i, c) in self.parameter_changes.iter().enumerate() {

@@ -187,3 +187,101 @@ pub fn run(args: CapabilityArgs) -> anyhow::Result<()> {
     println!("report: {}", args.out.join("capability.md").display());
     Ok(())
 }
+
+#[derive(clap::Args, Debug)]
+pub struct WindowArgs {
+    /// The forecast: CSV with the columns time_h, hs_m, tp_s, wave_from_deg, wind_m_s,
+    /// wind_from_deg, current_m_s, current_towards_deg (or TOML `[[step]]` tables).
+    pub forecast: PathBuf,
+    #[arg(long, default_value = "window-out")]
+    pub out: PathBuf,
+    #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
+    pub vessel: PathBuf,
+    #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
+    pub plant_config: PathBuf,
+    #[arg(long, default_value = "config/controller/shuttle_tanker.toml")]
+    pub controller_params: PathBuf,
+    /// The vessel's heading (deg from north).
+    #[arg(long, default_value_t = 0.0)]
+    pub heading_deg: f64,
+    /// Choose the heading per step within ± this of --heading-deg (0: fixed).
+    #[arg(long, default_value_t = 0.0)]
+    pub heading_range_deg: f64,
+    /// The operation must survive the worst-case single failure (every redundancy group lost).
+    #[arg(long)]
+    pub wcsf: bool,
+    /// Shortest window the operation can use (h).
+    #[arg(long, default_value_t = 6.0)]
+    pub min_duration_h: f64,
+    #[arg(long, default_value_t = 5.0)]
+    pub max_offset_m: f64,
+    #[arg(long, default_value_t = 3.0)]
+    pub max_heading_deg: f64,
+    /// Factor on the mean loads of the static check.
+    #[arg(long, default_value_t = 1.25)]
+    pub load_factor: f64,
+    /// Which steps get a time-domain run.
+    #[arg(long, value_enum, default_value = "marginal")]
+    pub confirm: crate::window::Confirm,
+    /// A step is marginal when its busiest thruster needs at least this share of its limit.
+    #[arg(long, default_value_t = 0.8)]
+    pub marginal_utilisation: f64,
+    #[arg(long, default_value_t = 3600.0)]
+    pub confirm_duration_s: f64,
+    #[arg(long, default_value_t = 300.0)]
+    pub transient_s: f64,
+    /// JONSWAP γ of the forecast's seas (1 = Pierson-Moskowitz).
+    #[arg(long, default_value_t = 3.3)]
+    pub gamma: f64,
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Only shard K of N of the time-domain confirmations (same --out; rerun without --shard
+    /// to make the report once every shard is done).
+    #[arg(long, value_name = "K/N", default_value = "1/1")]
+    pub shard: Shard,
+}
+
+pub fn run_window_command(a: WindowArgs) -> anyhow::Result<()> {
+    if !(a.confirm_duration_s > a.transient_s + 60.0) {
+        bail!("--confirm-duration-s {} must exceed --transient-s {} by more than 60 s", a.confirm_duration_s, a.transient_s);
+    }
+    if !(0.0..=1.0).contains(&a.marginal_utilisation) {
+        bail!("--marginal-utilisation {} must be within [0, 1]", a.marginal_utilisation);
+    }
+    if !(a.gamma >= 1.0 && a.gamma <= 10.0) {
+        bail!("--gamma {} must be within [1, 10]", a.gamma);
+    }
+    let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let o = crate::window::WindowOptions {
+        heading: crate::window::HeadingChoice { nominal_deg: a.heading_deg, range_deg: a.heading_range_deg },
+        wcsf: a.wcsf,
+        min_duration_h: a.min_duration_h,
+        max_offset_m: a.max_offset_m,
+        max_heading_deg: a.max_heading_deg,
+        load_factor: a.load_factor,
+        marginal_utilisation: a.marginal_utilisation,
+        confirm: a.confirm,
+        confirm_duration_s: a.confirm_duration_s,
+        transient_s: a.transient_s,
+        gamma: a.gamma,
+        controller_params: a.controller_params.clone(),
+        threads,
+        shard: a.shard,
+    };
+    std::fs::create_dir_all(&a.out)?;
+    let r = crate::window::run_window(&a.forecast, &a.vessel, &a.plant_config, &o, &a.out)?;
+    for w in &r.windows {
+        println!(
+            "window {:.1} h to {:.1} h ({:.1} h){}",
+            w.start_h,
+            w.end_h,
+            w.duration_h,
+            if w.long_enough { "" } else { " — shorter than the operation needs" }
+        );
+    }
+    if r.windows.is_empty() {
+        println!("no window: no step can hold station");
+    }
+    println!("report: {}", a.out.join("window.md").display());
+    Ok(())
+}

@@ -15,6 +15,7 @@ mod quasi_static;
 mod report;
 mod thrust;
 mod time_domain;
+mod window;
 
 pub use beaufort::{SeaState, HIGHEST_NUMBER};
 pub use driver::{run_quasi_static_report, QuasiStaticRun};
@@ -29,7 +30,11 @@ pub use quasi_static::{
 pub use report::{write_level3, write_quasi_static, RunInfo};
 pub use thrust::{nominal_thrust_n, normal_cdf, ventilation_factor, BETA_MISC};
 pub use time_domain::{
-    judge, level3_results, recording_path, Keep, run_level3, scenario as level3_scenario, Level3Plan,
+    judge, level3_results, recording_path, Criterion, Keep, run_level3, scenario as level3_scenario, Level3Plan,
     LowPass, RunVerdict, TrackResult, DESELECT_DELAY_S, HEADING_LIMIT_DEG, PLAN_FILE,
     POSITION_LIMIT_M,
+};
+pub use window::{
+    load_forecast, run_window, windows, Confirm, ForecastStep, HeadingChoice, StepResult, Window,
+    WindowOptions, WindowReport,
 };

@@ -187,14 +187,23 @@ pub struct QuasiStaticInputs<'a> {
     pub threads: usize,
 }
 
-struct Analysis<'a> {
-    vessel: &'a VesselConfig,
-    loads: LoadModel<'a>,
-    ratings: Vec<ThrustRating>,
+pub(crate) struct Analysis<'a> {
+    pub(crate) vessel: &'a VesselConfig,
+    pub(crate) loads: LoadModel<'a>,
+    pub(crate) ratings: Vec<ThrustRating>,
 }
 
-impl Analysis<'_> {
-    fn limits(&self, case: &Case, sea: &SeaState, beta: f64) -> Result<(ThrustLimits, Vec<f64>), CapabilityError> {
+impl<'a> Analysis<'a> {
+    /// Level 2: the project's load models and the vessel file's ratings.
+    pub(crate) fn level2(inp: &QuasiStaticInputs<'a>) -> Result<Self, CapabilityError> {
+        Ok(Analysis {
+            vessel: inp.vessel,
+            loads: LoadModel::Project(MeanLoadModel::new(inp.vessel, inp.plant, inp.db)),
+            ratings: ratings(inp.vessel, Rating::VesselFile)?,
+        })
+    }
+
+    pub(crate) fn limits(&self, case: &Case, sea: &SeaState, beta: f64) -> Result<(ThrustLimits, Vec<f64>), CapabilityError> {
         let n = self.vessel.thrusters.len();
         let lost = case.lost_flags(n);
         let beta_t = loss_factors(self.vessel, sea, beta)?;
@@ -217,7 +226,7 @@ impl Analysis<'_> {
     }
 
     /// The balance of `demand` with the thrust losses of `sea` from `beta`.
-    fn balance_demand(&self, case: &Case, sea: &SeaState, beta: f64, demand: [f64; 3], warm: Option<&Actuation>) -> Result<crate::balance::Balance, CapabilityError> {
+    pub(crate) fn balance_demand(&self, case: &Case, sea: &SeaState, beta: f64, demand: [f64; 3], warm: Option<&Actuation>) -> Result<crate::balance::Balance, CapabilityError> {
         let (limits, _) = self.limits(case, sea, beta)?;
         balance(self.vessel, &limits, demand, warm)
     }
@@ -288,7 +297,7 @@ pub fn directions(step_deg: f64) -> Vec<f64> {
 }
 
 /// Runs `work` for every task index on `threads` threads, results in task order.
-fn parallel<T: Send>(tasks: usize, threads: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> {
+pub(crate) fn parallel<T: Send>(tasks: usize, threads: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let results: Mutex<Vec<Option<T>>> = Mutex::new((0..tasks).map(|_| None).collect());
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
@@ -410,11 +419,7 @@ pub fn consequences(
     load_factor: f64,
     drift_off_s: f64,
 ) -> Result<ConsequenceReport, CapabilityError> {
-    let analysis = Analysis {
-        vessel: inp.vessel,
-        loads: LoadModel::Project(MeanLoadModel::new(inp.vessel, inp.plant, inp.db)),
-        ratings: ratings(inp.vessel, Rating::VesselFile)?,
-    };
+    let analysis = Analysis::level2(inp)?;
     let LoadModel::Project(model) = &analysis.loads else { unreachable!("built above") };
     let sea = SeaState {
         wind_m_s: environment.wind.as_ref().map(|w| w.speed_m_s).unwrap_or(0.0),

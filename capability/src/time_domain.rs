@@ -150,8 +150,31 @@ pub struct RunVerdict {
     pub recovery_s: Option<f64>,
 }
 
+/// How a run is judged: the LF filter, what is left out, the limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Criterion {
+    pub transient_s: f64,
+    pub lf_cutoff_hz: f64,
+    pub failure_at_s: Option<f64>,
+    pub position_limit_m: f64,
+    pub heading_limit_deg: f64,
+}
+
+impl Level3Plan {
+    /// The standard's criterion with this plan's filter and transient.
+    pub fn criterion(&self) -> Criterion {
+        Criterion {
+            transient_s: self.transient_s,
+            lf_cutoff_hz: self.lf_cutoff_hz,
+            failure_at_s: self.failure_at_s,
+            position_limit_m: POSITION_LIMIT_M,
+            heading_limit_deg: HEADING_LIMIT_DEG,
+        }
+    }
+}
+
 /// Judges a recording: LF position and heading error against the setpoint in force.
-pub fn judge(r: &Recording, plan: &Level3Plan, ratings_n: &[f64]) -> RunVerdict {
+pub fn judge(r: &Recording, plan: &Criterion, ratings_n: &[f64]) -> RunVerdict {
     let dt = match r.states.as_slice() {
         [a, b, ..] => (b.header.vessel_time_s - a.header.vessel_time_s).max(1e-3),
         _ => 0.1,
@@ -211,7 +234,7 @@ pub fn judge(r: &Recording, plan: &Level3Plan, ratings_n: &[f64]) -> RunVerdict 
         None => (None, None),
     };
     RunVerdict {
-        pass: n > 0 && max < POSITION_LIMIT_M && hmax < HEADING_LIMIT_DEG,
+        pass: n > 0 && max < plan.position_limit_m && hmax < plan.heading_limit_deg,
         samples: n,
         max_offset_m: max,
         mean_offset_m: sum / count,
@@ -234,41 +257,46 @@ pub fn recording_path(out: &Path, case: &str, direction_deg: f64, number: u8, se
         .join(format!("bf{number:02}_seed{seed}.mcap"))
 }
 
-/// The scenario of one run.
-pub fn scenario(plan: &Level3Plan, case: &Case, direction_deg: f64, number: u8, seed: u32) -> Scenario {
-    let sea = SeaState::of_number(number);
-    let mut environment = collinear_environment(&sea, direction_deg.to_radians(), u64::from(seed), true);
-    let mut controller = std::collections::BTreeMap::new();
-    let mut parameter_changes = Vec::new();
+/// Loses `case`'s thrusters in `sc`: a plant fault at `failure_at_s` (None: from the start)
+/// and the controller's deselection (at once, or [`DESELECT_DELAY_S`] after the failure).
+pub(crate) fn lose(sc: &mut Scenario, case: &Case, failure_at_s: Option<f64>) {
     for &i in &case.lost {
-        environment.thruster_faults.push(ThrusterFault {
-            at_s: plan.failure_at_s.unwrap_or(0.0),
+        sc.environment.thruster_faults.push(ThrusterFault {
+            at_s: failure_at_s.unwrap_or(0.0),
             thruster: i + 1,
             kind: FaultKind::Lost,
             fraction: None,
         });
         let name = format!("thruster.{}.max_thrust_n", i + 1);
-        match plan.failure_at_s {
+        match failure_at_s {
             None => {
-                controller.insert(name, toml::Value::Float(0.0));
+                sc.controller.insert(name, toml::Value::Float(0.0));
             }
-            Some(t) => parameter_changes.push(TimedParameterChange {
+            Some(t) => sc.parameter_changes.push(TimedParameterChange {
                 at_s: t + DESELECT_DELAY_S,
                 name,
                 value: toml::Value::Float(0.0),
             }),
         }
     }
-    Scenario {
+}
+
+/// The scenario of one run.
+pub fn scenario(plan: &Level3Plan, case: &Case, direction_deg: f64, number: u8, seed: u32) -> Scenario {
+    let sea = SeaState::of_number(number);
+    let mut sc = Scenario {
         name: format!("Level 3, {}, from {direction_deg:.0}°, Beaufort {number}, seed {seed}", case.name),
         duration_s: plan.duration_s,
-        environment,
+        environment: collinear_environment(&sea, direction_deg.to_radians(), u64::from(seed), true),
         setpoints: vec![SetpointStep { at_s: 0.0, x_m: 0.0, y_m: 0.0, psi_deg: 0.0 }],
         controller_params: None,
-        controller,
+        controller: Default::default(),
         transient_s: plan.transient_s,
-        parameter_changes,
-    }
+        parameter_changes: Vec::new(),
+        start: None,
+    };
+    lose(&mut sc, case, plan.failure_at_s);
+    sc
 }
 
 /// One track's outcome as far as its recordings go.
@@ -320,7 +348,7 @@ pub enum Keep {
 
 /// A run's verdict: its verdict file, else judged from its recording (and the verdict kept);
 /// None when neither exists.
-fn verdict_of(file: &Path, plan: &Level3Plan, ratings: &[f64]) -> anyhow::Result<Option<RunVerdict>> {
+pub(crate) fn verdict_of(file: &Path, criterion: &Criterion, ratings: &[f64]) -> anyhow::Result<Option<RunVerdict>> {
     let vfile = verdict_path(file);
     if let Ok(text) = std::fs::read_to_string(&vfile) {
         return Ok(Some(serde_json::from_str(&text).with_context(|| format!("reading {}", vfile.display()))?));
@@ -329,7 +357,7 @@ fn verdict_of(file: &Path, plan: &Level3Plan, ratings: &[f64]) -> anyhow::Result
         return Ok(None);
     }
     let r = Recording::read(file).with_context(|| format!("reading {}", file.display()))?;
-    let v = judge(&r, plan, ratings);
+    let v = judge(&r, criterion, ratings);
     std::fs::write(&vfile, serde_json::to_string_pretty(&v)?)?;
     Ok(Some(v))
 }
@@ -353,7 +381,7 @@ fn track(
         let mut verdicts = Vec::new();
         for seed in 1..=plan.seeds {
             let file = recording_path(out, &case.name, direction_deg, n, seed);
-            let v = match (verdict_of(&file, plan, ratings)?, models) {
+            let v = match (verdict_of(&file, &plan.criterion(), ratings)?, models) {
                 (Some(v), _) => v,
                 (None, None) => {
                     return Ok(TrackResult { case: case.name.clone(), direction_deg, number: None, rows })
@@ -363,7 +391,7 @@ fn track(
                     let sc = scenario(plan, case, direction_deg, n, seed);
                     run_with(m, &m.params, &sc, &file).with_context(|| sc.name.clone())?;
                     made.fetch_add(1, Ordering::SeqCst);
-                    let v = verdict_of(&file, plan, ratings)?.expect("just recorded");
+                    let v = verdict_of(&file, &plan.criterion(), ratings)?.expect("just recorded");
                     if keep == Keep::Verdicts {
                         std::fs::remove_file(&file).with_context(|| format!("removing {}", file.display()))?;
                     }

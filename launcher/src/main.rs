@@ -246,6 +246,9 @@ enum Cmd {
     /// DP capability after DNV-ST-0111: Level 1, Level 2 (beside Level 1) with the
     /// consequence analysis, or Level 3 in the time domain (shardable, resumable).
     Capability(capability::cli::CapabilityArgs),
+    /// Operational time windows from a site forecast: per step, can the vessel hold station
+    /// (static balance, marginal steps confirmed in the time domain), and for how long.
+    Window(capability::cli::WindowArgs),
     /// Run a scenario in real time through the sim process set, recording every message.
     Run {
         scenario: PathBuf,
@@ -468,6 +471,7 @@ fn main() -> ExitCode {
             },
         ),
         Cmd::Capability(args) => exit_with("holdfast capability", capability::cli::run(args)),
+        Cmd::Window(args) => exit_with("holdfast window", capability::cli::run_window_command(args)),
         Cmd::Bench(args) => exit_with("holdfast bench", bench::cli::run(args)),
         Cmd::Param { attach, cmd } => exit_with("holdfast param", param(attach, cmd)),
         Cmd::Setpoint { attach, x_m, y_m, psi_deg, standby } => exit_with(
