@@ -111,14 +111,17 @@ impl ReportSettings {
 
     pub fn save(&self, out: &Path) -> anyhow::Result<()> {
         let file = out.join(Self::FILE);
-        std::fs::write(&file, toml::to_string(self)?).with_context(|| format!("writing {}", file.display()))
+        std::fs::write(&file, toml::to_string(self)?)
+            .with_context(|| format!("writing {}", file.display()))
     }
 
     /// The folder's settings, None for a folder without them (made before they were kept).
     pub fn load(out: &Path) -> anyhow::Result<Option<Self>> {
         let file = out.join(Self::FILE);
         match std::fs::read_to_string(&file) {
-            Ok(text) => Ok(Some(toml::from_str(&text).with_context(|| format!("reading {}", file.display()))?)),
+            Ok(text) => Ok(Some(
+                toml::from_str(&text).with_context(|| format!("reading {}", file.display()))?,
+            )),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
             Err(e) => Err(e).with_context(|| format!("reading {}", file.display())),
         }

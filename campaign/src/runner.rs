@@ -174,7 +174,11 @@ pub fn run_with(
         // Half a plant step of tolerance: `at_s` on a cycle's time applies at that cycle.
         while let Some(c) = pending_changes.next_if(|c| c.at_s <= t + 0.5 * PLANT_STEP_S) {
             let input = param_input(&c.value).map_err(|e| {
-                anyhow::anyhow!("scenario `{}`: parameter_change {}: {e}", scenario.name, c.name)
+                anyhow::anyhow!(
+                    "scenario `{}`: parameter_change {}: {e}",
+                    scenario.name,
+                    c.name
+                )
             })?;
             let mut change = dp.change_param(&c.name, input).map_err(|why| {
                 anyhow::anyhow!(

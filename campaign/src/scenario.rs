@@ -183,7 +183,11 @@ impl Scenario {
         }
         if let Some(p) = &self.start {
             if ![p.x_m, p.y_m, p.psi_deg].iter().all(|v| v.is_finite()) {
-                return Err(ConfigError::new(file, "start", "needs finite x_m, y_m, psi_deg"));
+                return Err(ConfigError::new(
+                    file,
+                    "start",
+                    "needs finite x_m, y_m, psi_deg",
+                ));
             }
         }
         for (i, c) in self.parameter_changes.iter().enumerate() {

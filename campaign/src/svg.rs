@@ -128,7 +128,12 @@ pub fn line_plot(
 
 /// Polar plot of `values` against directions (deg, towards, clockwise from north at the top).
 pub fn polar_plot(title: &str, unit: &str, directions_deg: &[f64], values: &[f64]) -> String {
-    polar_series(title, unit, directions_deg, &[(String::new(), values.to_vec())])
+    polar_series(
+        title,
+        unit,
+        directions_deg,
+        &[(String::new(), values.to_vec())],
+    )
 }
 
 /// Polar plot of several closed curves over the same directions (deg, clockwise from the top),
@@ -140,7 +145,11 @@ pub fn polar_series(
     series: &[(String, Vec<f64>)],
 ) -> String {
     let (w, cx, cy, rad) = (420.0, 210.0, 225.0, 160.0);
-    let legend_rows = if series.len() > 1 { series.len().div_ceil(2) } else { 0 };
+    let legend_rows = if series.len() > 1 {
+        series.len().div_ceil(2)
+    } else {
+        0
+    };
     let height = 440.0 + 18.0 * legend_rows as f64;
     let largest = series
         .iter()
@@ -176,8 +185,16 @@ pub fn polar_series(
                 cy - r * a.cos()
             );
         }
-        let fill = if i == 0 { "rgba(31,119,180,0.15)" } else { "none" };
-        let dash = if i > 0 && series.len() > 2 && i + 1 < series.len() { " stroke-dasharray=\"4 3\"" } else { "" };
+        let fill = if i == 0 {
+            "rgba(31,119,180,0.15)"
+        } else {
+            "none"
+        };
+        let dash = if i > 0 && series.len() > 2 && i + 1 < series.len() {
+            " stroke-dasharray=\"4 3\""
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
             "<path d=\"{d} Z\" fill=\"{fill}\" stroke=\"{c}\" stroke-width=\"1.5\"{dash}/>"

@@ -39,7 +39,16 @@ fn short_campaign_records_measures_plots_and_reports() {
     let _ = std::fs::remove_dir_all(&out);
     let variant = single_variant();
     let runs = vec![(variant.clone(), models.params_for(&variant).unwrap())];
-    let wall = run_sweep(&models, &runs, &scenario, &[45.0, 90.0], &out, 2, campaign::shard::Shard::ALL).unwrap();
+    let wall = run_sweep(
+        &models,
+        &runs,
+        &scenario,
+        &[45.0, 90.0],
+        &out,
+        2,
+        campaign::shard::Shard::ALL,
+    )
+    .unwrap();
     assert!(wall > 0.0);
     let variants = report(
         &out,

@@ -54,7 +54,10 @@ pub fn within_tolerance(demand: [f64; 3], residual: [f64; 3]) -> bool {
 
 /// The allocator's thruster table for `limits`: the vessel's layout and rates, the limits'
 /// thrust and sectors, rates set for [`STEP_S`].
-pub fn geometry(vessel: &VesselConfig, limits: &ThrustLimits) -> Result<Vec<ThrusterGeometry>, CapabilityError> {
+pub fn geometry(
+    vessel: &VesselConfig,
+    limits: &ThrustLimits,
+) -> Result<Vec<ThrusterGeometry>, CapabilityError> {
     let mut v = vessel.clone();
     for (i, t) in v.thrusters.iter_mut().enumerate() {
         t.max_thrust_n = limits.ahead_n[i].max(1.0);
@@ -151,4 +154,3 @@ pub fn balance(
     }
     Ok(best.expect("at least one start"))
 }
-

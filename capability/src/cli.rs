@@ -87,8 +87,11 @@ pub struct CapabilityArgs {
 
 impl CapabilityArgs {
     fn threads(&self) -> usize {
-        self.threads
-            .unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1))
+        self.threads.unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
     }
 
     /// The Level 3 plan these arguments describe.
@@ -96,13 +99,21 @@ impl CapabilityArgs {
         let vessel = shared_types::config::VesselConfig::load(&self.vessel)?;
         let all = Case::all(&vessel);
         let mut cases = Vec::new();
-        for name in self.cases.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        for name in self
+            .cases
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+        {
             match name {
                 "groups" => cases.extend(all[1..].iter().map(|c| c.name.clone())),
                 n if all.iter().any(|c| c.name == n) => cases.push(n.to_string()),
                 n => bail!(
                     "--cases: `{n}` is neither `intact`, `groups` nor a redundancy group ({})",
-                    all.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+                    all.iter()
+                        .map(|c| c.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             }
         }
@@ -114,7 +125,10 @@ impl CapabilityArgs {
             directions_deg: if self.directions.is_empty() {
                 directions(self.step_deg)
             } else {
-                self.directions.iter().map(|d| d.rem_euclid(360.0)).collect()
+                self.directions
+                    .iter()
+                    .map(|d| d.rem_euclid(360.0))
+                    .collect()
             },
             max_number: self.max_number,
             seeds: self.seeds,
@@ -129,7 +143,10 @@ impl CapabilityArgs {
 
 pub fn run(args: CapabilityArgs) -> anyhow::Result<()> {
     if !(args.step_deg > 0.0 && args.step_deg <= 10.0) {
-        bail!("--step-deg {}: the standard asks for 10° or finer (0 < step ≤ 10)", args.step_deg);
+        bail!(
+            "--step-deg {}: the standard asks for 10° or finer (0 < step ≤ 10)",
+            args.step_deg
+        );
     }
     let threads = args.threads();
     if args.level < 3 && !args.directions.is_empty() {
@@ -142,10 +159,15 @@ pub fn run(args: CapabilityArgs) -> anyhow::Result<()> {
         let results = run_quasi_static_report(&QuasiStaticRun {
             vessel: args.vessel.clone(),
             plant: args.plant_config.clone(),
-            level: if args.level == 1 { Level::One } else { Level::Two },
+            level: if args.level == 1 {
+                Level::One
+            } else {
+                Level::Two
+            },
             step_deg: args.step_deg,
             threads,
-            consequence_environment: (!args.no_consequence).then(|| args.consequence_environment.clone()),
+            consequence_environment: (!args.no_consequence)
+                .then(|| args.consequence_environment.clone()),
             consequence_factor: args.consequence_factor,
             drift_off_s: args.drift_off_s,
             out: args.out.clone(),
@@ -173,11 +195,19 @@ pub fn run(args: CapabilityArgs) -> anyhow::Result<()> {
         plan.duration_s,
         args.shard
     );
-    let keep = if args.verdicts_only { Keep::Verdicts } else { Keep::Recordings };
+    let keep = if args.verdicts_only {
+        Keep::Verdicts
+    } else {
+        Keep::Recordings
+    };
     let (made, wall) = run_level3(&args.out, &plan, args.shard, threads, keep)?;
     println!("{made} runs made in {wall:.0} s");
     if !args.shard.is_all() {
-        println!("shard {} done; when every shard is done: holdfast report {}", args.shard, args.out.display());
+        println!(
+            "shard {} done; when every shard is done: holdfast report {}",
+            args.shard,
+            args.out.display()
+        );
         return Ok(());
     }
     match write_level3(&args.out)? {
@@ -242,18 +272,32 @@ pub struct WindowArgs {
 }
 
 pub fn run_window_command(a: WindowArgs) -> anyhow::Result<()> {
-    if !(a.confirm_duration_s > a.transient_s + 60.0) {
-        bail!("--confirm-duration-s {} must exceed --transient-s {} by more than 60 s", a.confirm_duration_s, a.transient_s);
+    if a.confirm_duration_s <= a.transient_s + 60.0 || !a.confirm_duration_s.is_finite() {
+        bail!(
+            "--confirm-duration-s {} must exceed --transient-s {} by more than 60 s",
+            a.confirm_duration_s,
+            a.transient_s
+        );
     }
     if !(0.0..=1.0).contains(&a.marginal_utilisation) {
-        bail!("--marginal-utilisation {} must be within [0, 1]", a.marginal_utilisation);
+        bail!(
+            "--marginal-utilisation {} must be within [0, 1]",
+            a.marginal_utilisation
+        );
     }
     if !(a.gamma >= 1.0 && a.gamma <= 10.0) {
         bail!("--gamma {} must be within [1, 10]", a.gamma);
     }
-    let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let threads = a.threads.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
     let o = crate::window::WindowOptions {
-        heading: crate::window::HeadingChoice { nominal_deg: a.heading_deg, range_deg: a.heading_range_deg },
+        heading: crate::window::HeadingChoice {
+            nominal_deg: a.heading_deg,
+            range_deg: a.heading_range_deg,
+        },
         wcsf: a.wcsf,
         min_duration_h: a.min_duration_h,
         max_offset_m: a.max_offset_m,
@@ -276,7 +320,11 @@ pub fn run_window_command(a: WindowArgs) -> anyhow::Result<()> {
             w.start_h,
             w.end_h,
             w.duration_h,
-            if w.long_enough { "" } else { " — shorter than the operation needs" }
+            if w.long_enough {
+                ""
+            } else {
+                " — shorter than the operation needs"
+            }
         );
     }
     if r.windows.is_empty() {

@@ -10,7 +10,9 @@ use plant_sim::plant::PlantFiles;
 use shared_types::config::VesselConfig;
 
 use crate::level1_loads::Level1Hull;
-use crate::quasi_static::{consequences, run, Level, LoadModel, QuasiStaticInputs, QuasiStaticResult};
+use crate::quasi_static::{
+    consequences, run, Level, LoadModel, QuasiStaticInputs, QuasiStaticResult,
+};
 use crate::report::{write_quasi_static, RunInfo};
 use crate::thrust::{interaction_sectors, BETA_MISC};
 
@@ -31,7 +33,7 @@ pub struct QuasiStaticRun {
 
 fn method_notes(vessel: &VesselConfig) -> anyhow::Result<String> {
     let mut md = String::from("\n### Method\n\n- Loads, nominal thrust and losses as DNV-ST-0111 (2016 formulas; the load formulas are unchanged in 2021): 1.25 × (wind + current + wave drift) balanced in surge, sway and yaw at once; thrust η1 η2 (D P_B η_M)^(2/3) × β_misc ");
-    let _ = write!(md, "{BETA_MISC} × β_vent (2016 ventilation formula, Φ of the shaft submergence). Level 2: the vessel file's ratings with the same losses.\n");
+    let _ = writeln!(md, "{BETA_MISC} × β_vent (2016 ventilation formula, Φ of the shaft submergence). Level 2: the vessel file's ratings with the same losses.");
     md += "- Allocation: the controller's own QP allocator (the one in the DP loop), stepped to its static fixed point from several starts; a direction holds a row when every row of the balance is met within 1 % (floors 1 kN, 50 kN·m).\n";
     md += "- Limiting wind speed: bisection between the rows of the number and the next, Hs, Tp and current linear in the wind speed between them (the standard leaves this open).\n";
     md += "- Moments about the vessel's reference point (the Level 1 lever arms taken from it as from Lpp/2).\n";
@@ -42,7 +44,14 @@ fn method_notes(vessel: &VesselConfig) -> anyhow::Result<String> {
         .iter()
         .zip(&sectors)
         .filter(|(_, s)| !s.is_empty())
-        .map(|(t, s)| format!("{} {:.1}° to {:.1}°", t.name, s[0][0].to_degrees(), s[0][1].to_degrees()))
+        .map(|(t, s)| {
+            format!(
+                "{} {:.1}° to {:.1}°",
+                t.name,
+                s[0][0].to_degrees(),
+                s[0][1].to_degrees()
+            )
+        })
         .collect();
     let _ = writeln!(
         md,

@@ -39,9 +39,12 @@ pub struct Level1Hull {
 impl Level1Hull {
     /// From the vessel file's main dimensions and `[hull]`, and the plant file's wind areas.
     pub fn from_vessel(vessel: &VesselConfig, wind: &WindModel) -> Result<Self, CapabilityError> {
-        let h = vessel.hull.as_ref().ok_or_else(|| CapabilityError::NoHull {
-            file: vessel.source.clone(),
-        })?;
+        let h = vessel
+            .hull
+            .as_ref()
+            .ok_or_else(|| CapabilityError::NoHull {
+                file: vessel.source.clone(),
+            })?;
         let d = &vessel.main_dimensions;
         Ok(Self {
             lpp_m: d.lpp_m,
@@ -133,8 +136,7 @@ pub fn prescriptive_loads(h: &Level1Hull, sea: &SeaState, beta_rad: f64) -> DnvL
         out.waves = [
             q * h.beam_m * 0.09 * h1 * h2 * period_factor(t_surge),
             fy,
-            fy * (h.submerged_length_centre_x_m
-                + (0.05 - 0.14 * dir / PI) * h.submerged_length_m),
+            fy * (h.submerged_length_centre_x_m + (0.05 - 0.14 * dir / PI) * h.submerged_length_m),
         ];
     }
     out
@@ -163,7 +165,11 @@ mod tests {
     }
 
     fn factored_kn(beta_deg: f64) -> [f64; 3] {
-        let l = prescriptive_loads(&check_hull(), &SeaState::of_number(6), beta_deg.to_radians());
+        let l = prescriptive_loads(
+            &check_hull(),
+            &SeaState::of_number(6),
+            beta_deg.to_radians(),
+        );
         l.total().map(|v| 1.25 * v / 1e3)
     }
 
@@ -185,7 +191,9 @@ mod tests {
         let sea = SeaState::of_number(5);
         let a = prescriptive_loads(&h, &sea, 60f64.to_radians()).total();
         let b = prescriptive_loads(&h, &sea, 300f64.to_radians()).total();
-        assert!((a[0] - b[0]).abs() < 1e-6 && (a[1] + b[1]).abs() < 1e-6 && (a[2] + b[2]).abs() < 1e-3);
+        assert!(
+            (a[0] - b[0]).abs() < 1e-6 && (a[1] + b[1]).abs() < 1e-6 && (a[2] + b[2]).abs() < 1e-3
+        );
         // From starboard, pushed to port: negative Y in the body frame.
         let beam = DnvLoads::to_body(prescriptive_loads(&h, &sea, PI / 2.0).total());
         assert!(beam[1] < 0.0);

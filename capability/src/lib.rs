@@ -24,15 +24,15 @@ pub use level1_loads::{prescriptive_loads, DnvLoads, Level1Hull};
 pub use numbers::{capability_number, combined_wcsf, within_bow_sector, Notation};
 pub use quasi_static::{
     collinear_environment, consequences, directions, run as run_quasi_static, Case, CaseResult,
-    Consequence, ConsequenceReport,
-    DirectionResult, Level, LoadModel, QuasiStaticInputs, QuasiStaticResult, LOAD_FACTOR,
+    Consequence, ConsequenceReport, DirectionResult, Level, LoadModel, QuasiStaticInputs,
+    QuasiStaticResult, LOAD_FACTOR,
 };
 pub use report::{write_level3, write_quasi_static, RunInfo};
 pub use thrust::{nominal_thrust_n, normal_cdf, ventilation_factor, BETA_MISC};
 pub use time_domain::{
-    judge, level3_results, recording_path, Criterion, Keep, run_level3, scenario as level3_scenario, Level3Plan,
-    LowPass, RunVerdict, TrackResult, DESELECT_DELAY_S, HEADING_LIMIT_DEG, PLAN_FILE,
-    POSITION_LIMIT_M,
+    judge, level3_results, recording_path, run_level3, scenario as level3_scenario, Criterion,
+    Keep, Level3Plan, LowPass, RunVerdict, TrackResult, DESELECT_DELAY_S, HEADING_LIMIT_DEG,
+    PLAN_FILE, POSITION_LIMIT_M,
 };
 pub use window::{
     load_forecast, run_window, windows, Confirm, ForecastStep, HeadingChoice, StepResult, Window,

@@ -9,7 +9,9 @@ use std::sync::Mutex;
 
 use controller::allocation::Actuation;
 use plant_sim::config::PlantConfig;
-use plant_sim::environment::{CurrentConditions, EnvironmentConfig, WaveConditions, WindConditions};
+use plant_sim::environment::{
+    CurrentConditions, EnvironmentConfig, WaveConditions, WindConditions,
+};
 use plant_sim::hydro::HydroDatabase;
 use plant_sim::mean_loads::MeanLoadModel;
 use serde::Serialize;
@@ -53,8 +55,12 @@ impl LoadModel<'_> {
     /// the vessel at heading 0.
     pub fn loads(&self, sea: &SeaState, beta_rad: f64) -> [f64; 3] {
         match self {
-            LoadModel::Prescriptive(h) => DnvLoads::to_body(prescriptive_loads(h, sea, beta_rad).total()),
-            LoadModel::Project(m) => m.loads(&collinear_environment(sea, beta_rad, 0, false), 0.0).total(),
+            LoadModel::Prescriptive(h) => {
+                DnvLoads::to_body(prescriptive_loads(h, sea, beta_rad).total())
+            }
+            LoadModel::Project(m) => m
+                .loads(&collinear_environment(sea, beta_rad, 0, false), 0.0)
+                .total(),
         }
     }
 }
@@ -62,10 +68,15 @@ impl LoadModel<'_> {
 /// `sea` from `beta_rad` (relative to the bow of a vessel heading north) as a plant
 /// environment: everything going towards β + 180°, PM waves (JONSWAP γ = 1), long-crested.
 /// `seed` seeds the waves and the NPD gusts (`gusts`) of a time-domain run.
-pub fn collinear_environment(sea: &SeaState, beta_rad: f64, seed: u64, gusts: bool) -> EnvironmentConfig {
+pub fn collinear_environment(
+    sea: &SeaState,
+    beta_rad: f64,
+    seed: u64,
+    gusts: bool,
+) -> EnvironmentConfig {
     let towards = (beta_rad.to_degrees() + 180.0).rem_euclid(360.0);
     EnvironmentConfig {
-        waves: (sea.hs_m > 0.0).then(|| WaveConditions {
+        waves: (sea.hs_m > 0.0).then_some(WaveConditions {
             hs_m: sea.hs_m,
             tp_s: sea.tp_s,
             gamma: 1.0,
@@ -75,13 +86,13 @@ pub fn collinear_environment(sea: &SeaState, beta_rad: f64, seed: u64, gusts: bo
             drift: true,
             first_order: true,
         }),
-        wind: (sea.wind_m_s > 0.0).then(|| WindConditions {
+        wind: (sea.wind_m_s > 0.0).then_some(WindConditions {
             speed_m_s: sea.wind_m_s,
             direction_deg: towards,
             gust: gusts.then_some(plant_sim::environment::GustKind::Npd),
             gust_seed: seed,
         }),
-        current: (sea.current_m_s > 0.0).then(|| CurrentConditions {
+        current: (sea.current_m_s > 0.0).then_some(CurrentConditions {
             speed_m_s: sea.current_m_s,
             direction_deg: towards,
         }),
@@ -148,8 +159,15 @@ impl QuasiStaticResult {
     pub fn wcsf_wind(&self) -> Vec<f64> {
         (0..self.directions_deg.len())
             .map(|k| {
-                let groups = if self.cases.len() > 1 { &self.cases[1..] } else { &self.cases[..] };
-                groups.iter().map(|c| c.directions[k].limiting_wind_m_s).fold(f64::INFINITY, f64::min)
+                let groups = if self.cases.len() > 1 {
+                    &self.cases[1..]
+                } else {
+                    &self.cases[..]
+                };
+                groups
+                    .iter()
+                    .map(|c| c.directions[k].limiting_wind_m_s)
+                    .fold(f64::INFINITY, f64::min)
             })
             .collect()
     }
@@ -203,13 +221,34 @@ impl<'a> Analysis<'a> {
         })
     }
 
-    pub(crate) fn limits(&self, case: &Case, sea: &SeaState, beta: f64) -> Result<(ThrustLimits, Vec<f64>), CapabilityError> {
+    pub(crate) fn limits(
+        &self,
+        case: &Case,
+        sea: &SeaState,
+        beta: f64,
+    ) -> Result<(ThrustLimits, Vec<f64>), CapabilityError> {
         let n = self.vessel.thrusters.len();
         let lost = case.lost_flags(n);
         let beta_t = loss_factors(self.vessel, sea, beta)?;
         let limits = ThrustLimits {
-            ahead_n: (0..n).map(|i| if lost[i] { 0.0 } else { self.ratings[i].ahead_n * beta_t[i] }).collect(),
-            astern_n: (0..n).map(|i| if lost[i] { 0.0 } else { self.ratings[i].astern_n * beta_t[i] }).collect(),
+            ahead_n: (0..n)
+                .map(|i| {
+                    if lost[i] {
+                        0.0
+                    } else {
+                        self.ratings[i].ahead_n * beta_t[i]
+                    }
+                })
+                .collect(),
+            astern_n: (0..n)
+                .map(|i| {
+                    if lost[i] {
+                        0.0
+                    } else {
+                        self.ratings[i].astern_n * beta_t[i]
+                    }
+                })
+                .collect(),
             sectors: interaction_sectors(self.vessel, &lost)?,
             lost,
         };
@@ -217,7 +256,13 @@ impl<'a> Analysis<'a> {
     }
 
     /// Does the balance hold in `sea`? With the actuation that holds it.
-    fn holds(&self, case: &Case, sea: &SeaState, beta: f64, warm: Option<&Actuation>) -> Result<(bool, Actuation, [f64; 3], Vec<f64>), CapabilityError> {
+    fn holds(
+        &self,
+        case: &Case,
+        sea: &SeaState,
+        beta: f64,
+        warm: Option<&Actuation>,
+    ) -> Result<(bool, Actuation, [f64; 3], Vec<f64>), CapabilityError> {
         let load = self.loads.loads(sea, beta);
         let demand = load.map(|v| -LOAD_FACTOR * v);
         let (limits, beta_t) = self.limits(case, sea, beta)?;
@@ -226,19 +271,31 @@ impl<'a> Analysis<'a> {
     }
 
     /// The balance of `demand` with the thrust losses of `sea` from `beta`.
-    pub(crate) fn balance_demand(&self, case: &Case, sea: &SeaState, beta: f64, demand: [f64; 3], warm: Option<&Actuation>) -> Result<crate::balance::Balance, CapabilityError> {
+    pub(crate) fn balance_demand(
+        &self,
+        case: &Case,
+        sea: &SeaState,
+        beta: f64,
+        demand: [f64; 3],
+        warm: Option<&Actuation>,
+    ) -> Result<crate::balance::Balance, CapabilityError> {
         let (limits, _) = self.limits(case, sea, beta)?;
         balance(self.vessel, &limits, demand, warm)
     }
 
-    fn direction(&self, case: &Case, direction_deg: f64) -> Result<DirectionResult, CapabilityError> {
+    fn direction(
+        &self,
+        case: &Case,
+        direction_deg: f64,
+    ) -> Result<DirectionResult, CapabilityError> {
         let beta = direction_deg.to_radians();
         let mut warm: Option<Actuation> = None;
         let mut at_number: Option<(Actuation, Vec<f64>)> = None;
         let mut rows = Vec::new();
         let mut failing_load_kn = None;
         for number in 1..=HIGHEST_NUMBER {
-            let (ok, a, demand, beta_t) = self.holds(case, &SeaState::of_number(number), beta, warm.as_ref())?;
+            let (ok, a, demand, beta_t) =
+                self.holds(case, &SeaState::of_number(number), beta, warm.as_ref())?;
             rows.push(ok);
             if !ok {
                 failing_load_kn = Some(demand.map(|v| v / 1e3));
@@ -257,7 +314,8 @@ impl<'a> Analysis<'a> {
             );
             for _ in 0..WIND_BISECTIONS {
                 let mid = 0.5 * (lo + hi);
-                let (ok, a, _, _) = self.holds(case, &SeaState::at_wind_speed(mid), beta, warm.as_ref())?;
+                let (ok, a, _, _) =
+                    self.holds(case, &SeaState::at_wind_speed(mid), beta, warm.as_ref())?;
                 if ok {
                     lo = mid;
                     warm = Some(a);
@@ -271,10 +329,19 @@ impl<'a> Analysis<'a> {
         let (utilisation, total_utilisation) = match &at_number {
             Some((a, beta_t)) => {
                 let u: Vec<Option<f64>> = (0..n)
-                    .map(|i| (!case.lost.contains(&i)).then(|| a.thrust_n[i].abs() / beta_t[i] / self.ratings[i].ahead_n))
+                    .map(|i| {
+                        (!case.lost.contains(&i))
+                            .then(|| a.thrust_n[i].abs() / beta_t[i] / self.ratings[i].ahead_n)
+                    })
                     .collect();
-                let used: f64 = (0..n).filter(|i| !case.lost.contains(i)).map(|i| a.thrust_n[i].abs() / beta_t[i]).sum();
-                let max: f64 = (0..n).filter(|i| !case.lost.contains(i)).map(|i| self.ratings[i].ahead_n).sum();
+                let used: f64 = (0..n)
+                    .filter(|i| !case.lost.contains(i))
+                    .map(|i| a.thrust_n[i].abs() / beta_t[i])
+                    .sum();
+                let max: f64 = (0..n)
+                    .filter(|i| !case.lost.contains(i))
+                    .map(|i| self.ratings[i].ahead_n)
+                    .sum();
                 (u, used / max.max(1.0))
             }
             None => (vec![None; n], 0.0),
@@ -297,7 +364,11 @@ pub fn directions(step_deg: f64) -> Vec<f64> {
 }
 
 /// Runs `work` for every task index on `threads` threads, results in task order.
-pub(crate) fn parallel<T: Send>(tasks: usize, threads: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> {
+pub(crate) fn parallel<T: Send>(
+    tasks: usize,
+    threads: usize,
+    work: impl Fn(usize) -> T + Sync,
+) -> Vec<T> {
     let results: Mutex<Vec<Option<T>>> = Mutex::new((0..tasks).map(|_| None).collect());
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
@@ -330,8 +401,14 @@ pub fn run(inp: &QuasiStaticInputs<'_>) -> Result<QuasiStaticResult, CapabilityE
         )));
     }
     let (loads, rating) = match inp.level {
-        Level::One => (LoadModel::Prescriptive(Level1Hull::from_vessel(inp.vessel, &inp.plant.wind)?), Rating::Nominal),
-        Level::Two => (LoadModel::Project(MeanLoadModel::new(inp.vessel, inp.plant, inp.db)), Rating::VesselFile),
+        Level::One => (
+            LoadModel::Prescriptive(Level1Hull::from_vessel(inp.vessel, &inp.plant.wind)?),
+            Rating::Nominal,
+        ),
+        Level::Two => (
+            LoadModel::Project(MeanLoadModel::new(inp.vessel, inp.plant, inp.db)),
+            Rating::VesselFile,
+        ),
     };
     let analysis = Analysis {
         vessel: inp.vessel,
@@ -352,7 +429,12 @@ pub fn run(inp: &QuasiStaticInputs<'_>) -> Result<QuasiStaticResult, CapabilityE
     }
     let groups: Vec<Vec<u8>> = case_results[1..].iter().map(|c| c.numbers()).collect();
     let wcsf = combined_wcsf(&groups);
-    let notation = Notation::new(inp.level.number(), &dirs, &case_results[0].numbers(), wcsf.as_deref());
+    let notation = Notation::new(
+        inp.level.number(),
+        &dirs,
+        &case_results[0].numbers(),
+        wcsf.as_deref(),
+    );
     Ok(QuasiStaticResult {
         level: inp.level,
         vessel: inp.vessel.name.clone(),
@@ -361,11 +443,15 @@ pub fn run(inp: &QuasiStaticInputs<'_>) -> Result<QuasiStaticResult, CapabilityE
         cases: case_results,
         wcsf,
         notation,
-        thruster_names: inp.vessel.thrusters.iter().map(|t| t.name.clone()).collect(),
+        thruster_names: inp
+            .vessel
+            .thrusters
+            .iter()
+            .map(|t| t.name.clone())
+            .collect(),
         ratings_n: analysis.ratings.iter().map(|r| r.ahead_n).collect(),
     })
 }
-
 
 /// One redundancy group's consequence in one direction of the consequence environment.
 #[derive(Debug, Clone, Serialize)]
@@ -420,12 +506,22 @@ pub fn consequences(
     drift_off_s: f64,
 ) -> Result<ConsequenceReport, CapabilityError> {
     let analysis = Analysis::level2(inp)?;
-    let LoadModel::Project(model) = &analysis.loads else { unreachable!("built above") };
+    let LoadModel::Project(model) = &analysis.loads else {
+        unreachable!("built above")
+    };
     let sea = SeaState {
-        wind_m_s: environment.wind.as_ref().map(|w| w.speed_m_s).unwrap_or(0.0),
+        wind_m_s: environment
+            .wind
+            .as_ref()
+            .map(|w| w.speed_m_s)
+            .unwrap_or(0.0),
         hs_m: environment.waves.as_ref().map(|w| w.hs_m).unwrap_or(0.0),
         tp_s: environment.waves.as_ref().map(|w| w.tp_s).unwrap_or(1.0),
-        current_m_s: environment.current.as_ref().map(|c| c.speed_m_s).unwrap_or(0.0),
+        current_m_s: environment
+            .current
+            .as_ref()
+            .map(|c| c.speed_m_s)
+            .unwrap_or(0.0),
     };
     let inertia = plant_sim::cummins::low_frequency_inertia(inp.vessel, inp.db);
     let cases = Case::all(inp.vessel);
@@ -455,7 +551,11 @@ pub fn consequences(
             direction_deg: d,
             holds: b.holds,
             residual_kn: r.map(|v| v / 1e3),
-            drift_off_m: if b.holds { 0.0 } else { 0.5 * a * drift_off_s * drift_off_s },
+            drift_off_m: if b.holds {
+                0.0
+            } else {
+                0.5 * a * drift_off_s * drift_off_s
+            },
             heading_drift_deg: if b.holds {
                 0.0
             } else {
@@ -466,7 +566,10 @@ pub fn consequences(
     .into_iter();
     let mut out = Vec::with_capacity(cases.len());
     for case in cases {
-        let rows = results.by_ref().take(nd).collect::<Result<Vec<_>, CapabilityError>>()?;
+        let rows = results
+            .by_ref()
+            .take(nd)
+            .collect::<Result<Vec<_>, CapabilityError>>()?;
         out.push((case, rows));
     }
     Ok(ConsequenceReport {

@@ -8,8 +8,8 @@ use campaign::svg::polar_series;
 use serde::Serialize;
 
 use crate::beaufort::SeaState;
-use crate::level1_loads::{prescriptive_loads, DnvLoads, Level1Hull};
 use crate::beaufort::HIGHEST_NUMBER;
+use crate::level1_loads::{prescriptive_loads, DnvLoads, Level1Hull};
 use crate::quasi_static::{ConsequenceReport, LoadModel, QuasiStaticResult, LOAD_FACTOR};
 use crate::time_domain::{HEADING_LIMIT_DEG, POSITION_LIMIT_M};
 
@@ -28,25 +28,51 @@ fn polars(out: &Path, r: &QuasiStaticResult) -> anyhow::Result<String> {
     let mut numbers: Vec<(String, Vec<f64>)> = r
         .cases
         .iter()
-        .map(|c| (c.case.name.clone(), c.numbers().iter().map(|n| f64::from(*n)).collect()))
+        .map(|c| {
+            (
+                c.case.name.clone(),
+                c.numbers().iter().map(|n| f64::from(*n)).collect(),
+            )
+        })
         .collect();
     let mut winds: Vec<(String, Vec<f64>)> = r
         .cases
         .iter()
-        .map(|c| (c.case.name.clone(), c.directions.iter().map(|d| d.limiting_wind_m_s).collect()))
+        .map(|c| {
+            (
+                c.case.name.clone(),
+                c.directions.iter().map(|d| d.limiting_wind_m_s).collect(),
+            )
+        })
         .collect();
     if let Some(w) = &r.wcsf {
-        numbers.push(("combined WCSF".into(), w.iter().map(|n| f64::from(*n)).collect()));
+        numbers.push((
+            "combined WCSF".into(),
+            w.iter().map(|n| f64::from(*n)).collect(),
+        ));
         winds.push(("combined WCSF".into(), r.wcsf_wind()));
     }
     let files = [
-        (format!("level{l}_numbers.svg"), format!("Level {l}: DP capability number (environment from, 0° = bow)"), "", &numbers),
-        (format!("level{l}_wind.svg"), format!("Level {l}: limiting wind speed (environment from, 0° = bow)"), "m/s", &winds),
+        (
+            format!("level{l}_numbers.svg"),
+            format!("Level {l}: DP capability number (environment from, 0° = bow)"),
+            "",
+            &numbers,
+        ),
+        (
+            format!("level{l}_wind.svg"),
+            format!("Level {l}: limiting wind speed (environment from, 0° = bow)"),
+            "m/s",
+            &winds,
+        ),
     ];
     let mut md = String::new();
     for (file, title, unit, series) in files {
-        std::fs::write(out.join(&file), polar_series(&title, unit, &r.directions_deg, series))
-            .with_context(|| format!("writing {}", out.join(&file).display()))?;
+        std::fs::write(
+            out.join(&file),
+            polar_series(&title, unit, &r.directions_deg, series),
+        )
+        .with_context(|| format!("writing {}", out.join(&file).display()))?;
         let _ = write!(md, "![{title}]({file}) ");
     }
     Ok(md + "\n")
@@ -109,9 +135,14 @@ fn load_comparison(hull: &Level1Hull, level2: &LoadModel<'_>, b_number: u8) -> S
     for k in 0..12 {
         let d = 30.0 * k as f64;
         let b = d.to_radians();
-        let l1 = DnvLoads::to_body(prescriptive_loads(hull, &sea, b).total()).map(|v| LOAD_FACTOR * v / 1e3);
+        let l1 = DnvLoads::to_body(prescriptive_loads(hull, &sea, b).total())
+            .map(|v| LOAD_FACTOR * v / 1e3);
         let l2 = level2.loads(&sea, b).map(|v| LOAD_FACTOR * v / 1e3);
-        let _ = writeln!(md, "| {d:.0}° | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |", l1[0], l2[0], l1[1], l2[1], l1[2], l2[2]);
+        let _ = writeln!(
+            md,
+            "| {d:.0}° | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |",
+            l1[0], l2[0], l1[1], l2[1], l1[2], l2[2]
+        );
     }
     md += "\nThe standard asks for the differences to be justified. Level 1's formulas are fixed coefficients on areas; Level 2 is the plant's own models: Blendermann's loaded-tanker wind coefficients, Hoerner cross-flow drag with ITTC friction plus the Munk moment for current, and the BEM mean drift of the bundled hull in a long-crested PM sea.\n";
     md
@@ -120,14 +151,37 @@ fn load_comparison(hull: &Level1Hull, level2: &LoadModel<'_>, b_number: u8) -> S
 fn consequence_section(c: &ConsequenceReport) -> String {
     let mut md = format!("\n## Consequence analysis: {}\n\nEach redundancy group lost against the environment turned to come from every direction, mean loads factored by {}, the project's load models and the vessel file's ratings with the standard's losses. Drift-off: the distance and heading change the unbalanced load gives from rest in {:.0} s against the low-frequency inertia, damping neglected (an upper bound).\n\n| case | directions it cannot hold | largest drift-off in {:.0} s (m) | largest heading drift (°) |\n|---|---|---|---|\n", c.environment, c.load_factor, c.drift_off_s, c.drift_off_s);
     for (case, rows) in &c.cases {
-        let fails: Vec<String> = rows.iter().filter(|r| !r.holds).map(|r| format!("{:.0}°", r.direction_deg)).collect();
+        let fails: Vec<String> = rows
+            .iter()
+            .filter(|r| !r.holds)
+            .map(|r| format!("{:.0}°", r.direction_deg))
+            .collect();
         let drift = rows.iter().map(|r| r.drift_off_m).fold(0.0, f64::max);
         let heading = rows.iter().map(|r| r.heading_drift_deg).fold(0.0, f64::max);
-        let _ = writeln!(md, "| {} | {} | {:.1} | {:.1} |", case.name, if fails.is_empty() { "none".into() } else { fails.join(", ") }, drift, heading);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.1} | {:.1} |",
+            case.name,
+            if fails.is_empty() {
+                "none".into()
+            } else {
+                fails.join(", ")
+            },
+            drift,
+            heading
+        );
     }
     md += "\n### Single points of failure\n\nPer direction, the groups whose loss alone loses a position the intact vessel holds.\n\n| from | single points of failure |\n|---|---|\n";
     for (d, names) in c.single_points_of_failure() {
-        let _ = writeln!(md, "| {d:.0}° | {} |", if names.is_empty() { "none".into() } else { names.join(", ") });
+        let _ = writeln!(
+            md,
+            "| {d:.0}° | {} |",
+            if names.is_empty() {
+                "none".into()
+            } else {
+                names.join(", ")
+            }
+        );
     }
     md
 }
@@ -159,7 +213,9 @@ pub fn write_quasi_static(
     for r in results {
         md += &level_section(out, r)?;
     }
-    if let (Some((hull, l2)), Some(l1)) = (comparison, results.iter().find(|r| r.level_number() == 1)) {
+    if let (Some((hull, l2)), Some(l1)) =
+        (comparison, results.iter().find(|r| r.level_number() == 1))
+    {
         md += &load_comparison(hull, l2, l1.notation.b);
     }
     if let Some(c) = consequences {
@@ -168,7 +224,11 @@ pub fn write_quasi_static(
     std::fs::write(out.join("capability.md"), md)?;
     std::fs::write(
         out.join("capability.json"),
-        serde_json::to_string_pretty(&QuasiStaticJson { run: info, levels: results, consequences })?,
+        serde_json::to_string_pretty(&QuasiStaticJson {
+            run: info,
+            levels: results,
+            consequences,
+        })?,
     )?;
     Ok(())
 }
@@ -184,9 +244,17 @@ pub struct Level3Cost {
 
 fn level3_cost(out: &Path) -> Level3Cost {
     let mut c = Level3Cost::default();
-    for e in std::fs::read_dir(out.join("timing")).into_iter().flatten().flatten() {
-        let Ok(text) = std::fs::read_to_string(e.path()) else { continue };
-        let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else { continue };
+    for e in std::fs::read_dir(out.join("timing"))
+        .into_iter()
+        .flatten()
+        .flatten()
+    {
+        let Ok(text) = std::fs::read_to_string(e.path()) else {
+            continue;
+        };
+        let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+            continue;
+        };
         let f = |k: &str| v.get(k).and_then(|x| x.as_f64()).unwrap_or(0.0);
         c.runs_made += f("runs_made") as usize;
         c.wall_time_s += f("wall_time_s");
@@ -219,7 +287,11 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
         .cases
         .iter()
         .enumerate()
-        .map(|(c, _)| (0..nd).map(|d| tracks[c * nd + d].number.unwrap_or(0)).collect())
+        .map(|(c, _)| {
+            (0..nd)
+                .map(|d| tracks[c * nd + d].number.unwrap_or(0))
+                .collect()
+        })
         .collect();
     let intact = plan.cases.iter().position(|c| c == "intact");
     let groups: Vec<Vec<u8>> = plan
@@ -231,7 +303,12 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
         .collect();
     let wcsf = combined_wcsf(&groups);
     let notation = match (incomplete.is_empty(), intact) {
-        (true, Some(i)) => Some(Notation::new(3, &plan.directions_deg, &numbers[i], wcsf.as_deref())),
+        (true, Some(i)) => Some(Notation::new(
+            3,
+            &plan.directions_deg,
+            &numbers[i],
+            wcsf.as_deref(),
+        )),
         _ => None,
     };
     let mut md = String::from("# DP capability, Level 3 (time domain)\n\nComputed by `holdfast report` from the recordings in `recordings/` alone (DNV-ST-0111 [6]).\n\n");
@@ -244,7 +321,15 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
         }
     }
     if nd < 36 {
-        let _ = writeln!(md, "**Reduced analysis**: {nd} directions ({}); the standard asks for every 10°.\n", plan.directions_deg.iter().map(|d| format!("{d:.0}°")).collect::<Vec<_>>().join(", "));
+        let _ = writeln!(
+            md,
+            "**Reduced analysis**: {nd} directions ({}); the standard asks for every 10°.\n",
+            plan.directions_deg
+                .iter()
+                .map(|d| format!("{d:.0}°"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     let _ = writeln!(md, "Plan: vessel `{}`, plant `{}`, controller parameters `{}`; {} directions, Beaufort rows 1 to {} stepped up until one fails, {} seed(s) × {:.0} s per row, first {:.0} s left out (the vessel starts at rest with the environment on); LF filter: 2nd-order Butterworth low-pass at {} Hz on the north, east and heading errors; pass: LF offset < {POSITION_LIMIT_M} m and |LF heading error| < {HEADING_LIMIT_DEG}° throughout the rest. Waves: long-crested Pierson-Moskowitz (the plant has no spreading yet) with slowly varying drift; wind with NPD gusts; current constant. {}",
         plan.vessel_file.display(), plan.plant_file.display(), plan.controller_params.display(), nd, plan.max_number, plan.seeds, plan.duration_s, plan.transient_s, plan.lf_cutoff_hz,
@@ -256,13 +341,47 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
         let _ = writeln!(md, "\nCost: {} runs made, {:.0} s wall time, {:.2} CPU-hours for {:.1} simulated hours ({:.0} CPU-s per simulated hour). The full Level 3 of these cases (36 directions × at most 11 rows × 3 seeds × 3 h) is at most {:.0} runs, {:.1} CPU-hours at that rate; stepping up stops at the first failing row, so it is less.",
             cost.runs_made, cost.wall_time_s, cost.cpu_s / 3600.0, cost.simulated_s / 3600.0, per_sim_hour, full_runs, full_runs * 3.0 * per_sim_hour / 3600.0);
     }
-    let mut series: Vec<(String, Vec<f64>)> = plan.cases.iter().zip(&numbers).map(|(c, n)| (c.clone(), n.iter().map(|v| f64::from(*v)).collect())).collect();
+    let mut series: Vec<(String, Vec<f64>)> = plan
+        .cases
+        .iter()
+        .zip(&numbers)
+        .map(|(c, n)| (c.clone(), n.iter().map(|v| f64::from(*v)).collect()))
+        .collect();
     if let Some(w) = &wcsf {
-        series.push(("combined WCSF".into(), w.iter().map(|v| f64::from(*v)).collect()));
+        series.push((
+            "combined WCSF".into(),
+            w.iter().map(|v| f64::from(*v)).collect(),
+        ));
     }
-    let winds: Vec<(String, Vec<f64>)> = series.iter().map(|(l, v)| (l.clone(), v.iter().map(|n| SeaState::of_number(*n as u8).wind_m_s).collect())).collect();
-    std::fs::write(out.join("level3_numbers.svg"), polar_series("Level 3: DP capability number (environment from, 0° = bow)", "", &plan.directions_deg, &series))?;
-    std::fs::write(out.join("level3_wind.svg"), polar_series("Level 3: wind speed of the number (environment from, 0° = bow)", "m/s", &plan.directions_deg, &winds))?;
+    let winds: Vec<(String, Vec<f64>)> = series
+        .iter()
+        .map(|(l, v)| {
+            (
+                l.clone(),
+                v.iter()
+                    .map(|n| SeaState::of_number(*n as u8).wind_m_s)
+                    .collect(),
+            )
+        })
+        .collect();
+    std::fs::write(
+        out.join("level3_numbers.svg"),
+        polar_series(
+            "Level 3: DP capability number (environment from, 0° = bow)",
+            "",
+            &plan.directions_deg,
+            &series,
+        ),
+    )?;
+    std::fs::write(
+        out.join("level3_wind.svg"),
+        polar_series(
+            "Level 3: wind speed of the number (environment from, 0° = bow)",
+            "m/s",
+            &plan.directions_deg,
+            &winds,
+        ),
+    )?;
     md += "\n![numbers](level3_numbers.svg) ![wind](level3_wind.svg)\n\nThe wind plot gives Table 2-1's wind of each number (no bisection between rows in Level 3).\n\n";
     md += "| case | from | number | LF offset mean / std / max (m) | LF heading mean / std / max abs (°) | thrust utilisation mean / max | runs |";
     if plan.failure_at_s.is_some() {
@@ -278,23 +397,69 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
         let stats = match t.at_limit() {
             Some(v) => {
                 let k = v.len() as f64;
-                let mean = |f: &dyn Fn(&crate::time_domain::RunVerdict) -> f64| v.iter().map(f).sum::<f64>() / k;
-                let max = |f: &dyn Fn(&crate::time_domain::RunVerdict) -> f64| v.iter().map(f).fold(f64::MIN, f64::max);
-                format!("{:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {:.0} % / {:.0} % |", mean(&|r| r.mean_offset_m), mean(&|r| r.std_offset_m), max(&|r| r.max_offset_m), mean(&|r| r.mean_heading_deg), mean(&|r| r.std_heading_deg), max(&|r| r.max_abs_heading_deg), 100.0 * mean(&|r| r.mean_thrust_utilisation), 100.0 * max(&|r| r.max_thrust_utilisation))
+                let mean = |f: &dyn Fn(&crate::time_domain::RunVerdict) -> f64| {
+                    v.iter().map(f).sum::<f64>() / k
+                };
+                let max = |f: &dyn Fn(&crate::time_domain::RunVerdict) -> f64| {
+                    v.iter().map(f).fold(f64::MIN, f64::max)
+                };
+                format!(
+                    "{:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {:.0} % / {:.0} % |",
+                    mean(&|r| r.mean_offset_m),
+                    mean(&|r| r.std_offset_m),
+                    max(&|r| r.max_offset_m),
+                    mean(&|r| r.mean_heading_deg),
+                    mean(&|r| r.std_heading_deg),
+                    max(&|r| r.max_abs_heading_deg),
+                    100.0 * mean(&|r| r.mean_thrust_utilisation),
+                    100.0 * max(&|r| r.max_thrust_utilisation)
+                )
             }
             None => "n/a | n/a | n/a |".into(),
         };
-        let _ = write!(md, "| {} | {:.0}° | {} | {stats} {runs} |", t.case, t.direction_deg, t.number.map(|n| n.to_string()).unwrap_or_else(|| "incomplete".into()));
+        let _ = write!(
+            md,
+            "| {} | {:.0}° | {} | {stats} {runs} |",
+            t.case,
+            t.direction_deg,
+            t.number
+                .map(|n| n.to_string())
+                .unwrap_or_else(|| "incomplete".into())
+        );
         if plan.failure_at_s.is_some() {
-            let v = t.at_limit().or_else(|| t.rows.first().map(|r| r.as_slice()));
-            let after = v.map(|v| v.iter().filter_map(|r| r.max_offset_after_failure_m).fold(0.0, f64::max));
+            let v = t
+                .at_limit()
+                .or_else(|| t.rows.first().map(|r| r.as_slice()));
+            let after = v.map(|v| {
+                v.iter()
+                    .filter_map(|r| r.max_offset_after_failure_m)
+                    .fold(0.0, f64::max)
+            });
             let rec = v.map(|v| v.iter().map(|r| r.recovery_s).collect::<Option<Vec<f64>>>());
-            let _ = write!(md, " {} | {} |", after.map(|a| format!("{a:.2}")).unwrap_or_else(|| "n/a".into()), match rec { Some(Some(r)) => format!("{:.0}", r.iter().cloned().fold(0.0, f64::max)), Some(None) => "not recovered".into(), None => "n/a".into() });
+            let _ = write!(
+                md,
+                " {} | {} |",
+                after
+                    .map(|a| format!("{a:.2}"))
+                    .unwrap_or_else(|| "n/a".into()),
+                match rec {
+                    Some(Some(r)) => format!("{:.0}", r.iter().cloned().fold(0.0, f64::max)),
+                    Some(None) => "not recovered".into(),
+                    None => "n/a".into(),
+                }
+            );
         }
         md += "\n";
     }
     md += "\nStatistics at the limiting condition (the number's row), over its seeds: means of the per-run mean and standard deviation, the largest maximum.\n";
     std::fs::write(out.join("capability.md"), md)?;
-    std::fs::write(out.join("capability.json"), serde_json::to_string_pretty(&Level3Json { plan: &plan, notation, tracks: &tracks })?)?;
+    std::fs::write(
+        out.join("capability.json"),
+        serde_json::to_string_pretty(&Level3Json {
+            plan: &plan,
+            notation,
+            tracks: &tracks,
+        })?,
+    )?;
     Ok(notation)
 }

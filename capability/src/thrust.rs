@@ -32,10 +32,12 @@ pub struct ThrustRating {
 }
 
 fn dnv_of<'a>(vessel: &VesselConfig, t: &'a Thruster) -> Result<&'a DnvThruster, CapabilityError> {
-    t.dnv.as_ref().ok_or_else(|| CapabilityError::NoThrusterData {
-        file: vessel.source.clone(),
-        thruster: t.name.clone(),
-    })
+    t.dnv
+        .as_ref()
+        .ok_or_else(|| CapabilityError::NoThrusterData {
+            file: vessel.source.clone(),
+            thruster: t.name.clone(),
+        })
 }
 
 /// T_nom = η1 η2 (D P)^(2/3) with P = P_B η_M, in N (D in m, P in kW).
@@ -69,7 +71,10 @@ pub fn nominal_thrust_n(kind: ThrusterKind, d: &DnvThruster, astern: bool) -> f6
 
 /// Each thruster's rating before losses. An azimuth gives no astern thrust when the vessel
 /// file gives it none (it turns instead).
-pub fn ratings(vessel: &VesselConfig, rating: Rating) -> Result<Vec<ThrustRating>, CapabilityError> {
+pub fn ratings(
+    vessel: &VesselConfig,
+    rating: Rating,
+) -> Result<Vec<ThrustRating>, CapabilityError> {
     vessel
         .thrusters
         .iter()
@@ -99,7 +104,8 @@ pub fn normal_cdf(x: f64) -> f64 {
     let t = 1.0 / (1.0 + 0.327_591_1 * z);
     let poly = t
         * (0.254_829_592
-            + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
     let erf = 1.0 - poly * (-z * z).exp();
     if x >= 0.0 {
         0.5 * (1.0 + erf)
@@ -111,26 +117,45 @@ pub fn normal_cdf(x: f64) -> f64 {
 /// β_vent (2016): Φ((ξ − 0.75 D) / σ), σ = 0.25 Hs A min(T′, 1), A = B·C, with
 /// C = 1 forward of midships, 1 + 0.4 x / Lpp aft; B = 1 + |β|/π to the beam, 2 − |β|/π past
 /// it; T′ = 0.64 √Lpp / Tz. x is taken from the reference point, β from the bow.
-pub fn ventilation_factor(x_m: f64, lpp_m: f64, d: &DnvThruster, sea: &SeaState, beta_rad: f64) -> f64 {
+pub fn ventilation_factor(
+    x_m: f64,
+    lpp_m: f64,
+    d: &DnvThruster,
+    sea: &SeaState,
+    beta_rad: f64,
+) -> f64 {
     if sea.hs_m <= 0.0 {
         return 1.0;
     }
-    let c = if x_m >= 0.0 { 1.0 } else { 1.0 + 0.4 * x_m / lpp_m };
+    let c = if x_m >= 0.0 {
+        1.0
+    } else {
+        1.0 + 0.4 * x_m / lpp_m
+    };
     let b = wrap_to_pi(beta_rad).abs();
-    let bf = if b <= 0.5 * PI { 1.0 + b / PI } else { 2.0 - b / PI };
+    let bf = if b <= 0.5 * PI {
+        1.0 + b / PI
+    } else {
+        2.0 - b / PI
+    };
     let t = 0.64 * lpp_m.sqrt() / sea.tz_s();
     let sigma = 0.25 * sea.hs_m * bf * c * t.min(1.0);
     normal_cdf((d.shaft_submergence_m - 0.75 * d.diameter_m) / sigma)
 }
 
 /// β_T = β_misc β_vent of every thruster in `sea` from `beta_rad`.
-pub fn loss_factors(vessel: &VesselConfig, sea: &SeaState, beta_rad: f64) -> Result<Vec<f64>, CapabilityError> {
+pub fn loss_factors(
+    vessel: &VesselConfig,
+    sea: &SeaState,
+    beta_rad: f64,
+) -> Result<Vec<f64>, CapabilityError> {
     vessel
         .thrusters
         .iter()
         .map(|t| {
             let d = dnv_of(vessel, t)?;
-            Ok(BETA_MISC * ventilation_factor(t.x_m, vessel.main_dimensions.lpp_m, d, sea, beta_rad))
+            Ok(BETA_MISC
+                * ventilation_factor(t.x_m, vessel.main_dimensions.lpp_m, d, sea, beta_rad))
         })
         .collect()
 }
@@ -210,7 +235,11 @@ fn covering_arc(sectors: &[[f64; 2]]) -> Option<[f64; 2]> {
     let n = merged.len();
     let (mut best_gap, mut best_end) = (f64::MIN, 0);
     for k in 0..n {
-        let next_start = if k + 1 < n { merged[k + 1].0 } else { merged[0].0 + two_pi };
+        let next_start = if k + 1 < n {
+            merged[k + 1].0
+        } else {
+            merged[0].0 + two_pi
+        };
         let gap = next_start - merged[k].1;
         if gap > best_gap {
             (best_gap, best_end) = (gap, k);
@@ -261,7 +290,12 @@ mod tests {
     #[test]
     fn normal_cdf_values() {
         // Tabulated Φ: 0.5, 0.841345, 0.977250, 0.158655.
-        for (x, p) in [(0.0, 0.5), (1.0, 0.841_345), (2.0, 0.977_250), (-1.0, 0.158_655)] {
+        for (x, p) in [
+            (0.0, 0.5),
+            (1.0, 0.841_345),
+            (2.0, 0.977_250),
+            (-1.0, 0.158_655),
+        ] {
             assert!((normal_cdf(x) - p).abs() < 1e-6, "Φ({x})");
         }
     }
@@ -276,7 +310,10 @@ mod tests {
         let sigma: f64 = 0.25 * 5.7 * 1.2 * (6.4 * 1.4049 / 10.0);
         assert!((sigma - 1.5375).abs() < 1e-4);
         assert!((v - normal_cdf(2.0 / sigma)).abs() < 1e-12, "{v}");
-        assert_eq!(ventilation_factor(0.0, 100.0, &d, &SeaState::of_number(0), 0.0), 1.0);
+        assert_eq!(
+            ventilation_factor(0.0, 100.0, &d, &SeaState::of_number(0), 0.0),
+            1.0
+        );
     }
 
     #[test]
@@ -286,7 +323,10 @@ mod tests {
         assert_eq!(one, [deg(-10.0), deg(10.0)]);
         // Two sectors around 0°: the arc from 350° to 30° (the big gap stays allowed).
         let two = covering_arc(&[[deg(-10.0), deg(5.0)], [deg(20.0), deg(30.0)]]).unwrap();
-        assert!((two[0] - deg(350.0)).abs() < 1e-12 && (two[1] - deg(390.0)).abs() < 1e-12, "{two:?}");
+        assert!(
+            (two[0] - deg(350.0)).abs() < 1e-12 && (two[1] - deg(390.0)).abs() < 1e-12,
+            "{two:?}"
+        );
         assert!(covering_arc(&[]).is_none());
     }
 }

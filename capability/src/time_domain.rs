@@ -64,7 +64,10 @@ impl Level3Plan {
             bail!("a Level 3 plan needs at least one direction and one case");
         }
         if !(1..=HIGHEST_NUMBER).contains(&self.max_number) {
-            bail!("--max-number {} must be within 1..={HIGHEST_NUMBER}", self.max_number);
+            bail!(
+                "--max-number {} must be within 1..={HIGHEST_NUMBER}",
+                self.max_number
+            );
         }
         if self.seeds == 0 {
             bail!("--seeds must be at least 1 (the standard asks for 3)");
@@ -108,7 +111,10 @@ impl LowPass {
         let b0 = k * k * norm;
         Self {
             b: [b0, 2.0 * b0, b0],
-            a: [2.0 * (k * k - 1.0) * norm, (1.0 - std::f64::consts::SQRT_2 * k + k * k) * norm],
+            a: [
+                2.0 * (k * k - 1.0) * norm,
+                (1.0 - std::f64::consts::SQRT_2 * k + k * k) * norm,
+            ],
             x: [0.0; 2],
             y: [0.0; 2],
             started: false,
@@ -208,8 +214,16 @@ pub fn judge(r: &Recording, plan: &Criterion, ratings_n: &[f64]) -> RunVerdict {
     let std = |s: f64, s2: f64| (s2 / count - (s / count).powi(2)).max(0.0).sqrt();
     let rated: f64 = ratings_n.iter().sum::<f64>().max(1.0);
     let (mut usum, mut umax, mut un) = (0.0, 0.0f64, 0usize);
-    for c in r.commands.iter().filter(|c| c.header.vessel_time_s >= plan.transient_s) {
-        let u = c.thrust_n[..ratings_n.len()].iter().map(|v| v.abs()).sum::<f64>() / rated;
+    for c in r
+        .commands
+        .iter()
+        .filter(|c| c.header.vessel_time_s >= plan.transient_s)
+    {
+        let u = c.thrust_n[..ratings_n.len()]
+            .iter()
+            .map(|v| v.abs())
+            .sum::<f64>()
+            / rated;
         usum += u;
         umax = umax.max(u);
         un += 1;
@@ -221,8 +235,16 @@ pub fn judge(r: &Recording, plan: &Criterion, ratings_n: &[f64]) -> RunVerdict {
                 .filter(|(t, _)| *t < tf && *t >= tf - 600.0)
                 .map(|(_, o)| *o)
                 .fold(0.0, f64::max);
-            let after = lf.iter().filter(|(t, _)| *t >= tf).map(|(_, o)| *o).fold(0.0, f64::max);
-            let last_above = lf.iter().filter(|(t, o)| *t >= tf && *o > before).map(|(t, _)| *t).last();
+            let after = lf
+                .iter()
+                .filter(|(t, _)| *t >= tf)
+                .map(|(_, o)| *o)
+                .fold(0.0, f64::max);
+            let last_above = lf
+                .iter()
+                .rev()
+                .find(|(t, o)| *t >= tf && *o > before)
+                .map(|(t, _)| *t);
             let end = lf.last().map(|(t, _)| *t).unwrap_or(tf);
             let recovery = match last_above {
                 None => Some(0.0),
@@ -250,7 +272,13 @@ pub fn judge(r: &Recording, plan: &Criterion, ratings_n: &[f64]) -> RunVerdict {
 }
 
 /// The recording of one run.
-pub fn recording_path(out: &Path, case: &str, direction_deg: f64, number: u8, seed: u32) -> PathBuf {
+pub fn recording_path(
+    out: &Path,
+    case: &str,
+    direction_deg: f64,
+    number: u8,
+    seed: u32,
+) -> PathBuf {
     out.join("recordings")
         .join(campaign::scenario::slug(case))
         .join(format!("from_{direction_deg:05.1}"))
@@ -282,13 +310,27 @@ pub(crate) fn lose(sc: &mut Scenario, case: &Case, failure_at_s: Option<f64>) {
 }
 
 /// The scenario of one run.
-pub fn scenario(plan: &Level3Plan, case: &Case, direction_deg: f64, number: u8, seed: u32) -> Scenario {
+pub fn scenario(
+    plan: &Level3Plan,
+    case: &Case,
+    direction_deg: f64,
+    number: u8,
+    seed: u32,
+) -> Scenario {
     let sea = SeaState::of_number(number);
     let mut sc = Scenario {
-        name: format!("Level 3, {}, from {direction_deg:.0}°, Beaufort {number}, seed {seed}", case.name),
+        name: format!(
+            "Level 3, {}, from {direction_deg:.0}°, Beaufort {number}, seed {seed}",
+            case.name
+        ),
         duration_s: plan.duration_s,
         environment: collinear_environment(&sea, direction_deg.to_radians(), u64::from(seed), true),
-        setpoints: vec![SetpointStep { at_s: 0.0, x_m: 0.0, y_m: 0.0, psi_deg: 0.0 }],
+        setpoints: vec![SetpointStep {
+            at_s: 0.0,
+            x_m: 0.0,
+            y_m: 0.0,
+            psi_deg: 0.0,
+        }],
         controller_params: None,
         controller: Default::default(),
         transient_s: plan.transient_s,
@@ -322,12 +364,15 @@ fn cases_of(plan: &Level3Plan, all: &[Case]) -> anyhow::Result<Vec<Case>> {
     plan.cases
         .iter()
         .map(|name| {
-            all.iter().find(|c| &c.name == name).cloned().with_context(|| {
-                format!(
+            all.iter()
+                .find(|c| &c.name == name)
+                .cloned()
+                .with_context(|| {
+                    format!(
                     "case `{name}` is neither `intact` nor a redundancy group of the vessel ({})",
                     all.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
                 )
-            })
+                })
         })
         .collect()
 }
@@ -348,10 +393,16 @@ pub enum Keep {
 
 /// A run's verdict: its verdict file, else judged from its recording (and the verdict kept);
 /// None when neither exists.
-pub(crate) fn verdict_of(file: &Path, criterion: &Criterion, ratings: &[f64]) -> anyhow::Result<Option<RunVerdict>> {
+pub(crate) fn verdict_of(
+    file: &Path,
+    criterion: &Criterion,
+    ratings: &[f64],
+) -> anyhow::Result<Option<RunVerdict>> {
     let vfile = verdict_path(file);
     if let Ok(text) = std::fs::read_to_string(&vfile) {
-        return Ok(Some(serde_json::from_str(&text).with_context(|| format!("reading {}", vfile.display()))?));
+        return Ok(Some(
+            serde_json::from_str(&text).with_context(|| format!("reading {}", vfile.display()))?,
+        ));
     }
     if !file.exists() {
         return Ok(None);
@@ -384,7 +435,12 @@ fn track(
             let v = match (verdict_of(&file, &plan.criterion(), ratings)?, models) {
                 (Some(v), _) => v,
                 (None, None) => {
-                    return Ok(TrackResult { case: case.name.clone(), direction_deg, number: None, rows })
+                    return Ok(TrackResult {
+                        case: case.name.clone(),
+                        direction_deg,
+                        number: None,
+                        rows,
+                    })
                 }
                 (None, Some(m)) => {
                     std::fs::create_dir_all(file.parent().expect("a folder"))?;
@@ -393,7 +449,8 @@ fn track(
                     made.fetch_add(1, Ordering::SeqCst);
                     let v = verdict_of(&file, &plan.criterion(), ratings)?.expect("just recorded");
                     if keep == Keep::Verdicts {
-                        std::fs::remove_file(&file).with_context(|| format!("removing {}", file.display()))?;
+                        std::fs::remove_file(&file)
+                            .with_context(|| format!("removing {}", file.display()))?;
                     }
                     v
                 }
@@ -414,26 +471,47 @@ fn track(
             number = Some(n);
         }
     }
-    Ok(TrackResult { case: case.name.clone(), direction_deg, number, rows })
+    Ok(TrackResult {
+        case: case.name.clone(),
+        direction_deg,
+        number,
+        rows,
+    })
 }
 
 /// Runs shard `shard` of `plan` into `out` on `threads` threads (each track's rows in order).
 /// Returns (runs made, wall time s).
-pub fn run_level3(out: &Path, plan: &Level3Plan, shard: Shard, threads: usize, keep: Keep) -> anyhow::Result<(usize, f64)> {
+pub fn run_level3(
+    out: &Path,
+    plan: &Level3Plan,
+    shard: Shard,
+    threads: usize,
+    keep: Keep,
+) -> anyhow::Result<(usize, f64)> {
     plan.validate()?;
     std::fs::create_dir_all(out.join("recordings"))?;
     let plan_file = out.join(PLAN_FILE);
     match std::fs::read_to_string(&plan_file) {
         Ok(text) => {
-            let earlier: Level3Plan = toml::from_str(&text).with_context(|| format!("reading {}", plan_file.display()))?;
+            let earlier: Level3Plan = toml::from_str(&text)
+                .with_context(|| format!("reading {}", plan_file.display()))?;
             if &earlier != plan {
                 bail!("{} holds a different plan (another shard's or an earlier run's): use the same arguments, another --out, or --replace", plan_file.display());
             }
         }
         Err(_) => std::fs::write(&plan_file, toml::to_string(plan)?)?,
     }
-    let models = Models::load(&plan.vessel_file, &plan.plant_file, Some(&plan.controller_params))?;
-    let ratings: Vec<f64> = models.vessel.thrusters.iter().map(|t| t.max_thrust_n).collect();
+    let models = Models::load(
+        &plan.vessel_file,
+        &plan.plant_file,
+        Some(&plan.controller_params),
+    )?;
+    let ratings: Vec<f64> = models
+        .vessel
+        .thrusters
+        .iter()
+        .map(|t| t.max_thrust_n)
+        .collect();
     let cases = cases_of(plan, &Case::all(&models.vessel))?;
     let tracks: Vec<(usize, f64)> = (0..cases.len())
         .flat_map(|c| plan.directions_deg.iter().map(move |d| (c, *d)))
@@ -442,7 +520,11 @@ pub fn run_level3(out: &Path, plan: &Level3Plan, shard: Shard, threads: usize, k
         .map(|(_, t)| t)
         .collect();
     let start = Instant::now();
-    let (next, made, done) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
+    let (next, made, done) = (
+        AtomicUsize::new(0),
+        AtomicUsize::new(0),
+        AtomicUsize::new(0),
+    );
     let errors = Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..threads.clamp(1, tracks.len().max(1)) {
@@ -488,8 +570,10 @@ pub fn run_level3(out: &Path, plan: &Level3Plan, shard: Shard, threads: usize, k
 /// The results of every track from the recordings in `out` (nothing is run).
 pub fn level3_results(out: &Path) -> anyhow::Result<(Level3Plan, Vec<TrackResult>)> {
     let plan_file = out.join(PLAN_FILE);
-    let text = std::fs::read_to_string(&plan_file).with_context(|| format!("reading {}", plan_file.display()))?;
-    let plan: Level3Plan = toml::from_str(&text).with_context(|| format!("reading {}", plan_file.display()))?;
+    let text = std::fs::read_to_string(&plan_file)
+        .with_context(|| format!("reading {}", plan_file.display()))?;
+    let plan: Level3Plan =
+        toml::from_str(&text).with_context(|| format!("reading {}", plan_file.display()))?;
     let vessel = shared_types::config::VesselConfig::load(&plan.vessel_file)?;
     let ratings: Vec<f64> = vessel.thrusters.iter().map(|t| t.max_thrust_n).collect();
     let cases = cases_of(&plan, &Case::all(&vessel))?;
@@ -497,7 +581,16 @@ pub fn level3_results(out: &Path) -> anyhow::Result<(Level3Plan, Vec<TrackResult
     let mut tracks = Vec::new();
     for c in &cases {
         for d in &plan.directions_deg {
-            tracks.push(track(out, &plan, c, *d, None, Keep::Verdicts, &ratings, &made)?);
+            tracks.push(track(
+                out,
+                &plan,
+                c,
+                *d,
+                None,
+                Keep::Verdicts,
+                &ratings,
+                &made,
+            )?);
         }
     }
     Ok((plan, tracks))
@@ -527,8 +620,16 @@ mod tests {
         let mut dc = LowPass::new(fc, fs);
         let y = (0..2000).map(|_| dc.step(2.5)).last().unwrap();
         assert!((y - 2.5).abs() < 1e-9);
-        assert!((gain(fc) - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.01, "{}", gain(fc));
+        assert!(
+            (gain(fc) - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.01,
+            "{}",
+            gain(fc)
+        );
         // 2nd order: 1 / sqrt(1 + (f/fc)^4) at 0.2 Hz = 0.0400.
-        assert!((gain(0.2) - 1.0 / (1.0f64 + 625.0).sqrt()).abs() < 0.003, "{}", gain(0.2));
+        assert!(
+            (gain(0.2) - 1.0 / (1.0f64 + 625.0).sqrt()).abs() < 0.003,
+            "{}",
+            gain(0.2)
+        );
     }
 }

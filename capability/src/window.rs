@@ -46,13 +46,21 @@ struct ForecastToml {
 }
 
 const COLUMNS: [&str; 8] = [
-    "time_h", "hs_m", "tp_s", "wave_from_deg", "wind_m_s", "wind_from_deg", "current_m_s", "current_towards_deg",
+    "time_h",
+    "hs_m",
+    "tp_s",
+    "wave_from_deg",
+    "wind_m_s",
+    "wind_from_deg",
+    "current_m_s",
+    "current_towards_deg",
 ];
 
 /// Reads a forecast: CSV with a header naming the eight columns (any order), or TOML with
 /// `[[step]]` tables. Every value is checked; an error names the file, the line and the column.
 pub fn load_forecast(file: &Path) -> anyhow::Result<Vec<ForecastStep>> {
-    let text = std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+    let text =
+        std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
     let steps = if file.extension().and_then(|e| e.to_str()) == Some("toml") {
         toml::from_str::<ForecastToml>(&text)
             .with_context(|| format!("{}", file.display()))?
@@ -65,28 +73,53 @@ pub fn load_forecast(file: &Path) -> anyhow::Result<Vec<ForecastStep>> {
 }
 
 fn parse_csv(file: &Path, text: &str) -> anyhow::Result<Vec<ForecastStep>> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header) = lines.next().with_context(|| format!("{}: empty forecast", file.display()))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (_, header) = lines
+        .next()
+        .with_context(|| format!("{}: empty forecast", file.display()))?;
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let mut index = [0usize; 8];
     for (k, col) in COLUMNS.iter().enumerate() {
         index[k] = names.iter().position(|n| n == col).with_context(|| {
-            format!("{}: the header has no column `{col}` (it needs {})", file.display(), COLUMNS.join(", "))
+            format!(
+                "{}: the header has no column `{col}` (it needs {})",
+                file.display(),
+                COLUMNS.join(", ")
+            )
         })?;
     }
     if let Some(extra) = names.iter().find(|n| !COLUMNS.contains(n)) {
-        bail!("{}: unknown column `{extra}` (the columns are {})", file.display(), COLUMNS.join(", "));
+        bail!(
+            "{}: unknown column `{extra}` (the columns are {})",
+            file.display(),
+            COLUMNS.join(", ")
+        );
     }
     let mut steps = Vec::new();
     for (line, l) in lines {
         let cells: Vec<&str> = l.split(',').map(str::trim).collect();
         if cells.len() != names.len() {
-            bail!("{}:{}: {} values for {} columns", file.display(), line + 1, cells.len(), names.len());
+            bail!(
+                "{}:{}: {} values for {} columns",
+                file.display(),
+                line + 1,
+                cells.len(),
+                names.len()
+            );
         }
         let mut v = [0.0; 8];
         for k in 0..8 {
             v[k] = cells[index[k]].parse().map_err(|_| {
-                anyhow::anyhow!("{}:{}: `{}` = `{}` is not a number", file.display(), line + 1, COLUMNS[k], cells[index[k]])
+                anyhow::anyhow!(
+                    "{}:{}: `{}` = `{}` is not a number",
+                    file.display(),
+                    line + 1,
+                    COLUMNS[k],
+                    cells[index[k]]
+                )
             })?;
         }
         steps.push(ForecastStep {
@@ -105,23 +138,55 @@ fn parse_csv(file: &Path, text: &str) -> anyhow::Result<Vec<ForecastStep>> {
 
 fn validate(file: &Path, steps: &[ForecastStep]) -> anyhow::Result<()> {
     if steps.len() < 2 {
-        bail!("{}: a forecast needs at least two steps (each lasts until the next)", file.display());
+        bail!(
+            "{}: a forecast needs at least two steps (each lasts until the next)",
+            file.display()
+        );
     }
     for (i, s) in steps.iter().enumerate() {
-        let all = [s.time_h, s.hs_m, s.tp_s, s.wave_from_deg, s.wind_m_s, s.wind_from_deg, s.current_m_s, s.current_towards_deg];
+        let all = [
+            s.time_h,
+            s.hs_m,
+            s.tp_s,
+            s.wave_from_deg,
+            s.wind_m_s,
+            s.wind_from_deg,
+            s.current_m_s,
+            s.current_towards_deg,
+        ];
         if let Some(k) = all.iter().position(|v| !v.is_finite()) {
-            bail!("{}: step {i}: `{}` is not finite", file.display(), COLUMNS[k]);
+            bail!(
+                "{}: step {i}: `{}` is not finite",
+                file.display(),
+                COLUMNS[k]
+            );
         }
-        for (name, v, max) in [("hs_m", s.hs_m, 30.0), ("wind_m_s", s.wind_m_s, 80.0), ("current_m_s", s.current_m_s, 5.0)] {
+        for (name, v, max) in [
+            ("hs_m", s.hs_m, 30.0),
+            ("wind_m_s", s.wind_m_s, 80.0),
+            ("current_m_s", s.current_m_s, 5.0),
+        ] {
             if !(0.0..=max).contains(&v) {
-                bail!("{}: step {i}: `{name}` = {v} is outside [0, {max}]", file.display());
+                bail!(
+                    "{}: step {i}: `{name}` = {v} is outside [0, {max}]",
+                    file.display()
+                );
             }
         }
         if s.hs_m > 0.0 && !(1.0..=30.0).contains(&s.tp_s) {
-            bail!("{}: step {i}: `tp_s` = {} must be within [1, 30] s with waves", file.display(), s.tp_s);
+            bail!(
+                "{}: step {i}: `tp_s` = {} must be within [1, 30] s with waves",
+                file.display(),
+                s.tp_s
+            );
         }
         if i > 0 && s.time_h <= steps[i - 1].time_h {
-            bail!("{}: step {i}: `time_h` must increase ({} after {})", file.display(), s.time_h, steps[i - 1].time_h);
+            bail!(
+                "{}: step {i}: `time_h` must increase ({} after {})",
+                file.display(),
+                s.time_h,
+                steps[i - 1].time_h
+            );
         }
     }
     Ok(())
@@ -138,9 +203,13 @@ pub struct HeadingChoice {
 impl HeadingChoice {
     fn candidates(&self) -> Vec<f64> {
         let n = (self.range_deg / 5.0).floor() as i32;
-        let mut c: Vec<f64> = (-n..=n).map(|k| (self.nominal_deg + 5.0 * f64::from(k)).rem_euclid(360.0)).collect();
+        let mut c: Vec<f64> = (-n..=n)
+            .map(|k| (self.nominal_deg + 5.0 * f64::from(k)).rem_euclid(360.0))
+            .collect();
         // Nominal first, so that ties keep it.
-        c.sort_by(|a, b| angle_off(*a, self.nominal_deg).total_cmp(&angle_off(*b, self.nominal_deg)));
+        c.sort_by(|a, b| {
+            angle_off(*a, self.nominal_deg).total_cmp(&angle_off(*b, self.nominal_deg))
+        });
         c
     }
 }
@@ -216,7 +285,7 @@ pub struct WindowReport {
 /// A forecast step as a plant environment (no gusts: mean loads; `gusts` for a time run).
 fn environment(s: &ForecastStep, seed: u64, gamma: f64, gusts: bool) -> EnvironmentConfig {
     EnvironmentConfig {
-        waves: (s.hs_m > 0.0).then(|| WaveConditions {
+        waves: (s.hs_m > 0.0).then_some(WaveConditions {
             hs_m: s.hs_m,
             tp_s: s.tp_s,
             gamma,
@@ -226,13 +295,13 @@ fn environment(s: &ForecastStep, seed: u64, gamma: f64, gusts: bool) -> Environm
             drift: true,
             first_order: true,
         }),
-        wind: (s.wind_m_s > 0.0).then(|| WindConditions {
+        wind: (s.wind_m_s > 0.0).then_some(WindConditions {
             speed_m_s: s.wind_m_s,
             direction_deg: (s.wind_from_deg + 180.0).rem_euclid(360.0),
             gust: gusts.then_some(GustKind::Npd),
             gust_seed: seed,
         }),
-        current: (s.current_m_s > 0.0).then(|| CurrentConditions {
+        current: (s.current_m_s > 0.0).then_some(CurrentConditions {
             speed_m_s: s.current_m_s,
             direction_deg: s.current_towards_deg,
         }),
@@ -258,7 +327,12 @@ pub fn windows(steps: &[StepResult], min_duration_h: f64) -> Vec<Window> {
             (true, None) => start = Some(k),
             (false, Some(s)) => {
                 let (a, b) = (steps[s].time_h, end_of(k - 1));
-                out.push(Window { start_h: a, end_h: b, duration_h: b - a, long_enough: b - a >= min_duration_h - 1e-9 });
+                out.push(Window {
+                    start_h: a,
+                    end_h: b,
+                    duration_h: b - a,
+                    long_enough: b - a >= min_duration_h - 1e-9,
+                });
                 start = None;
             }
             _ => {}
@@ -275,66 +349,100 @@ pub fn run_window(
     o: &WindowOptions,
     out: &Path,
 ) -> anyhow::Result<WindowReport> {
-    if !(o.max_offset_m > 0.0 && o.max_heading_deg > 0.0 && o.min_duration_h >= 0.0 && o.load_factor > 0.0) {
+    if !(o.max_offset_m > 0.0
+        && o.max_heading_deg > 0.0
+        && o.min_duration_h >= 0.0
+        && o.load_factor > 0.0)
+    {
         bail!("--max-offset-m, --max-heading-deg and --load-factor must be positive, --min-duration-h ≥ 0");
     }
     if !(0.0..=180.0).contains(&o.heading.range_deg) {
-        bail!("--heading-range-deg {} must be within [0, 180]", o.heading.range_deg);
+        bail!(
+            "--heading-range-deg {} must be within [0, 180]",
+            o.heading.range_deg
+        );
     }
     let forecast = load_forecast(forecast_file)?;
     let f = PlantFiles::load(vessel, plant, None)?;
-    let inp = QuasiStaticInputs { vessel: &f.vessel, plant: &f.config, db: &f.db, level: Level::Two, step_deg: 10.0, threads: o.threads };
+    let inp = QuasiStaticInputs {
+        vessel: &f.vessel,
+        plant: &f.config,
+        db: &f.db,
+        level: Level::Two,
+        step_deg: 10.0,
+        threads: o.threads,
+    };
     let analysis = Analysis::level2(&inp)?;
-    let LoadModel::Project(model) = &analysis.loads else { unreachable!("level 2") };
+    let LoadModel::Project(model) = &analysis.loads else {
+        unreachable!("level 2")
+    };
     let all = Case::all(&f.vessel);
-    let cases: Vec<Case> = if o.wcsf { all } else { all.into_iter().take(1).collect() };
+    let cases: Vec<Case> = if o.wcsf {
+        all
+    } else {
+        all.into_iter().take(1).collect()
+    };
     // Statics, per step: the heading that needs the least of the busiest thruster.
-    let statics = parallel(forecast.len(), o.threads, |k| -> anyhow::Result<(f64, bool, f64, String)> {
-        let s = &forecast[k];
-        let sea = SeaState { wind_m_s: s.wind_m_s, hs_m: s.hs_m, tp_s: if s.hs_m > 0.0 { s.tp_s } else { 1.0 }, current_m_s: s.current_m_s };
-        let env = environment(s, 0, o.gamma, false);
-        let mut best: Option<(f64, bool, f64, String)> = None;
-        for psi in o.heading.candidates() {
-            let load = model.loads(&env, psi.to_radians()).total();
-            let demand = load.map(|v| -o.load_factor * v);
-            let beta = (s.wave_from_deg - psi).to_radians();
-            let (mut holds, mut worst, mut limiting) = (true, 0.0f64, String::from("intact"));
-            for case in &cases {
-                let (limits, _) = analysis.limits(case, &sea, beta)?;
-                let b = analysis.balance_demand(case, &sea, beta, demand, None)?;
-                let u = (0..limits.ahead_n.len())
-                    .filter(|i| !limits.lost[*i])
-                    .map(|i| {
-                        let lim = if b.actuation.thrust_n[i] >= 0.0 { limits.ahead_n[i] } else { limits.astern_n[i] };
-                        b.actuation.thrust_n[i].abs() / lim.max(1.0)
-                    })
-                    .fold(0.0, f64::max);
-                if !b.holds || u > worst {
-                    limiting = case.name.clone();
-                }
-                holds &= b.holds;
-                worst = worst.max(if b.holds { u } else { f64::INFINITY });
-            }
-            let better = match &best {
-                None => true,
-                Some((_, h, w, _)) => (holds && !h) || (holds == *h && worst < *w - 1e-6),
+    let statics = parallel(
+        forecast.len(),
+        o.threads,
+        |k| -> anyhow::Result<(f64, bool, f64, String)> {
+            let s = &forecast[k];
+            let sea = SeaState {
+                wind_m_s: s.wind_m_s,
+                hs_m: s.hs_m,
+                tp_s: if s.hs_m > 0.0 { s.tp_s } else { 1.0 },
+                current_m_s: s.current_m_s,
             };
-            if better {
-                best = Some((psi, holds, worst, limiting));
+            let env = environment(s, 0, o.gamma, false);
+            let mut best: Option<(f64, bool, f64, String)> = None;
+            for psi in o.heading.candidates() {
+                let load = model.loads(&env, psi.to_radians()).total();
+                let demand = load.map(|v| -o.load_factor * v);
+                let beta = (s.wave_from_deg - psi).to_radians();
+                let (mut holds, mut worst, mut limiting) = (true, 0.0f64, String::from("intact"));
+                for case in &cases {
+                    let (limits, _) = analysis.limits(case, &sea, beta)?;
+                    let b = analysis.balance_demand(case, &sea, beta, demand, None)?;
+                    let u = (0..limits.ahead_n.len())
+                        .filter(|i| !limits.lost[*i])
+                        .map(|i| {
+                            let lim = if b.actuation.thrust_n[i] >= 0.0 {
+                                limits.ahead_n[i]
+                            } else {
+                                limits.astern_n[i]
+                            };
+                            b.actuation.thrust_n[i].abs() / lim.max(1.0)
+                        })
+                        .fold(0.0, f64::max);
+                    if !b.holds || u > worst {
+                        limiting = case.name.clone();
+                    }
+                    holds &= b.holds;
+                    worst = worst.max(if b.holds { u } else { f64::INFINITY });
+                }
+                let better = match &best {
+                    None => true,
+                    Some((_, h, w, _)) => (holds && !h) || (holds == *h && worst < *w - 1e-6),
+                };
+                if better {
+                    best = Some((psi, holds, worst, limiting));
+                }
             }
-        }
-        Ok(best.expect("at least the nominal heading"))
-    });
+            Ok(best.expect("at least the nominal heading"))
+        },
+    );
     let statics = statics.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
     // Time-domain confirmation of the steps that need it, in step order (shardable).
     let need: Vec<usize> = (0..forecast.len())
         .filter(|k| {
             let (_, holds, u, _) = &statics[*k];
-            *holds && match o.confirm {
-                Confirm::None => false,
-                Confirm::Marginal => *u >= o.marginal_utilisation,
-                Confirm::All => true,
-            }
+            *holds
+                && match o.confirm {
+                    Confirm::None => false,
+                    Confirm::Marginal => *u >= o.marginal_utilisation,
+                    Confirm::All => true,
+                }
         })
         .collect();
     let criterion = Criterion {
@@ -348,7 +456,12 @@ pub fn run_window(
     let recordings = out.join("recordings");
     std::fs::create_dir_all(&recordings)?;
     let file_of = |k: usize| recordings.join(format!("step_{k:04}.mcap"));
-    let mine: Vec<usize> = need.iter().enumerate().filter(|(p, _)| o.shard.takes(*p)).map(|(_, k)| *k).collect();
+    let mine: Vec<usize> = need
+        .iter()
+        .enumerate()
+        .filter(|(p, _)| o.shard.takes(*p))
+        .map(|(_, k)| *k)
+        .collect();
     if !mine.is_empty() {
         let models = Models::load(vessel, plant, Some(&o.controller_params))?;
         let made = parallel(mine.len(), o.threads, |j| -> anyhow::Result<()> {
@@ -360,15 +473,27 @@ pub fn run_window(
             let (psi, _, _, limiting) = &statics[k];
             let psi = *psi;
             let mut sc = Scenario {
-                name: format!("window step {k} at {:.1} h, heading {psi:.0}°", forecast[k].time_h),
+                name: format!(
+                    "window step {k} at {:.1} h, heading {psi:.0}°",
+                    forecast[k].time_h
+                ),
                 duration_s: o.confirm_duration_s,
                 environment: environment(&forecast[k], k as u64 + 1, o.gamma, true),
-                setpoints: vec![SetpointStep { at_s: 0.0, x_m: 0.0, y_m: 0.0, psi_deg: psi }],
+                setpoints: vec![SetpointStep {
+                    at_s: 0.0,
+                    x_m: 0.0,
+                    y_m: 0.0,
+                    psi_deg: psi,
+                }],
                 controller_params: None,
                 controller: Default::default(),
                 transient_s: o.transient_s,
                 parameter_changes: Vec::new(),
-                start: Some(StartPose { x_m: 0.0, y_m: 0.0, psi_deg: psi }),
+                start: Some(StartPose {
+                    x_m: 0.0,
+                    y_m: 0.0,
+                    psi_deg: psi,
+                }),
             };
             // The limiting case is the one confirmed (a group lost from the start).
             if let Some(case) = cases.iter().find(|c| &c.name == limiting) {
@@ -382,11 +507,30 @@ pub fn run_window(
     }
     let mut steps = Vec::with_capacity(forecast.len());
     for (k, (psi, holds, u, limiting)) in statics.into_iter().enumerate() {
-        let confirmed = if need.contains(&k) { verdict_of(&file_of(k), &criterion, &ratings)? } else { None };
-        let ok = holds && confirmed.as_ref().map(|v| v.pass).unwrap_or(!need.contains(&k));
-        steps.push(StepResult { time_h: forecast[k].time_h, heading_deg: psi, holds, utilisation: u, limiting_case: limiting, confirmed, ok });
+        let confirmed = if need.contains(&k) {
+            verdict_of(&file_of(k), &criterion, &ratings)?
+        } else {
+            None
+        };
+        let ok = holds
+            && confirmed
+                .as_ref()
+                .map(|v| v.pass)
+                .unwrap_or(!need.contains(&k));
+        steps.push(StepResult {
+            time_h: forecast[k].time_h,
+            heading_deg: psi,
+            holds,
+            utilisation: u,
+            limiting_case: limiting,
+            confirmed,
+            ok,
+        });
     }
-    let pending = need.iter().filter(|k| steps[**k].confirmed.is_none()).count();
+    let pending = need
+        .iter()
+        .filter(|k| steps[**k].confirmed.is_none())
+        .count();
     let report = WindowReport {
         forecast: forecast_file.display().to_string(),
         options: o.clone(),
@@ -397,10 +541,20 @@ pub fn run_window(
     Ok(report)
 }
 
-fn write_report(out: &Path, forecast: &[ForecastStep], r: &WindowReport, pending: usize) -> anyhow::Result<()> {
+fn write_report(
+    out: &Path,
+    forecast: &[ForecastStep],
+    r: &WindowReport,
+    pending: usize,
+) -> anyhow::Result<()> {
     let o = &r.options;
     let t: Vec<f64> = r.steps.iter().map(|s| s.time_h).collect();
-    let series = |f: &dyn Fn(usize) -> f64| t.iter().enumerate().map(|(k, t)| (*t, f(k))).collect::<Vec<_>>();
+    let series = |f: &dyn Fn(usize) -> f64| {
+        t.iter()
+            .enumerate()
+            .map(|(k, t)| (*t, f(k)))
+            .collect::<Vec<_>>()
+    };
     std::fs::write(
         out.join("timeline.svg"),
         line_plot(
@@ -408,8 +562,14 @@ fn write_report(out: &Path, forecast: &[ForecastStep], r: &WindowReport, pending
             "time (h)",
             "%",
             &[
-                ("busiest thruster (% of limit)".into(), series(&|k| (100.0 * r.steps[k].utilisation).min(150.0))),
-                ("window open (100) / closed (0)".into(), series(&|k| if r.steps[k].ok { 100.0 } else { 0.0 })),
+                (
+                    "busiest thruster (% of limit)".into(),
+                    series(&|k| (100.0 * r.steps[k].utilisation).min(150.0)),
+                ),
+                (
+                    "window open (100) / closed (0)".into(),
+                    series(&|k| if r.steps[k].ok { 100.0 } else { 0.0 }),
+                ),
             ],
         ),
     )?;
@@ -422,7 +582,10 @@ fn write_report(out: &Path, forecast: &[ForecastStep], r: &WindowReport, pending
             &[
                 ("Hs (m)".into(), series(&|k| forecast[k].hs_m)),
                 ("wind (m/s)".into(), series(&|k| forecast[k].wind_m_s)),
-                ("current (m/s x10)".into(), series(&|k| 10.0 * forecast[k].current_m_s)),
+                (
+                    "current (m/s x10)".into(),
+                    series(&|k| 10.0 * forecast[k].current_m_s),
+                ),
             ],
         ),
     )?;
@@ -441,14 +604,25 @@ fn write_report(out: &Path, forecast: &[ForecastStep], r: &WindowReport, pending
     }
     md += "\n![timeline](timeline.svg)\n\n![forecast](metocean.svg)\n\n## Windows\n\n| start (h) | end (h) | duration (h) | long enough |\n|---|---|---|---|\n";
     for w in &r.windows {
-        let _ = writeln!(md, "| {:.1} | {:.1} | {:.1} | {} |", w.start_h, w.end_h, w.duration_h, if w.long_enough { "yes" } else { "no" });
+        let _ = writeln!(
+            md,
+            "| {:.1} | {:.1} | {:.1} | {} |",
+            w.start_h,
+            w.end_h,
+            w.duration_h,
+            if w.long_enough { "yes" } else { "no" }
+        );
     }
     if r.windows.is_empty() {
         md += "| none | | | |\n";
     }
     md += "\n## Steps\n\n| time (h) | Hs (m) | Tp (s) | waves from | wind (m/s) | wind from | current (m/s) | current towards | heading | holds | busiest thruster | limiting case | time domain: max LF offset (m) / heading (°) | open |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (s, f) in r.steps.iter().zip(forecast) {
-        let td = s.confirmed.as_ref().map(|v| format!("{:.2} / {:.2}", v.max_offset_m, v.max_abs_heading_deg)).unwrap_or_else(|| "n/a".into());
+        let td = s
+            .confirmed
+            .as_ref()
+            .map(|v| format!("{:.2} / {:.2}", v.max_offset_m, v.max_abs_heading_deg))
+            .unwrap_or_else(|| "n/a".into());
         let _ = writeln!(md, "| {:.1} | {:.1} | {:.1} | {:.0}° | {:.1} | {:.0}° | {:.2} | {:.0}° | {:.0}° | {} | {} | {} | {} | {} |", s.time_h, f.hs_m, f.tp_s, f.wave_from_deg, f.wind_m_s, f.wind_from_deg, f.current_m_s, f.current_towards_deg, s.heading_deg, if s.holds { "yes" } else { "no" }, if s.utilisation.is_finite() { format!("{:.0} %", 100.0 * s.utilisation) } else { "n/a".into() }, s.limiting_case, td, if s.ok { "yes" } else { "no" });
     }
     std::fs::write(out.join("window.md"), md)?;

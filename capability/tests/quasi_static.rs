@@ -5,9 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use capability::{
-    consequences, run_quasi_static, within_bow_sector, Level, QuasiStaticInputs,
-};
+use capability::{consequences, run_quasi_static, within_bow_sector, Level, QuasiStaticInputs};
 use plant_sim::environment::EnvironmentConfig;
 use plant_sim::plant::PlantFiles;
 
@@ -37,13 +35,29 @@ fn level1_on_the_bundled_tanker_mirrors_and_orders_its_cases() {
     })
     .unwrap();
     assert_eq!(r.directions_deg.len(), 36);
-    assert_eq!(r.cases.len(), 1 + f.vessel.thrusters.len(), "intact + one group per thruster");
+    assert_eq!(
+        r.cases.len(),
+        1 + f.vessel.thrusters.len(),
+        "intact + one group per thruster"
+    );
     for c in &r.cases {
         let n = c.numbers();
         for k in 1..36 {
-            assert_eq!(n[k], n[36 - k], "{}: {}° vs {}°: {n:?}", c.case.name, 10 * k, 360 - 10 * k);
+            assert_eq!(
+                n[k],
+                n[36 - k],
+                "{}: {}° vs {}°: {n:?}",
+                c.case.name,
+                10 * k,
+                360 - 10 * k
+            );
             let (a, b) = (&c.directions[k], &c.directions[36 - k]);
-            assert!((a.limiting_wind_m_s - b.limiting_wind_m_s).abs() < 0.2, "{}: wind {}°", c.case.name, 10 * k);
+            assert!(
+                (a.limiting_wind_m_s - b.limiting_wind_m_s).abs() < 0.2,
+                "{}: wind {}°",
+                c.case.name,
+                10 * k
+            );
         }
         for d in &c.directions {
             assert!(d.total_utilisation <= 1.0 + 1e-9, "{}: {d:?}", c.case.name);
@@ -54,16 +68,32 @@ fn level1_on_the_bundled_tanker_mirrors_and_orders_its_cases() {
     let wcsf = r.wcsf.clone().unwrap();
     for g in &r.cases[1..] {
         for (k, n) in g.numbers().iter().enumerate() {
-            assert!(*n <= intact[k], "{} at {}°: {n} vs intact {}", g.case.name, 10 * k, intact[k]);
+            assert!(
+                *n <= intact[k],
+                "{} at {}°: {n} vs intact {}",
+                g.case.name,
+                10 * k,
+                intact[k]
+            );
             assert!(wcsf[k] <= *n);
         }
     }
     // Beam seas are the hardest for a ship: the lowest number is at 90° or 270° ± 40°.
     let lowest = *intact.iter().min().unwrap();
     assert!((50..=130).any(|d| intact[d / 10] == lowest));
-    assert!(intact[0] > lowest + 3 && intact[18] > lowest + 3, "{intact:?}");
+    assert!(
+        intact[0] > lowest + 3 && intact[18] > lowest + 3,
+        "{intact:?}"
+    );
     // The notation is the rule applied to the table.
-    let bow = r.directions_deg.iter().zip(&intact).filter(|(d, _)| within_bow_sector(**d)).map(|(_, n)| *n).min().unwrap();
+    let bow = r
+        .directions_deg
+        .iter()
+        .zip(&intact)
+        .filter(|(d, _)| within_bow_sector(**d))
+        .map(|(_, n)| *n)
+        .min()
+        .unwrap();
     assert_eq!((r.notation.a, r.notation.b), (bow, lowest));
     assert_eq!(r.notation.d, wcsf.iter().copied().min());
     println!("{}", r.notation);
@@ -90,11 +120,23 @@ fn losing_the_only_aft_azimuth_is_the_single_point_of_failure_in_beam_seas() {
         60.0,
     )
     .unwrap();
-    assert!(c.cases[0].1.iter().all(|r| r.holds), "the intact vessel holds Env.1 (the sweep shows it)");
+    assert!(
+        c.cases[0].1.iter().all(|r| r.holds),
+        "the intact vessel holds Env.1 (the sweep shows it)"
+    );
     let spof = c.single_points_of_failure();
     let beam = spof.iter().find(|(d, _)| *d == 90.0).unwrap();
-    assert_eq!(beam.1, vec!["loss of T3 aft azimuth".to_string()], "{spof:?}");
-    let t3 = &c.cases.iter().find(|(k, _)| k.name == "loss of T3 aft azimuth").unwrap().1;
+    assert_eq!(
+        beam.1,
+        vec!["loss of T3 aft azimuth".to_string()],
+        "{spof:?}"
+    );
+    let t3 = &c
+        .cases
+        .iter()
+        .find(|(k, _)| k.name == "loss of T3 aft azimuth")
+        .unwrap()
+        .1;
     let at90 = t3.iter().find(|r| r.direction_deg == 90.0).unwrap();
     assert!(!at90.holds && at90.drift_off_m > 0.0, "{at90:?}");
     // Head seas need no side force: every case holds them.

@@ -11,14 +11,26 @@ use common::{holdfast, repo, temp_dir};
 fn campaign(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     Command::new(holdfast())
         .current_dir(repo(""))
-        .args(["campaign", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", "1"])
+        .args([
+            "campaign",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "1",
+        ])
         .args(extra)
         .output()
         .unwrap()
 }
 
 fn ok(o: std::process::Output) -> String {
-    assert!(o.status.success(), "{}\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8_lossy(&o.stdout).to_string()
 }
 
@@ -51,7 +63,9 @@ fn shards_merge_into_the_metrics_of_one_run() {
     let b = std::fs::read_to_string(single.join("metrics.json")).unwrap();
     assert_eq!(a, b, "metrics of merged shards and of one run");
     // A resumed run with one recording gone makes exactly that one again, identically.
-    let gone = single.join("recordings").join(campaign::campaign::recording_name(45.0));
+    let gone = single
+        .join("recordings")
+        .join(campaign::campaign::recording_name(45.0));
     let before = std::fs::read(&gone).unwrap();
     std::fs::remove_file(&gone).unwrap();
     let text = ok(campaign(&file, &single, &["--resume"]));

@@ -20,7 +20,20 @@ fn window_confirms_steps_in_the_time_domain_and_resumes() {
     let run = || {
         let o = Command::new(holdfast())
             .current_dir(repo(""))
-            .args(["window", forecast.to_str().unwrap(), "--out", out.to_str().unwrap(), "--confirm", "all", "--confirm-duration-s", "420", "--min-duration-h", "6", "--threads", "2"])
+            .args([
+                "window",
+                forecast.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--confirm",
+                "all",
+                "--confirm-duration-s",
+                "420",
+                "--min-duration-h",
+                "6",
+                "--threads",
+                "2",
+            ])
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -29,7 +42,8 @@ fn window_confirms_steps_in_the_time_domain_and_resumes() {
     let text = run();
     // Two calm steps (6 h) hold in the time domain; the beam storm does not hold statically.
     assert!(text.contains("window 0.0 h to 6.0 h (6.0 h)"), "{text}");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("window.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("window.json")).unwrap()).unwrap();
     let steps = json["steps"].as_array().unwrap();
     for s in &steps[..2] {
         let v = &s["confirmed"];
@@ -37,9 +51,16 @@ fn window_confirms_steps_in_the_time_domain_and_resumes() {
         assert!(v["samples"].as_u64().unwrap() > 1000 && v["max_offset_m"].as_f64().unwrap() < 5.0);
     }
     assert_eq!(steps[2]["holds"], false);
-    assert!(steps[2]["confirmed"].is_null(), "a step that cannot hold statically is not run");
+    assert!(
+        steps[2]["confirmed"].is_null(),
+        "a step that cannot hold statically is not run"
+    );
     let recording = out.join("recordings/step_0000.mcap");
     let modified = std::fs::metadata(&recording).unwrap().modified().unwrap();
     assert_eq!(run(), text, "a rerun gives the same answer");
-    assert_eq!(std::fs::metadata(&recording).unwrap().modified().unwrap(), modified, "and runs nothing again");
+    assert_eq!(
+        std::fs::metadata(&recording).unwrap().modified().unwrap(),
+        modified,
+        "and runs nothing again"
+    );
 }

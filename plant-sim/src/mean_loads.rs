@@ -47,7 +47,11 @@ pub(crate) fn current_model(config: &PlantConfig, db: &HydroDatabase) -> Current
 
 /// The Cummins model's linear LF damping in surge and sway (N·s/m). It acts on the velocity
 /// through the water, so a current gives its share back as a force.
-pub(crate) fn lf_damping(vessel: &VesselConfig, config: &PlantConfig, db: &HydroDatabase) -> [f64; 2] {
+pub(crate) fn lf_damping(
+    vessel: &VesselConfig,
+    config: &PlantConfig,
+    db: &HydroDatabase,
+) -> [f64; 2] {
     let lf = crate::cummins::low_frequency_inertia(vessel, db);
     let t = &config.damping.low_frequency_time_constants_s;
     [lf[0] / t[0], lf[1] / t[1]]
@@ -83,7 +87,8 @@ impl<'a> MeanLoadModel<'a> {
         let mut out = MeanLoads::default();
         if let Some(w) = &env.wind {
             let d = w.direction_deg.to_radians();
-            let (wu, wv) = ned_to_body_planar(psi_rad, w.speed_m_s * d.cos(), w.speed_m_s * d.sin());
+            let (wu, wv) =
+                ned_to_body_planar(psi_rad, w.speed_m_s * d.cos(), w.speed_m_s * d.sin());
             let f = self.wind.load(-wu, -wv);
             out.wind = [f[0], f[1], f[3]];
         }

@@ -62,7 +62,10 @@ fn every_check_passes_on_the_bundled_vessel() {
     assert_eq!(c.loads.len(), 24);
     let beam = &c.loads[6];
     assert_eq!(beam.direction_deg, 90.0);
-    assert!((beam.current_kn[1] - (113.0 + 19.0)).abs() < 3.0, "{beam:?}");
+    assert!(
+        (beam.current_kn[1] - (113.0 + 19.0)).abs() < 3.0,
+        "{beam:?}"
+    );
     assert!((80.0..140.0).contains(&beam.wave_drift_kn[1]), "{beam:?}");
 }
 

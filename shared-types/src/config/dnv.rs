@@ -37,10 +37,10 @@ pub enum TunnelInlet {
     Other,
 }
 
-/// A thruster's `[thruster.dnv]` table.
+/// A thruster's `[thruster.dnv]` table (checked when the vessel file is loaded).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct DnvThrusterFile {
+pub struct DnvThruster {
     pub propeller: PropellerType,
     pub pitch: Pitch,
     pub diameter_m: f64,
@@ -52,26 +52,20 @@ pub struct DnvThrusterFile {
     pub tunnel_inlet: Option<TunnelInlet>,
 }
 
-/// The DNV data of one thruster, validated.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DnvThruster {
-    pub propeller: PropellerType,
-    pub pitch: Pitch,
-    pub diameter_m: f64,
-    pub brake_power_kw: f64,
-    pub shaft_submergence_m: f64,
-    pub tunnel_inlet: Option<TunnelInlet>,
-}
-
-impl DnvThrusterFile {
+impl DnvThruster {
     pub(super) fn validate(
-        self,
+        &self,
         c: &Checker<'_>,
         key: &dyn Fn(&str) -> String,
         tunnel: bool,
-    ) -> Result<DnvThruster, ConfigError> {
+    ) -> Result<(), ConfigError> {
         c.in_range(key("dnv.diameter_m"), self.diameter_m, 0.1, 15.0)?;
-        c.in_range(key("dnv.brake_power_kw"), self.brake_power_kw, 1.0, 50_000.0)?;
+        c.in_range(
+            key("dnv.brake_power_kw"),
+            self.brake_power_kw,
+            1.0,
+            50_000.0,
+        )?;
         c.in_range(
             key("dnv.shaft_submergence_m"),
             self.shaft_submergence_m,
@@ -79,25 +73,13 @@ impl DnvThrusterFile {
             50.0,
         )?;
         match (tunnel, self.tunnel_inlet) {
-            (true, None) => {
-                return Err(c.err(
-                    key("dnv.tunnel_inlet"),
-                    "is required for a tunnel thruster: \"broken\", \"rounded\" or \"other\"",
-                ))
-            }
-            (false, Some(_)) => {
-                return Err(c.err(key("dnv.tunnel_inlet"), "is only for tunnel thrusters"))
-            }
-            _ => {}
+            (true, None) => Err(c.err(
+                key("dnv.tunnel_inlet"),
+                "is required for a tunnel thruster: \"broken\", \"rounded\" or \"other\"",
+            )),
+            (false, Some(_)) => Err(c.err(key("dnv.tunnel_inlet"), "is only for tunnel thrusters")),
+            _ => Ok(()),
         }
-        Ok(DnvThruster {
-            propeller: self.propeller,
-            pitch: self.pitch,
-            diameter_m: self.diameter_m,
-            brake_power_kw: self.brake_power_kw,
-            shaft_submergence_m: self.shaft_submergence_m,
-            tunnel_inlet: self.tunnel_inlet,
-        })
     }
 }
 
@@ -222,4 +204,55 @@ pub(super) fn redundancy_groups(
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use crate::config::VesselConfig;
+
+    fn bundled() -> String {
+        std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/vessels/shuttle_tanker.toml"),
+        )
+        .unwrap()
+    }
+
+    fn error(text: &str) -> String {
+        VesselConfig::parse(Path::new("v.toml"), text)
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn groups_default_to_one_per_thruster_and_bad_ones_are_named() {
+        let v = VesselConfig::parse(Path::new("v.toml"), &bundled()).unwrap();
+        assert_eq!(v.redundancy_groups.len(), 4);
+        assert_eq!(v.redundancy_groups[2].thrusters, vec![2]);
+        assert!(v.hull.is_some() && v.thrusters.iter().all(|t| t.dnv.is_some()));
+        let with = |g: &str| format!("{}\n{g}", bundled());
+        let e = error(&with("[[redundancy_group]]\nname = \"A\"\nthrusters = [1, 5]\n"));
+        assert!(e.contains("redundancy_group[0].thrusters") && e.contains("thruster 5"), "{e}");
+        let e = error(&with(
+            "[[redundancy_group]]\nname = \"all\"\nthrusters = [1, 2, 3, 4]\n",
+        ));
+        assert!(e.contains("every thruster"), "{e}");
+        let ok = VesselConfig::parse(
+            Path::new("v.toml"),
+            &with("[[redundancy_group]]\nname = \"port\"\nthrusters = [1, 3]\n"),
+        )
+        .unwrap();
+        assert_eq!(ok.redundancy_groups[0].thrusters, vec![0, 2]);
+    }
+
+    #[test]
+    fn thruster_and_hull_data_are_checked() {
+        let e = error(&bundled().replacen("tunnel_inlet = \"broken\"\n", "", 1));
+        assert!(e.contains("thruster[0].dnv.tunnel_inlet"), "{e}");
+        let e = error(&bundled().replacen("diameter_m = 2.8", "diameter_m = 280.0", 1));
+        assert!(e.contains("thruster[1].dnv.diameter_m"), "{e}");
+        let e = error(&bundled().replace("bow_angle_deg = 32.85", "bow_angle_deg = 95.0"));
+        assert!(e.contains("hull.bow_angle_deg"), "{e}");
+    }
 }

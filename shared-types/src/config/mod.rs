@@ -7,9 +7,7 @@ pub mod exact;
 mod process_set;
 mod vessel;
 
-pub use dnv::{
-    DnvThruster, HullParticulars, Pitch, PropellerType, RedundancyGroup, TunnelInlet,
-};
+pub use dnv::{DnvThruster, HullParticulars, Pitch, PropellerType, RedundancyGroup, TunnelInlet};
 pub use process_set::*;
 pub use vessel::*;
 

@@ -4,8 +4,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::dnv::{self, DnvThrusterFile, RedundancyGroupFile};
-use super::{load_toml, parse_toml, Checker, ConfigError, DnvThruster, HullParticulars, RedundancyGroup};
+use super::dnv::{self, RedundancyGroupFile};
+use super::{
+    load_toml, parse_toml, Checker, ConfigError, DnvThruster, HullParticulars, RedundancyGroup,
+};
 use crate::messages::MAX_THRUSTERS;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -69,7 +71,7 @@ struct ThrusterFile {
     #[serde(default, deserialize_with = "super::exact::arrays")]
     forbidden_sectors_deg: Vec<[f64; 2]>,
     /// Propeller data for DP capability analysis (`holdfast capability`).
-    dnv: Option<DnvThrusterFile>,
+    dnv: Option<DnvThruster>,
 }
 
 fn default_time_constant() -> f64 {
@@ -312,10 +314,10 @@ impl VesselConfig {
                 slew = 0.0;
                 sectors = Vec::new();
             }
-            let dnv = match t.dnv {
-                Some(d) => Some(d.validate(&c, &key, t.kind == ThrusterKind::Tunnel)?),
-                None => None,
-            };
+            if let Some(d) = &t.dnv {
+                d.validate(&c, &key, t.kind == ThrusterKind::Tunnel)?;
+            }
+            let dnv = t.dnv;
             thrusters.push(Thruster {
                 dnv,
                 name: t.name,
