@@ -157,10 +157,9 @@ pub fn run_with(
         .with_file("plant_config", &models.plant_file)
         .with_text("parameters.toml", parameters)
         .with_text("environment.toml", toml::to_string(&scenario.environment)?);
-    // Written under a temporary name and renamed when complete: a recording under its own
-    // name is always whole (an interrupted campaign resumes by skipping those).
-    let partial = partial_name(recording);
-    let mut rec = Recorder::create(&partial, &meta)?;
+    // The recorder writes under `.partial` and renames when finished: a recording under its
+    // own name is always whole (an interrupted campaign resumes by skipping those).
+    let mut rec = Recorder::create(recording, &meta)?;
     let mut stamp = Stamp { seq: [0; 9] };
     // What the next cycle consumes, recorded as the controller process records it (for replay):
     // feedback and wind applied after a step count as inputs of the next.
@@ -241,14 +240,5 @@ pub fn run_with(
     }
     rec.finish()
         .with_context(|| format!("finishing {}", recording.display()))?;
-    std::fs::rename(&partial, recording)
-        .with_context(|| format!("renaming {} to {}", partial.display(), recording.display()))?;
     Ok(cycles)
-}
-
-/// Where a recording is written until it is complete.
-pub fn partial_name(recording: &Path) -> std::path::PathBuf {
-    let mut name = recording.as_os_str().to_owned();
-    name.push(".partial");
-    name.into()
 }
