@@ -9,3 +9,4 @@ pub mod runner;
 pub mod scenario;
 pub mod shard;
 pub mod svg;
+pub mod twin;

@@ -276,6 +276,27 @@ enum Cmd {
         /// Report title (default: the campaign's name, as recorded in the folder).
         #[arg(long)]
         title: Option<String>,
+        /// Put two recordings side by side instead (e.g. a basin run and its simulated twin);
+        /// the report goes into OUT.
+        #[arg(long, num_args = 2, value_names = ["A.mcap", "B.mcap"])]
+        compare: Vec<PathBuf>,
+        /// With --compare: what to call A and B.
+        #[arg(long, value_delimiter = ',', default_values = ["A", "B"])]
+        labels: Vec<String>,
+    },
+    /// Run the simulated twin of a recording (same start, setpoints, parameter changes at the
+    /// same times, its recorded parameters and environment) and put the two side by side.
+    Twin {
+        recording: PathBuf,
+        #[arg(long, default_value = "twin-out")]
+        out: PathBuf,
+        #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
+        vessel: PathBuf,
+        #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
+        plant_config: PathBuf,
+        /// What to call the recording in the report.
+        #[arg(long, default_value = "recorded")]
+        label: String,
     },
     /// Run the controller again on a recording's inputs and compare its commands with the
     /// recorded ones: "identical", or the first cycle that differs.
@@ -303,6 +324,34 @@ enum Proc {
     PlantSim(plant_sim::process::PlantArgs),
     HwGateway(hw_gateway::process::GatewayArgs),
     Recorder(recorder::process::RecorderArgs),
+}
+
+/// `holdfast report --compare` and the end of `holdfast twin`.
+fn compare_recordings(
+    a: &std::path::Path,
+    b: &std::path::Path,
+    labels: &[String],
+    vessel: &std::path::Path,
+    skip_s: f64,
+    out: &std::path::Path,
+) -> anyhow::Result<()> {
+    if labels.len() != 2 {
+        anyhow::bail!("--labels needs two names, e.g. basin,sim");
+    }
+    let names: Vec<String> = shared_types::config::VesselConfig::load(vessel)?
+        .thrusters
+        .iter()
+        .map(|t| t.name.clone())
+        .collect();
+    let ra = recorder::Recording::read(a)?;
+    let rb = recorder::Recording::read(b)?;
+    let c = campaign::twin::compare(&ra, &rb, [&labels[0], &labels[1]], &names, skip_s, out)?;
+    println!(
+        "position differs by {:.3} m RMS ({:.3} m at most), heading by {:.3}° RMS",
+        c.rms_position_difference_m, c.max_position_difference_m, c.rms_heading_difference_deg
+    );
+    println!("report: {}", out.join("comparison.md").display());
+    Ok(())
 }
 
 fn exit_with(name: &str, r: anyhow::Result<()>) -> ExitCode {
@@ -454,9 +503,11 @@ fn main() -> ExitCode {
                 Ok(())
             }),
         ),
-        Cmd::Report { out, vessel, transient_s, title } => exit_with(
+        Cmd::Report { out, vessel, transient_s, title, compare, labels } => exit_with(
             "holdfast report",
-            if out.join(capability::PLAN_FILE).exists() {
+            if !compare.is_empty() {
+                compare_recordings(&compare[0], &compare[1], &labels, &vessel, transient_s.unwrap_or(0.0), &out)
+            } else if out.join(capability::PLAN_FILE).exists() {
                 capability::write_level3(&out).map(|n| match n {
                     Some(n) => println!("{n}\nreport: {}", out.join("capability.md").display()),
                     None => println!("incomplete: some tracks have no result yet; report: {}", out.join("capability.md").display()),
@@ -469,6 +520,19 @@ fn main() -> ExitCode {
                 })
                 .map(|v| println!("report: {} ({} variants)", out.join("report.md").display(), v.len()))
             },
+        ),
+        Cmd::Twin { recording, out, vessel, plant_config, label } => exit_with(
+            "holdfast twin",
+            (|| -> anyhow::Result<()> {
+                let r = recorder::Recording::read(&recording)?;
+                std::fs::create_dir_all(&out)?;
+                let (params, twin) = campaign::twin::twin_files(&out);
+                let sc = campaign::twin::twin_scenario(&r, &recording, &params)?;
+                let models = campaign::runner::Models::load(&vessel, &plant_config, Some(&params))?;
+                campaign::runner::run(&models, &sc, &twin)?;
+                println!("twin: {} ({:.0} s, {} setpoints, {} parameter changes)", twin.display(), sc.duration_s, sc.setpoints.len(), sc.parameter_changes.len());
+                compare_recordings(&recording, &twin, &[label, "simulated twin".into()], &vessel, 0.0, &out)
+            })(),
         ),
         Cmd::Capability(args) => exit_with("holdfast capability", capability::cli::run(args)),
         Cmd::Window(args) => exit_with("holdfast window", capability::cli::run_window_command(args)),

@@ -232,8 +232,13 @@ mod tests {
         assert_eq!(v.redundancy_groups[2].thrusters, vec![2]);
         assert!(v.hull.is_some() && v.thrusters.iter().all(|t| t.dnv.is_some()));
         let with = |g: &str| format!("{}\n{g}", bundled());
-        let e = error(&with("[[redundancy_group]]\nname = \"A\"\nthrusters = [1, 5]\n"));
-        assert!(e.contains("redundancy_group[0].thrusters") && e.contains("thruster 5"), "{e}");
+        let e = error(&with(
+            "[[redundancy_group]]\nname = \"A\"\nthrusters = [1, 5]\n",
+        ));
+        assert!(
+            e.contains("redundancy_group[0].thrusters") && e.contains("thruster 5"),
+            "{e}"
+        );
         let e = error(&with(
             "[[redundancy_group]]\nname = \"all\"\nthrusters = [1, 2, 3, 4]\n",
         ));
