@@ -128,8 +128,13 @@ pub struct Comparison {
     pub max_heading_difference_deg: f64,
 }
 
-/// (time from the start, north, east, heading rad, offset, heading error deg) per telemetry.
-fn track(r: &Recording) -> Vec<(f64, f64, f64, f64, f64, f64)> {
+/// Time from the start (s), north, east (m), heading (rad), offset (m), heading error (deg).
+type TrackPoint = (f64, f64, f64, f64, f64, f64);
+/// Named curves of a line plot.
+type Series = Vec<(String, Vec<(f64, f64)>)>;
+
+/// One point per telemetry sample with its state.
+fn track(r: &Recording) -> Vec<TrackPoint> {
     let t0 = r
         .states
         .first()
@@ -235,13 +240,13 @@ pub fn compare(
         rms_heading_difference_deg: (sh / n.max(1) as f64).sqrt(),
         max_heading_difference_deg: mh,
     };
-    let both = |f: &dyn Fn(&(f64, f64, f64, f64, f64, f64)) -> (f64, f64)| {
+    let both = |f: &dyn Fn(&TrackPoint) -> (f64, f64)| -> Series {
         vec![
             (labels[0].to_string(), ta.iter().map(f).collect::<Vec<_>>()),
             (labels[1].to_string(), tb.iter().map(f).collect()),
         ]
     };
-    let plots: [(&str, &str, &str, &str, Vec<(String, Vec<(f64, f64)>)>); 3] = [
+    let plots: [(&str, &str, &str, &str, Series); 3] = [
         (
             "trajectory.svg",
             "Trajectory (north up)",
@@ -267,7 +272,7 @@ pub fn compare(
     for (file, title, x, y, series) in &plots {
         std::fs::write(out.join(file), line_plot(title, x, y, series))?;
     }
-    let thrust: Vec<(String, Vec<(f64, f64)>)> = [(labels[0], a), (labels[1], b)]
+    let thrust: Series = [(labels[0], a), (labels[1], b)]
         .iter()
         .flat_map(|(l, r)| {
             let t0 = r
