@@ -142,3 +142,34 @@ fn losing_the_only_aft_azimuth_is_the_single_point_of_failure_in_beam_seas() {
     // Head seas need no side force: every case holds them.
     assert!(c.cases.iter().all(|(_, rows)| rows[0].holds));
 }
+
+#[test]
+fn missing_capability_inputs_are_named() {
+    let f = files();
+    let run = |vessel: &shared_types::config::VesselConfig, step_deg: f64| {
+        run_quasi_static(&QuasiStaticInputs {
+            vessel,
+            plant: &f.config,
+            db: &f.db,
+            level: Level::One,
+            step_deg,
+            threads: 1,
+        })
+        .map(|_| ())
+        .unwrap_err()
+        .to_string()
+    };
+    let mut no_hull = f.vessel.clone();
+    no_hull.hull = None;
+    let e = run(&no_hull, 10.0);
+    assert!(e.contains("[hull]") && e.contains("bow_angle_deg"), "{e}");
+    let mut no_dnv = f.vessel.clone();
+    no_dnv.thrusters[2].dnv = None;
+    let e = run(&no_dnv, 10.0);
+    assert!(
+        e.contains("T3 aft azimuth") && e.contains("[thruster.dnv]"),
+        "{e}"
+    );
+    let e = run(&f.vessel, 15.0);
+    assert!(e.contains("10°"), "{e}");
+}

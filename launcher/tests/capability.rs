@@ -193,3 +193,25 @@ fn level3_shards_merge_into_the_report_of_one_run_and_a_rerun_resumes() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn bad_capability_arguments_are_refused_naming_the_argument() {
+    let out = temp_dir("capbad");
+    for (args, says) in [
+        (vec!["--level", "1", "--directions", "0,90"], "--directions"),
+        (vec!["--level", "3", "--lf-cutoff-hz", "0.01"], "0.04"),
+        (
+            vec!["--level", "3", "--cases", "intact,loss of T9"],
+            "loss of T9",
+        ),
+        (vec!["--level", "3", "--duration-s", "200"], "--duration-s"),
+        (vec!["--level", "4"], "--level"),
+    ] {
+        let mut c = capability(&[args.as_slice(), &["--out", out.to_str().unwrap()]].concat());
+        let o = c.output().unwrap();
+        assert!(!o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    assert!(!out.join("recordings").exists(), "nothing was run");
+}
