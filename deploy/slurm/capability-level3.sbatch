@@ -10,7 +10,7 @@
 #SBATCH --array=1-60
 #SBATCH --cpus-per-task=2
 #SBATCH --time=04:00:00
-#SBATCH --output=capability-level3/slurm-%A_%a.out
+#SBATCH --output=slurm-level3-%A_%a.out
 
 set -euo pipefail
 mkdir -p capability-level3
