@@ -94,7 +94,7 @@ pub fn twin_scenario(r: &Recording, source: &Path, params_out: &Path) -> anyhow:
         setpoints,
         controller_params: Some(params_out.to_path_buf()),
         controller: Default::default(),
-        transient_s: duration_s.min(300.0).min(0.5 * duration_s),
+        transient_s: (0.5 * duration_s).min(300.0),
         parameter_changes,
         start: Some(StartPose {
             x_m: first.eta[0],

@@ -9,9 +9,7 @@ use std::sync::Mutex;
 
 use controller::allocation::Actuation;
 use plant_sim::config::PlantConfig;
-use plant_sim::environment::{
-    CurrentConditions, EnvironmentConfig, WaveConditions, WindConditions,
-};
+use plant_sim::environment::EnvironmentConfig;
 use plant_sim::hydro::HydroDatabase;
 use plant_sim::mean_loads::MeanLoadModel;
 use serde::Serialize;
@@ -74,30 +72,18 @@ pub fn collinear_environment(
     seed: u64,
     gusts: bool,
 ) -> EnvironmentConfig {
-    let towards = (beta_rad.to_degrees() + 180.0).rem_euclid(360.0);
-    EnvironmentConfig {
-        waves: (sea.hs_m > 0.0).then_some(WaveConditions {
-            hs_m: sea.hs_m,
-            tp_s: sea.tp_s,
-            gamma: 1.0,
-            direction_deg: towards,
-            seed,
-            components: 200,
-            drift: true,
-            first_order: true,
-        }),
-        wind: (sea.wind_m_s > 0.0).then_some(WindConditions {
-            speed_m_s: sea.wind_m_s,
-            direction_deg: towards,
-            gust: gusts.then_some(plant_sim::environment::GustKind::Npd),
-            gust_seed: seed,
-        }),
-        current: (sea.current_m_s > 0.0).then_some(CurrentConditions {
-            speed_m_s: sea.current_m_s,
-            direction_deg: towards,
-        }),
-        thruster_faults: Vec::new(),
-    }
+    let from_deg = beta_rad.to_degrees();
+    let step = crate::window::ForecastStep {
+        time_h: 0.0,
+        hs_m: sea.hs_m,
+        tp_s: sea.tp_s,
+        wave_from_deg: from_deg,
+        wind_m_s: sea.wind_m_s,
+        wind_from_deg: from_deg,
+        current_m_s: sea.current_m_s,
+        current_towards_deg: (from_deg + 180.0).rem_euclid(360.0),
+    };
+    crate::window::environment(&step, seed, 1.0, gusts)
 }
 
 /// One failure case: the intact vessel (nothing lost) or a redundancy group lost.

@@ -283,7 +283,12 @@ pub struct WindowReport {
 }
 
 /// A forecast step as a plant environment (no gusts: mean loads; `gusts` for a time run).
-fn environment(s: &ForecastStep, seed: u64, gamma: f64, gusts: bool) -> EnvironmentConfig {
+pub(crate) fn environment(
+    s: &ForecastStep,
+    seed: u64,
+    gamma: f64,
+    gusts: bool,
+) -> EnvironmentConfig {
     EnvironmentConfig {
         waves: (s.hs_m > 0.0).then_some(WaveConditions {
             hs_m: s.hs_m,
@@ -403,7 +408,7 @@ pub fn run_window(
                 let (mut holds, mut worst, mut limiting) = (true, 0.0f64, String::from("intact"));
                 for case in &cases {
                     let (limits, _) = analysis.limits(case, &sea, beta)?;
-                    let b = analysis.balance_demand(case, &sea, beta, demand, None)?;
+                    let b = crate::balance::balance(analysis.vessel, &limits, demand, None)?;
                     let u = (0..limits.ahead_n.len())
                         .filter(|i| !limits.lost[*i])
                         .map(|i| {
