@@ -104,9 +104,36 @@ pub fn twin_scenario(r: &Recording, source: &Path, params_out: &Path) -> anyhow:
     })
 }
 
+/// The Froude scale a basin run was recorded at.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RecordedScale {
+    pub lambda: f64,
+    pub gamma: f64,
+}
+
+/// A basin run's scale, from its attached gateway file (`[scale]`); None for a simulation,
+/// which is full scale throughout. A basin recording's states, commands and feedback are
+/// already full scale (the gateway scales before it publishes); the scale says how its vessel
+/// time relates to the basin's clock.
+pub fn recorded_scale(r: &Recording) -> anyhow::Result<Option<RecordedScale>> {
+    let Some(text) = attached(r, "gateway_config", "gateway.toml") else {
+        return Ok(None);
+    };
+    let text = std::str::from_utf8(text).context("the attached gateway file is not UTF-8")?;
+    let g = hw_gateway::config::GatewayConfig::parse(Path::new("attached gateway_config"), text)?;
+    Ok(Some(RecordedScale {
+        lambda: g.scale.lambda,
+        gamma: g.scale.gamma,
+    }))
+}
+
 /// One run's statistics over the compared span.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct RunStats {
+    /// Vessel (full-scale) time the run spans (s).
+    pub vessel_time_s: f64,
+    /// Set for a basin run.
+    pub froude_scale: Option<RecordedScale>,
     pub samples: usize,
     pub mean_offset_m: f64,
     pub max_offset_m: f64,
@@ -154,7 +181,7 @@ fn track(r: &Recording) -> Vec<TrackPoint> {
         .collect()
 }
 
-fn stats(r: &Recording, skip_s: f64, thrusters: usize) -> RunStats {
+fn stats(r: &Recording, skip_s: f64, thrusters: usize) -> anyhow::Result<RunStats> {
     let tr = track(r);
     let kept: Vec<_> = tr.iter().filter(|p| p.0 >= skip_s).collect();
     let n = kept.len().max(1) as f64;
@@ -174,7 +201,12 @@ fn stats(r: &Recording, skip_s: f64, thrusters: usize) -> RunStats {
         .filter(|t| t.header.vessel_time_s - t0 >= skip_s)
         .map(|t| meets_allocation_criterion(t.tau_demanded, t.tau_achieved) as usize as f64)
         .collect::<Vec<_>>();
-    RunStats {
+    Ok(RunStats {
+        vessel_time_s: match (r.states.first(), r.states.last()) {
+            (Some(a), Some(b)) => b.header.vessel_time_s - a.header.vessel_time_s,
+            _ => 0.0,
+        },
+        froude_scale: recorded_scale(r)?,
         samples: kept.len(),
         mean_offset_m: kept.iter().map(|p| p.4).sum::<f64>() / n,
         max_offset_m: kept.iter().map(|p| p.4).fold(0.0, f64::max),
@@ -186,6 +218,23 @@ fn stats(r: &Recording, skip_s: f64, thrusters: usize) -> RunStats {
             })
             .collect(),
         allocation_within_criterion: within.iter().sum::<f64>() / within.len().max(1) as f64,
+    })
+}
+
+/// How a run's numbers came to be full scale, for the report.
+fn scale_line(label: &str, s: &RunStats) -> String {
+    match s.froude_scale {
+        Some(f) => format!(
+            "- {label}: a basin run at 1:{} (γ = {}), compared at full scale as its gateway published it; its {:.0} s of vessel time are {:.1} s in the basin.\n",
+            f.lambda,
+            f.gamma,
+            s.vessel_time_s,
+            s.vessel_time_s / f.lambda.sqrt()
+        ),
+        None => format!(
+            "- {label}: a simulation at full scale, {:.0} s of vessel time.\n",
+            s.vessel_time_s
+        ),
     }
 }
 
@@ -233,8 +282,8 @@ pub fn compare(
     }
     let c = Comparison {
         labels: [labels[0].to_string(), labels[1].to_string()],
-        a: stats(a, skip_s, thruster_names.len()),
-        b: stats(b, skip_s, thruster_names.len()),
+        a: stats(a, skip_s, thruster_names.len())?,
+        b: stats(b, skip_s, thruster_names.len())?,
         rms_position_difference_m: (sp / n.max(1) as f64).sqrt(),
         max_position_difference_m: mp,
         rms_heading_difference_deg: (sh / n.max(1) as f64).sqrt(),
@@ -300,7 +349,7 @@ pub fn compare(
             &thrust,
         ),
     )?;
-    let mut md = format!("# {} beside {}\n\nComputed by `holdfast report --compare` (full-scale units; the first {skip_s:.0} s of each left out of the statistics).\n\n![trajectory](trajectory.svg)\n\n![offset](offset.svg) ![heading](heading.svg)\n\n![thrust](thrust.svg)\n\n| | {} | {} | difference |\n|---|---|---|---|\n", labels[0], labels[1], labels[0], labels[1]);
+    let mut md = format!("# {} beside {}\n\nComputed by `holdfast report --compare` (full-scale units; the first {skip_s:.0} s of each left out of the statistics).\n\n{}{}\n![trajectory](trajectory.svg)\n\n![offset](offset.svg) ![heading](heading.svg)\n\n![thrust](thrust.svg)\n\n| | {} | {} | difference |\n|---|---|---|---|\n", labels[0], labels[1], scale_line(labels[0], &c.a), scale_line(labels[1], &c.b), labels[0], labels[1]);
     let row = |md: &mut String, name: &str, x: f64, y: f64, unit: &str| {
         let _ = writeln!(md, "| {name} ({unit}) | {x:.3} | {y:.3} | {:.3} |", x - y);
     };
@@ -320,14 +369,14 @@ pub fn compare(
     );
     row(
         &mut md,
-        "mean |heading error|",
+        "mean absolute heading error",
         c.a.mean_abs_heading_deg,
         c.b.mean_abs_heading_deg,
         "°",
     );
     row(
         &mut md,
-        "max |heading error|",
+        "max absolute heading error",
         c.a.max_abs_heading_deg,
         c.b.max_abs_heading_deg,
         "°",

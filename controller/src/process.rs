@@ -2,7 +2,8 @@
 //!
 //! Subscribes: `VESSEL_STATE`, `SETPOINT`, `THRUSTER_FEEDBACK`, `ENVIRONMENT_TRUTH` (the measured
 //! wind, for the optional wind feed-forward). Publishes: `THRUST_COMMAND`,
-//! `CONTROLLER_TELEMETRY`, `STATE_ESTIMATE`, `LOOP_HEALTH`. Serves: `CONTROLLER_PARAMETERS` (list, get, set,
+//! `CONTROLLER_TELEMETRY`, `STATE_ESTIMATE`, `LOOP_HEALTH`, and for recordings and replay
+//! `SETPOINT_RECEIVED` (each setpoint taken), `CONTROLLER_CYCLE_INPUTS`, `PARAMETER_CHANGE`. Serves: `CONTROLLER_PARAMETERS` (list, get, set,
 //! reset alarms), applied at the start of a cycle and answered in it.
 //!
 //! Fixed-rate mode runs one cycle per period of the wall clock (the set file's rate is
@@ -69,6 +70,8 @@ pub struct ControllerModule {
     dp: DpController,
     states: TopicSubscriber<VesselState>,
     setpoints: TopicSubscriber<Setpoint>,
+    /// Each setpoint taken, re-published for the recorder ([`ipc::SETPOINT_RECEIVED`]).
+    setpoints_received: TopicPublisher<Setpoint>,
     feedback: TopicSubscriber<ThrusterFeedback>,
     /// The measured wind (the sim's environment truth stands for an anemometer).
     wind: TopicSubscriber<shared_types::EnvironmentTruth>,
@@ -144,9 +147,9 @@ impl ControllerModule {
             return Err(e);
         }
         let t_receive = monotonic_ns();
-        if let Some(sp) = self.setpoints.latest()? {
-            self.dp.apply_setpoint(&sp);
-            inputs.setpoint_seq = sp.header.seq;
+        let setpoint = self.setpoints.latest()?;
+        if let Some(sp) = &setpoint {
+            self.dp.apply_setpoint(sp);
         }
         if let Some(fb) = self.feedback.latest()? {
             self.dp.apply_feedback(&fb);
@@ -169,6 +172,10 @@ impl ControllerModule {
         let mut out = self.dp.step(self.latest_state.as_ref(), inputs.now_ns);
         inputs.header.vessel_time_s = out.command.header.vessel_time_s;
         let t_publish = monotonic_ns();
+        if let Some(mut sp) = setpoint {
+            sp.header.vessel_time_s = out.command.header.vessel_time_s;
+            inputs.setpoint_seq = self.setpoints_received.publish(sp)?.seq;
+        }
         self.commands.publish(out.command)?;
         self.estimates.publish(out.estimate)?;
         self.cycle_inputs.publish(inputs)?;
@@ -242,6 +249,7 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         dp,
         states: VESSEL_STATE.subscriber(&node)?,
         setpoints: SETPOINT.subscriber(&node)?,
+        setpoints_received: ipc::SETPOINT_RECEIVED.publisher(&node)?,
         feedback: THRUSTER_FEEDBACK.subscriber(&node)?,
         wind: ipc::ENVIRONMENT_TRUTH.subscriber(&node)?,
         commands: THRUST_COMMAND.publisher(&node)?,

@@ -116,7 +116,15 @@ pub struct GatewayConfig {
 
 impl GatewayConfig {
     pub fn load(file: &Path) -> Result<Self, ConfigError> {
-        let c: Self = load_toml(file)?;
+        Self::validate(file, load_toml(file)?)
+    }
+
+    /// Parses `text` as if read from `file` (e.g. a recording's attached gateway file).
+    pub fn parse(file: &Path, text: &str) -> Result<Self, ConfigError> {
+        Self::validate(file, shared_types::config::parse_toml(file, text)?)
+    }
+
+    fn validate(file: &Path, c: Self) -> Result<Self, ConfigError> {
         let err = |k: &str, r: String| ConfigError::new(file, k, r);
         shared_types::froude::FroudeScale::new(c.scale.lambda, c.scale.gamma)
             .map_err(|e| err("scale", e.to_string()))?;

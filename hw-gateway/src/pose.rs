@@ -133,6 +133,39 @@ impl FrameMap {
     }
 }
 
+impl FrameMap {
+    /// The inverse of [`FrameMap::pose`]: what QTM reports (global position in mm, column-major
+    /// rotation of the rigid body) for a model-scale NED position (m) and Euler angles. An
+    /// emulated body driven by a plant streams this.
+    pub fn qtm_pose(&self, position_m: [f64; 3], angles: [f64; 3]) -> ([f32; 3], [f32; 9]) {
+        // The axis maps are signed permutations, so each inverse is the transpose.
+        let g = &self.global;
+        let p = [0, 1, 2].map(|k| {
+            (0..3).map(|i| g[i][k] * position_m[i]).sum::<f64>() * 1e3 + self.origin_mm[k]
+        });
+        let ned = shared_types::frames::rotation_zyx(
+            angles[0],
+            angles[1],
+            angles[2] - self.heading_offset_rad,
+        );
+        // QTM's rotation Q = Gᵀ · R_ned · Bᵀ.
+        let mut gr = [[0.0; 3]; 3];
+        for k in 0..3 {
+            for j in 0..3 {
+                gr[k][j] = (0..3).map(|i| g[i][k] * ned[i][j]).sum();
+            }
+        }
+        let mut q = [0.0f32; 9];
+        for i in 0..3 {
+            for j in 0..3 {
+                let v: f64 = (0..3).map(|k| gr[i][k] * self.body[j][k]).sum();
+                q[3 * j + i] = v as f32;
+            }
+        }
+        (p.map(|v| v as f32), q)
+    }
+}
+
 /// Turns successive model-scale poses into full-scale states.
 pub struct PoseTracker {
     map: FrameMap,
@@ -291,6 +324,48 @@ mod tests {
         );
         assert!((s1.nu[0] - 0.1 * 50f64.sqrt()).abs() < 1e-6, "{}", s1.nu[0]);
         assert!(s1.is_usable(validity::ALL));
+    }
+
+    #[test]
+    fn qtm_pose_is_the_inverse_of_pose() {
+        // A map with every part non-trivial: permuted and flipped axes, an origin, an offset.
+        let m = FrameMap::new(&BasinFrame {
+            north_axis: "-y".into(),
+            east_axis: "+x".into(),
+            origin_mm: [1200.0, -300.0, 45.0],
+            body_forward_axis: "+y".into(),
+            body_starboard_axis: "+x".into(),
+            heading_offset_deg: 2.5,
+        })
+        .unwrap();
+        for (pos, ang) in [
+            ([3.0, -1.5, 0.02], [0.01, -0.02, 0.7]),
+            ([-0.4, 2.0, -0.01], [-0.03, 0.015, -2.9]),
+            ([0.0, 0.0, 0.0], [0.0, 0.0, 3.1]),
+        ] {
+            let (p_mm, r) = m.qtm_pose(pos, ang);
+            let b = Body6d {
+                position_mm: p_mm,
+                rotation: Some(r),
+                euler_deg: None,
+                residual: None,
+            };
+            let (p, a) = m.pose(&b).unwrap();
+            for k in 0..3 {
+                // f32 on the wire: ~0.1 µm at metres, ~1e-7 rad.
+                assert!((p[k] - pos[k]).abs() < 1e-6, "{p:?} vs {pos:?}");
+                assert!(
+                    angle_difference(a[k], ang[k]).abs() < 1e-6,
+                    "{a:?} vs {ang:?}"
+                );
+            }
+        }
+        // And against the hand-made z-up case above: 30° towards port is QTM yaw +30°.
+        let (p_mm, r) = z_up_map().qtm_pose([3.0, -1.0, -0.1], [0.0, 0.0, -30f64.to_radians()]);
+        assert_eq!(p_mm, [4000.0, 3000.0, 100.0]);
+        for (x, y) in r.iter().zip(yaw_about_z_up(30.0)) {
+            assert!((x - y).abs() < 1e-6, "{r:?}");
+        }
     }
 
     #[test]

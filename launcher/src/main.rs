@@ -154,7 +154,8 @@ enum Cmd {
         #[command(flatten)]
         set: SetArgs,
         /// Rehearse without the basin: also start a QTM and a PLC emulator on 127.0.0.1 and
-        /// point the gateway at them.
+        /// point the gateway at them. Closed loop: the body QTM streams is the plant (the set's
+        /// `plant_config`, its `environment` or calm water), moved by the emulated drives.
         #[arg(long)]
         dry_run: bool,
     },
@@ -431,6 +432,7 @@ impl From<Emulate> for holdfast::dry_run::Emulator {
                     camera_rate_hz: rate_hz,
                     dropout_every_s,
                     dropout_ms,
+                    motion: Default::default(),
                 },
             },
             Emulate::Plc {
@@ -588,9 +590,11 @@ fn main() -> ExitCode {
         }
         Cmd::Sim(a) => run_set("sim", a, &[]),
         Cmd::Basin { set, dry_run: false } => run_set("basin", set, &[]),
-        Cmd::Basin { set, dry_run: true } => match holdfast::dry_run::start_emulators() {
+        Cmd::Basin { set, dry_run: true } => match holdfast::dry_run::start_emulators(
+            set.set.as_deref().unwrap_or(&supervisor::default_set_file("basin")),
+        ) {
             Ok((qtm, plc)) => {
-                println!("[holdfast] dry run: QTM emulator on {qtm}, PLC emulator on {plc}");
+                println!("[holdfast] dry run: QTM emulator on {qtm}, PLC emulator on {plc}; the body they see and move is the plant");
                 run_set("basin", set, &["--qtm-addr".into(), qtm.to_string(), "--plc-addr".into(), plc.to_string()])
             }
             Err(e) => exit_with("holdfast basin --dry-run", Err(e)),

@@ -364,7 +364,7 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
         "[holdfast] {}{}",
         station.summary(),
         if run.dry_run {
-            " (dry run: the emulated body follows a script and ignores thrust, so these say nothing about the controller)"
+            " (dry run: the emulated body is the plant moved by the emulated drives; compare with its simulated twin: `holdfast twin RECORDING`)"
         } else {
             ""
         }

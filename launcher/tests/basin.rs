@@ -42,6 +42,7 @@ fn emulators(dropouts: bool) -> Emulators {
         camera_rate_hz: 100,
         dropout_every_s: if dropouts { 2.0 } else { 0.0 },
         dropout_ms: if dropouts { 300.0 } else { 0.0 },
+        motion: Default::default(),
     };
     let s = stop.clone();
     std::thread::spawn(move || qtm::run(q, cfg, s));
@@ -602,7 +603,7 @@ fn basin_dry_run_rehearses_with_both_emulators() {
         "{out}"
     );
     assert!(
-        out.contains("dry run: the emulated body follows a script"),
+        out.contains("dry run: the emulated body is the plant"),
         "{out}"
     );
 }

@@ -3,7 +3,7 @@
 
 use shared_types::ipc::{
     IpcError, IpcNode, TopicSubscriber, ZeroCopySend, CONTROLLER_CYCLE_INPUTS,
-    CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, LOOP_HEALTH, PARAMETER_CHANGE, SETPOINT,
+    CONTROLLER_TELEMETRY, ENVIRONMENT_TRUTH, LOOP_HEALTH, PARAMETER_CHANGE, SETPOINT_RECEIVED,
     STATE_ESTIMATE, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
 };
 
@@ -60,7 +60,7 @@ impl LiveTopics {
             states: VESSEL_STATE.subscriber(node)?,
             commands: THRUST_COMMAND.subscriber(node)?,
             feedback: THRUSTER_FEEDBACK.subscriber(node)?,
-            setpoints: SETPOINT.subscriber(node)?,
+            setpoints: SETPOINT_RECEIVED.subscriber(node)?,
             telemetry: CONTROLLER_TELEMETRY.subscriber(node)?,
             estimates: STATE_ESTIMATE.subscriber(node)?,
             truth: ENVIRONMENT_TRUTH.subscriber(node)?,

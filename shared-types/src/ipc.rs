@@ -230,6 +230,12 @@ pub const THRUST_COMMAND: Topic<ThrustCommand> =
 pub const THRUSTER_FEEDBACK: Topic<ThrusterFeedback> =
     Topic::new("holdfast/thruster_feedback", REPLAY_HISTORY, 64);
 pub const SETPOINT: Topic<Setpoint> = Topic::new("holdfast/setpoint", 16, 16);
+/// Every setpoint the controller took in (applied or refused), re-published by the controller
+/// under its own numbers and stamped with the vessel time of the cycle that took it: what
+/// recordings keep. An operator's one-shot publisher is often gone before the recorder's next
+/// read, and iceoryx2 drops a vanished publisher's unread samples.
+pub const SETPOINT_RECEIVED: Topic<Setpoint> =
+    Topic::new("holdfast/setpoint_received", REPLAY_HISTORY, 64).single_source();
 pub const CONTROLLER_TELEMETRY: Topic<ControllerTelemetry> =
     Topic::new("holdfast/controller_telemetry", REPLAY_HISTORY, 64);
 pub const STATE_ESTIMATE: Topic<StateEstimate> =

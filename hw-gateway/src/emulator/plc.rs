@@ -36,9 +36,18 @@ impl Default for PlcEmulatorConfig {
     }
 }
 
-/// The PLC's memory: holding registers.
+/// The PLC's memory: holding registers. Shared with whatever the drives move (a plant-backed
+/// body reads the feedback block: the drives' actual rpm and azimuth).
 pub struct PlcState {
     pub registers: [u16; 256],
+}
+
+impl PlcState {
+    pub fn shared() -> Arc<Mutex<PlcState>> {
+        Arc::new(Mutex::new(PlcState {
+            registers: [0; 256],
+        }))
+    }
 }
 
 fn handle(
@@ -190,9 +199,16 @@ pub fn run(
     cfg: PlcEmulatorConfig,
     stop: Arc<AtomicBool>,
 ) -> std::io::Result<()> {
-    let state = Arc::new(Mutex::new(PlcState {
-        registers: [0; 256],
-    }));
+    run_with(listener, cfg, stop, PlcState::shared())
+}
+
+/// [`run`] on registers that the caller also reads.
+pub fn run_with(
+    listener: TcpListener,
+    cfg: PlcEmulatorConfig,
+    stop: Arc<AtomicBool>,
+    state: Arc<Mutex<PlcState>>,
+) -> std::io::Result<()> {
     {
         let (state, cfg, stop) = (state.clone(), cfg.clone(), stop.clone());
         std::thread::spawn(move || scan(&state, &cfg, &stop));

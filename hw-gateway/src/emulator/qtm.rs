@@ -1,11 +1,12 @@
 //! A QTM real-time server: the little-endian TCP command port, 6D parameters, and a rigid body
 //! streamed on a known trajectory (UDP when asked for a port, else on TCP), with optional
-//! dropouts (the body reported unseen, as QTM does with NaN).
+//! dropouts (the body reported unseen, as QTM does with NaN). The body either follows a script
+//! or is wherever a driver (a plant moved by the PLC emulator's drives) last put it.
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use crate::qtm::packet::{encode, packet_type};
@@ -18,6 +19,25 @@ pub struct QtmEmulatorConfig {
     /// Every this many seconds the body goes unseen for `dropout_ms` (0 = never).
     pub dropout_every_s: f64,
     pub dropout_ms: f64,
+    pub motion: BodyMotion,
+}
+
+/// Where the emulated rigid body is.
+#[derive(Debug, Clone, Default)]
+pub enum BodyMotion {
+    /// The scripted figure of [`trajectory`]: thrust changes nothing.
+    #[default]
+    Scripted,
+    /// Wherever its driver last put it: `None` until the first pose, or when the driver has
+    /// lost it (streamed as unseen).
+    Driven(Arc<Mutex<Option<QtmPose>>>),
+}
+
+/// A rigid body as QTM streams it: global position (mm) and column-major rotation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QtmPose {
+    pub position_mm: [f32; 3],
+    pub rotation: [f32; 9],
 }
 
 /// The body's model-scale trajectory in QTM's global frame (mm, z up): a slow figure in the
@@ -183,17 +203,23 @@ fn serve_client(mut tcp: TcpStream, cfg: QtmEmulatorConfig, stop: Arc<AtomicBool
         next += period;
         let t = start.elapsed().as_secs_f64();
         frame += 1;
-        let (p, yaw) = trajectory(t);
-        let unseen = cfg.dropout_every_s > 0.0
+        let pose = match &cfg.motion {
+            BodyMotion::Scripted => {
+                let (p, yaw) = trajectory(t);
+                Some(QtmPose {
+                    position_mm: p.map(|v| v as f32),
+                    rotation: rotation_about_z(yaw),
+                })
+            }
+            // A poisoned lock means the driver panicked: the body is lost, not frozen.
+            BodyMotion::Driven(slot) => slot.lock().ok().and_then(|p| *p),
+        };
+        let dropout = cfg.dropout_every_s > 0.0
             && (t % cfg.dropout_every_s) * 1000.0 >= cfg.dropout_every_s * 1000.0 - cfg.dropout_ms;
         let nan = [f32::NAN; 3];
-        let target = if unseen {
-            (nan, [f32::NAN; 9])
-        } else {
-            (
-                [p[0] as f32, p[1] as f32, p[2] as f32],
-                rotation_about_z(yaw),
-            )
+        let target = match pose {
+            Some(p) if !dropout => (p.position_mm, p.rotation),
+            _ => (nan, [f32::NAN; 9]),
         };
         let bodies = [(nan, [f32::NAN; 9]), target, (nan, [f32::NAN; 9])];
         let packet = encode::six_d_frame((t * 1e6) as u64, frame, &bodies);
