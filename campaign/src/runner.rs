@@ -58,8 +58,16 @@ impl Models {
 }
 
 /// Controller step h and plant step (vessel s).
-pub const CONTROLLER_STEP_S: f64 = 0.1;
+pub const CONTROLLER_STEP_S: f64 = shared_types::config::DEFAULT_CONTROLLER_STEP_S;
+/// The plant's largest step; it steps an integer number of times per controller step.
 pub const PLANT_STEP_S: f64 = 0.05;
+
+/// Plant steps per controller step h, and the plant step: the largest step ≤ [`PLANT_STEP_S`]
+/// that divides h (0.05 s for the default h = 0.1 s).
+pub fn plant_steps(h: f64) -> (usize, f64) {
+    let n = (h / PLANT_STEP_S - 1e-9).ceil().max(1.0);
+    (n as usize, h / n)
+}
 
 /// Stamps like a publisher: sequence per topic and a host time (here: vessel time, so a
 /// recording is reproducible).
@@ -123,7 +131,9 @@ pub fn run_with(
 ) -> anyhow::Result<u64> {
     let g = ThrusterGeometry::from_vessel(&models.vessel)?;
     let parameters = ParamTable::new(&g, models.observer.inertia).file_text(params);
-    let mut dp = DpController::new(g, params.clone(), CONTROLLER_STEP_S, true, models.observer)?;
+    let h = scenario.controller_step_s;
+    let (substeps, plant_step_s) = plant_steps(h);
+    let mut dp = DpController::new(g, params.clone(), h, true, models.observer)?;
     dp.set_wind_model(models.plant.wind.clone());
     for (name, value) in &scenario.controller {
         let input = param_input(value)
@@ -137,7 +147,7 @@ pub fn run_with(
         &models.plant,
         &models.hydro,
         &scenario.environment,
-        PLANT_STEP_S,
+        plant_step_s,
     )?;
     if let Some(p) = &scenario.start {
         plant.place([p.x_m, p.y_m, 0.0, 0.0, 0.0, p.psi_deg.to_radians()]);
@@ -146,9 +156,9 @@ pub fn run_with(
         .with("scenario", scenario.name.clone())
         .with("duration_s", scenario.duration_s.to_string())
         .with("environment", "environment.toml (attached)")
-        .with("controller_step_s", CONTROLLER_STEP_S.to_string())
+        .with("controller_step_s", h.to_string())
         .with("controller_hold_on_start", "true")
-        .with("plant_step_s", PLANT_STEP_S.to_string())
+        .with("plant_step_s", plant_step_s.to_string())
         .with(
             "parameter_file",
             "parameters.toml (attached: every parameter in force)",
@@ -164,14 +174,13 @@ pub fn run_with(
     // What the next cycle consumes, recorded as the controller process records it (for replay):
     // feedback and wind applied after a step count as inputs of the next.
     let mut inputs = shared_types::ControllerCycleInputs::default();
-    let substeps = (CONTROLLER_STEP_S / PLANT_STEP_S).round() as usize;
-    let cycles = (scenario.duration_s / CONTROLLER_STEP_S).round() as u64;
+    let cycles = (scenario.duration_s / h).round() as u64;
     let mut current_setpoint: Option<usize> = None;
     let mut pending_changes = scenario.parameter_changes.iter().peekable();
     for _ in 0..cycles {
         let t = plant.vessel_time_s();
         // Half a plant step of tolerance: `at_s` on a cycle's time applies at that cycle.
-        while let Some(c) = pending_changes.next_if(|c| c.at_s <= t + 0.5 * PLANT_STEP_S) {
+        while let Some(c) = pending_changes.next_if(|c| c.at_s <= t + 0.5 * plant_step_s) {
             let input = param_input(&c.value).map_err(|e| {
                 anyhow::anyhow!(
                     "scenario `{}`: parameter_change {}: {e}",

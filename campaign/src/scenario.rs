@@ -63,6 +63,14 @@ pub struct Scenario {
     /// Where the vessel starts, at rest (default: the origin, heading north).
     #[serde(default)]
     pub start: Option<StartPose>,
+    /// The controller's step h (vessel s); the plant steps at most 0.05 s, an integer number of
+    /// times per h. A twin takes its recording's h (a basin set's may be one QTM frame).
+    #[serde(default = "controller_step")]
+    pub controller_step_s: f64,
+}
+
+fn controller_step() -> f64 {
+    shared_types::config::DEFAULT_CONTROLLER_STEP_S
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -180,6 +188,13 @@ impl Scenario {
                     "setpoints must be in time order",
                 ));
             }
+        }
+        if !(self.controller_step_s > 0.0 && self.controller_step_s <= 10.0) {
+            return Err(ConfigError::new(
+                file,
+                "controller_step_s",
+                format!("must be within (0, 10] s, got {}", self.controller_step_s),
+            ));
         }
         if let Some(p) = &self.start {
             if ![p.x_m, p.y_m, p.psi_deg].iter().all(|v| v.is_finite()) {

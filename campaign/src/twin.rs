@@ -80,7 +80,21 @@ pub fn twin_scenario(r: &Recording, source: &Path, params_out: &Path) -> anyhow:
             },
         });
     }
-    let duration_s = (last.header.vessel_time_s - t0 + 0.1).max(1.0);
+    // The recorded controller's step (a basin set's h may be one QTM frame of vessel time).
+    let controller_step_s = match r.metadata.get("controller_step_s") {
+        Some(v) => v
+            .parse::<f64>()
+            .ok()
+            .filter(|h| *h > 0.0 && *h <= 10.0)
+            .with_context(|| {
+                format!(
+                    "{}: metadata controller_step_s `{v}` is not a step in (0, 10] s",
+                    source.display()
+                )
+            })?,
+        None => crate::runner::CONTROLLER_STEP_S,
+    };
+    let duration_s = (last.header.vessel_time_s - t0 + controller_step_s).max(1.0);
     let name = r
         .metadata
         .get("scenario")
@@ -101,6 +115,7 @@ pub fn twin_scenario(r: &Recording, source: &Path, params_out: &Path) -> anyhow:
             y_m: first.eta[1],
             psi_deg: first.eta[5].to_degrees(),
         }),
+        controller_step_s,
     })
 }
 

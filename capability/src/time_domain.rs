@@ -336,6 +336,7 @@ pub fn scenario(
         transient_s: plan.transient_s,
         parameter_changes: Vec::new(),
         start: None,
+        controller_step_s: campaign::runner::CONTROLLER_STEP_S,
     };
     lose(&mut sc, case, plan.failure_at_s);
     sc

@@ -499,6 +499,7 @@ pub fn run_window(
                     y_m: 0.0,
                     psi_deg: psi,
                 }),
+                controller_step_s: campaign::runner::CONTROLLER_STEP_S,
             };
             // The limiting case is the one confirmed (a group lost from the start).
             if let Some(case) = cases.iter().find(|c| &c.name == limiting) {

@@ -19,6 +19,7 @@ fn qtm_rt_connects_negotiates_reads_parameters_and_receives_frames() {
         dropout_every_s: 0.0,
         dropout_ms: 0.0,
         motion: Default::default(),
+        stream_priority: None,
     };
     let s = stop.clone();
     let server = std::thread::spawn(move || qtm::run(listener, cfg, s));

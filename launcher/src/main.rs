@@ -433,6 +433,7 @@ impl From<Emulate> for holdfast::dry_run::Emulator {
                     dropout_every_s,
                     dropout_ms,
                     motion: Default::default(),
+                    stream_priority: None,
                 },
             },
             Emulate::Plc {

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
 use fixed_rate::{signals, LoopArgs};
-use shared_types::config::{ConfigError, ProcessSetConfig, Program};
+use shared_types::config::{ConfigError, ProcessSetConfig, Program, Trigger};
 use shared_types::ipc;
 
 /// How long children get to stop after SIGTERM before they are killed.
@@ -83,10 +83,11 @@ pub fn check_before_start(set: &ProcessSetConfig) -> anyhow::Result<()> {
     if let Some(p) = &set.environment {
         plant_sim::environment::EnvironmentConfig::load(p)?;
     }
-    let lambda = match &set.gateway_config {
-        Some(g) => Some(hw_gateway::config::GatewayConfig::load(g)?.scale.lambda),
+    let gateway = match &set.gateway_config {
+        Some(g) => Some(hw_gateway::config::GatewayConfig::load(g)?),
         None => None,
     };
+    let lambda = gateway.as_ref().map(|g| g.scale.lambda);
     if let Some(plant) = &set.plant_config {
         let model = controller::process::observer_model(&vessel, plant)?;
         if let Some(params) = &set.controller_params {
@@ -108,6 +109,24 @@ pub fn check_before_start(set: &ProcessSetConfig) -> anyhow::Result<()> {
             (false, Some(l)) => (l.sqrt() / h, format!("√λ/h in the basin (λ = {l})")),
             (false, None) => continue,
         };
+        // A state-triggered basin controller keeps h exact only if h is a whole number of QTM
+        // frames (the gateway publishes one state per frame, at QTM's timestamps × √λ).
+        if let (Trigger::State, false, Some(g)) = (p.trigger, has_plant, &gateway) {
+            let frames = h * g.qtm.rate_hz as f64 / g.scale.lambda.sqrt();
+            if (frames - frames.round()).abs() > 1e-6 || frames.round() < 1.0 {
+                return Err(ConfigError::new(
+                    &set.source,
+                    format!("process[{i}].args"),
+                    format!(
+                        "trigger = \"state\" needs the step h to be a whole number of QTM frames: h = {h} s of vessel time is {frames:.4} frames at {} Hz and λ = {} (one frame is --step-s {})",
+                        g.qtm.rate_hz,
+                        g.scale.lambda,
+                        g.scale.lambda.sqrt() / g.qtm.rate_hz as f64
+                    ),
+                )
+                .into());
+            }
+        }
         if (p.rate_hz - want).abs() > 0.01 * want {
             return Err(ConfigError::new(
                 &set.source,

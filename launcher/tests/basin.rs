@@ -43,6 +43,7 @@ fn emulators(dropouts: bool) -> Emulators {
         dropout_every_s: if dropouts { 2.0 } else { 0.0 },
         dropout_ms: if dropouts { 300.0 } else { 0.0 },
         motion: Default::default(),
+        stream_priority: None,
     };
     let s = stop.clone();
     std::thread::spawn(move || qtm::run(q, cfg, s));

@@ -331,3 +331,42 @@ fn another_users_files_are_named_with_the_fix() {
     unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
     assert!(w.wait_exit(Duration::from_secs(5)).unwrap().success());
 }
+
+/// A state-triggered basin controller keeps its step exact only when the step is a whole number
+/// of QTM frames: the bundled h = 0.1 s is 1.414 frames at 100 Hz and λ = 50, refused by name
+/// before anything starts (the bundled set's one frame is run by the dry-run twin test).
+#[test]
+fn a_state_triggered_basin_step_must_be_whole_qtm_frames() {
+    let dir = temp_dir("basinstep");
+    let bundled = std::fs::read_to_string(repo("config/sets/basin.toml"))
+        .unwrap()
+        .replace("\"../", &format!("\"{}/", repo("config").display()));
+    let run = |text: &str| {
+        let set = dir.join("basin.toml");
+        std::fs::write(&set, text).unwrap();
+        let out = Command::new(holdfast())
+            .args(["basin", "--set", set.to_str().unwrap(), "--ipc-prefix"])
+            .arg(unique_prefix("basinstep"))
+            .output()
+            .unwrap();
+        let all = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        (out.status.success(), all)
+    };
+    let tenth = bundled
+        .replace("\"0.07071067811865475\"", "\"0.1\"")
+        .replace("rate_hz = 100.0", "rate_hz = 70.710678");
+    assert_ne!(tenth, bundled, "the bundled basin set changed shape");
+    let (ok, e) = run(&tenth);
+    assert!(!ok, "{e}");
+    assert!(
+        e.contains("process[1].args")
+            && e.contains("whole number of QTM frames")
+            && e.contains("1.4142 frames")
+            && !e.contains("started controller"),
+        "{e}"
+    );
+}

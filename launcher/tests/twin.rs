@@ -115,7 +115,8 @@ fn holdfast_ok(args: &[&str]) -> String {
 }
 
 /// The rehearsal the twin exists for: a closed-loop `holdfast basin --dry-run` (QTM and PLC
-/// emulators with the plant between them, in a current and a steady wind), with the operator's
+/// emulators with the plant between them, in a current and a steady wind; the controller
+/// started by each QTM frame's state, as in the bundled basin set), with the operator's
 /// thruster enable, a setpoint and a gain change, recorded; then its simulated twin. The dry
 /// run's body is the same plant, so the two must agree: the difference is only what the basin
 /// path adds (QTM's f32 poses at 100 Hz, velocities from pose differences, integer rpm, the
@@ -135,7 +136,7 @@ fn a_closed_loop_dry_run_and_its_twin_agree() {
         format!(
             "name = \"basin-dry\"\nvessel = \"{}\"\ncontroller_params = \"{}\"\ngateway_config = \"{}\"\nplant_config = \"{}\"\nenvironment = \"{}\"\n\
              [[process]]\nname = \"hw-gateway\"\nprogram = \"hw-gateway\"\nrate_hz = 20.0\nlock_memory = false\n\
-             [[process]]\nname = \"controller\"\nprogram = \"controller\"\nrate_hz = 70.710678\nlock_memory = false\n\
+             [[process]]\nname = \"controller\"\nprogram = \"controller\"\nrate_hz = 100.0\nlock_memory = false\ntrigger = \"state\"\nargs = [\"--step-s\", \"0.07071067811865475\"]\n\
              [[process]]\nname = \"recorder\"\nprogram = \"recorder\"\nrate_hz = 10.0\nlock_memory = false\n",
             repo("config/vessels/shuttle_tanker.toml").display(),
             repo("config/controller/shuttle_tanker.toml").display(),

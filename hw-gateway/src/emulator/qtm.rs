@@ -20,6 +20,10 @@ pub struct QtmEmulatorConfig {
     pub dropout_every_s: f64,
     pub dropout_ms: f64,
     pub motion: BodyMotion,
+    /// SCHED_FIFO priority of the streaming thread, where the OS allows it: the QTM computer is
+    /// another machine in the basin, whose frames this machine's load does not delay. None:
+    /// the default scheduler.
+    pub stream_priority: Option<i32>,
 }
 
 /// Where the emulated rigid body is.
@@ -92,7 +96,11 @@ fn serve_client(mut tcp: TcpStream, cfg: QtmEmulatorConfig, stop: Arc<AtomicBool
         Err(_) => return,
     };
     tcp.set_nodelay(true).ok();
-    tcp.set_read_timeout(Some(Duration::from_millis(1))).ok();
+    if let Some(p) = cfg.stream_priority {
+        // Refused without privileges: the stream then runs as before, only less regularly.
+        let _ = fixed_rate::realtime::set_fifo(p);
+        fixed_rate::realtime::minimise_timer_slack();
+    }
     if tcp
         .write_all(&encode::text(
             packet_type::COMMAND,
@@ -113,6 +121,15 @@ fn serve_client(mut tcp: TcpStream, cfg: QtmEmulatorConfig, stop: Arc<AtomicBool
     let mut next = Instant::now();
     let mut frame = 0u32;
     while !stop.load(Ordering::Relaxed) {
+        // Wait for a command, at most until the next frame is due, so frames leave on time
+        // (a fixed 1 ms poll would make them up to a millisecond late, and irregular).
+        let wait = match stream {
+            Stream::Off => Duration::from_millis(1),
+            _ => next
+                .saturating_duration_since(Instant::now())
+                .clamp(Duration::from_micros(20), Duration::from_millis(1)),
+        };
+        tcp.set_read_timeout(Some(wait)).ok();
         match tcp.read(&mut chunk) {
             Ok(0) => return,
             Ok(n) => buf.extend_from_slice(&chunk[..n]),
@@ -190,18 +207,16 @@ fn serve_client(mut tcp: TcpStream, cfg: QtmEmulatorConfig, stop: Arc<AtomicBool
             }
         }
         let period = match &stream {
-            Stream::Off => {
-                std::thread::sleep(Duration::from_millis(1));
-                continue;
-            }
+            Stream::Off => continue,
             Stream::Udp { period, .. } | Stream::Tcp { period } => *period,
         };
         if Instant::now() < next {
-            std::thread::sleep((next - Instant::now()).min(Duration::from_millis(1)));
             continue;
         }
+        // Stamped with the frame's capture time, as QTM's cameras do: exactly one period
+        // apart, however late this thread sends it.
+        let t = next.saturating_duration_since(start).as_secs_f64();
         next += period;
-        let t = start.elapsed().as_secs_f64();
         frame += 1;
         let pose = match &cfg.motion {
             BodyMotion::Scripted => {

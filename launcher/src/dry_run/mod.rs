@@ -51,6 +51,8 @@ pub fn start_emulators(set_file: &Path) -> anyhow::Result<(SocketAddr, SocketAdd
         dropout_every_s: 0.0,
         dropout_ms: 0.0,
         motion: qtm::BodyMotion::Driven(pose.clone()),
+        // Below the set's loops (controller 80, gateway 70), above everything else.
+        stream_priority: Some(60),
     };
     // The emulated PLC has the gateway's register map, and drives that take the calibration's
     // largest rpm.
