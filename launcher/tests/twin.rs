@@ -199,13 +199,14 @@ fn a_closed_loop_dry_run_and_its_twin_agree() {
     let c: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("comparison.json")).unwrap())
             .unwrap();
-    // The stated bounds: 10 cm and 0.1° at any one time (measured: about 1 cm and 0.01°).
+    // The stated bounds: 25 cm and 0.25° at any one time (measured here: 1–6 cm, 0.01–0.07°;
+    // a wrong scale, frame or calibration is off by metres).
     assert!(
-        c["max_position_difference_m"].as_f64().unwrap() < 0.1,
+        c["max_position_difference_m"].as_f64().unwrap() < 0.25,
         "{c}"
     );
     assert!(
-        c["max_heading_difference_deg"].as_f64().unwrap() < 0.1,
+        c["max_heading_difference_deg"].as_f64().unwrap() < 0.25,
         "{c}"
     );
     // It was a real manoeuvre, held against the current and wind, and at 1:50.

@@ -21,9 +21,6 @@ use shared_types::config::ProcessSetConfig;
 use shared_types::froude::{FroudeScale, Quantity};
 use shared_types::ThrustCommand;
 
-/// The plant's step (vessel s): the sim set's and the campaigns' (the twin's) step.
-pub const PLANT_STEP_S: f64 = campaign::runner::PLANT_STEP_S;
-
 pub struct PlantBody {
     plant: Plant,
     scaling: PlcScaling,
@@ -43,11 +40,18 @@ impl PlantBody {
                 set.source.display()
             )
         })?;
+        // The step a twin's plant takes for this set's controller step h.
+        let h = set
+            .processes
+            .iter()
+            .find(|p| p.program == shared_types::config::Program::Controller)
+            .map(|p| p.controller_step_s())
+            .unwrap_or(shared_types::config::DEFAULT_CONTROLLER_STEP_S);
         let plant = Plant::from_files(
             &set.vessel,
             plant_file,
             set.environment.as_deref(),
-            PLANT_STEP_S,
+            campaign::runner::plant_steps(h).1,
         )?;
         let vessel = shared_types::config::VesselConfig::load(&set.vessel)?;
         let scale = FroudeScale::new(gateway.scale.lambda, gateway.scale.gamma)?;
@@ -140,7 +144,7 @@ pub fn drive(
     let wall_per_vessel_s = body.wall_per_vessel_s();
     while !stop.load(Ordering::Relaxed) {
         let due = start
-            + Duration::from_secs_f64((body.vessel_time_s() + PLANT_STEP_S) * wall_per_vessel_s);
+            + Duration::from_secs_f64((body.vessel_time_s() + body.plant.dt_s()) * wall_per_vessel_s);
         if let Some(wait) = due.checked_duration_since(Instant::now()) {
             std::thread::sleep(wait);
         }
@@ -186,7 +190,8 @@ mod tests {
             "{cmd:?}"
         );
         assert_eq!(cmd.thrust_n[..3], [0.0; 3]);
-        for _ in 0..(60.0 / PLANT_STEP_S) as usize {
+        let steps = (60.0 / body.plant.dt_s()).round() as usize;
+        for _ in 0..steps {
             body.step(&regs);
         }
         let now = body.qtm_pose().unwrap();
@@ -196,6 +201,6 @@ mod tests {
         let dy = now.position_mm[1] - start.position_mm[1];
         assert!(dx > 20.0, "moved {dx} mm north");
         assert!(dy.abs() < 0.05 * dx, "drifted {dy} mm sideways");
-        assert!((body.vessel_time_s() - 60.0).abs() < 1e-9);
+        assert!((body.vessel_time_s() - steps as f64 * body.plant.dt_s()).abs() < 1e-9);
     }
 }
