@@ -10,17 +10,6 @@ use std::time::Duration;
 
 use common::*;
 
-fn holdfast_ok(args: &[&str]) -> String {
-    let out = Command::new(holdfast()).args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
 #[test]
 fn a_recorded_sim_run_replays_identically_and_a_changed_gain_diverges() {
     let dir = temp_dir("replay");

@@ -6,7 +6,7 @@ mod common;
 use std::process::Command;
 use std::time::Duration;
 
-use common::{holdfast, repo, temp_dir};
+use common::{holdfast, holdfast_ok, repo, temp_dir};
 
 #[test]
 fn the_twin_of_a_campaign_run_retraces_it() {
@@ -96,22 +96,6 @@ fn the_twin_of_a_campaign_run_retraces_it() {
         std::fs::read(again.join("comparison.json")).unwrap(),
         std::fs::read(out.join("comparison.json")).unwrap()
     );
-}
-
-/// Runs `holdfast ARGS` and returns its stdout, failing the test with its stderr otherwise.
-fn holdfast_ok(args: &[&str]) -> String {
-    let o = Command::new(holdfast())
-        .current_dir(repo(""))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "holdfast {args:?}: {}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 /// The rehearsal the twin exists for: a closed-loop `holdfast basin --dry-run` (QTM and PLC

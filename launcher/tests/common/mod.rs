@@ -232,3 +232,20 @@ pub fn process_alive(pid: i32) -> bool {
         Err(_) => false,
     }
 }
+
+/// Runs `holdfast ARGS` in the repository and returns its stdout; fails the test with both
+/// outputs when it does not succeed.
+pub fn holdfast_ok(args: &[&str]) -> String {
+    let out = Command::new(holdfast())
+        .current_dir(repo(""))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "holdfast {args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
