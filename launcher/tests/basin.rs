@@ -865,3 +865,51 @@ fn a_hanging_plc_connect_never_stalls_the_plc_cycle() {
     // SAFETY: closing the listener this test opened.
     unsafe { libc::close(fd) };
 }
+
+/// A reset must reach the PLC whatever the command rate: the gateway writes on each command, so
+/// at 200 Hz a one-write FAULT_RESET pulse lasts 5 ms and mostly falls between two of the PLC's
+/// 10 ms scans. Four fresh PLCs (each starts tripped), four resets, each must clear the trip.
+#[test]
+fn a_reset_reaches_the_plc_at_a_fast_command_rate() {
+    for round in 0..4 {
+        let emu = emulators(false);
+        let prefix = unique_prefix("fastreset");
+        let mut gw = gateway(&prefix, emu.qtm, emu.plc);
+        gw.wait_for_line("QTM session with", Duration::from_secs(10))
+            .unwrap_or_else(|| panic!("{}", gw.output()));
+        let node =
+            ipc::create_node("fastreset-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+        let stop = Arc::new(AtomicBool::new(false));
+        let feeder = {
+            let (stop, prefix) = (stop.clone(), prefix.clone());
+            std::thread::spawn(move || {
+                let node =
+                    ipc::create_node("fastreset-feed", &ipc::config_for_prefix(&prefix).unwrap())
+                        .unwrap();
+                let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
+                while !stop.load(Ordering::SeqCst) {
+                    commands.publish(command([0.0; 4], [0.0; 4])).unwrap();
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+            })
+        };
+        assert!(
+            wait_until(Duration::from_secs(5), || control(
+                &node,
+                thruster_op::STATUS
+            )
+            .link_up
+                != 0),
+            "round {round}: the PLC link never came up"
+        );
+        control(&node, thruster_op::RESET);
+        let cleared = wait_until(Duration::from_secs(2), || {
+            control(&node, thruster_op::STATUS).plc_status & status::WATCHDOG_TRIPPED as u32 == 0
+        });
+        stop.store(true, Ordering::SeqCst);
+        feeder.join().unwrap();
+        unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
+        gw.wait_exit(Duration::from_secs(5));
+        assert!(cleared, "round {round}: the PLC never saw the reset");
+    }
+}

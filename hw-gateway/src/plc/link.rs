@@ -273,13 +273,19 @@ impl Connector {
 }
 
 /// The link's state between cycles.
+/// How long the gateway holds FAULT_RESET: longer than any PLC scan, so the PLC sees the edge
+/// whatever the write rate (a single 10 ms write at a 100 Hz command rate can fall between two
+/// 10 ms scans, and the reset is lost).
+pub const RESET_PULSE: Duration = Duration::from_millis(100);
+
 pub struct PlcLink {
     settings: PlcSettings,
     connector: Connector,
     client: Option<ModbusClient>,
     next_connect: Instant,
     heartbeat: u16,
-    reset_pulse: bool,
+    /// While set and in the future, FAULT_RESET is written.
+    reset_until: Option<Instant>,
     pub transactions: u64,
     pub failures: u64,
     pub last_error: Option<String>,
@@ -293,7 +299,7 @@ impl PlcLink {
             client: None,
             next_connect: Instant::now(),
             heartbeat: 0,
-            reset_pulse: false,
+            reset_until: None,
             transactions: 0,
             failures: 0,
             last_error: None,
@@ -317,12 +323,16 @@ impl PlcLink {
                 word |= control::thruster_enable(i);
             }
         }
-        // A reset is a rising edge: one cycle with the bit set, the next without.
-        if self.reset_pulse {
-            self.reset_pulse = false;
-        } else if op.reset_requested.swap(false, Ordering::SeqCst) {
-            word |= control::FAULT_RESET;
-            self.reset_pulse = true;
+        // A reset is a rising edge: the bit held for RESET_PULSE, then a cycle without it. A
+        // request during a pulse waits for the next.
+        let now = Instant::now();
+        if self.reset_until.is_none() && op.reset_requested.swap(false, Ordering::SeqCst) {
+            self.reset_until = Some(now + RESET_PULSE);
+        }
+        match self.reset_until {
+            Some(until) if now < until => word |= control::FAULT_RESET,
+            Some(_) => self.reset_until = None,
+            None => {}
         }
         let (block, clamped) = scaling.command_block(cmd, self.heartbeat, word, dt_wall_s);
         if self.client.is_none() {

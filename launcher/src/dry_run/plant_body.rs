@@ -144,7 +144,9 @@ pub fn drive(
     let wall_per_vessel_s = body.wall_per_vessel_s();
     while !stop.load(Ordering::Relaxed) {
         let due = start
-            + Duration::from_secs_f64((body.vessel_time_s() + body.plant.dt_s()) * wall_per_vessel_s);
+            + Duration::from_secs_f64(
+                (body.vessel_time_s() + body.plant.dt_s()) * wall_per_vessel_s,
+            );
         if let Some(wait) = due.checked_duration_since(Instant::now()) {
             std::thread::sleep(wait);
         }
