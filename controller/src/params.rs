@@ -76,62 +76,11 @@ pub struct ControllerParams {
 }
 
 impl ControllerParams {
-    /// Defaults: the seed paper's PID gains in SI; reference and allocation as documented in
-    /// the bundled parameter file.
+    /// Every parameter at the default its [`ParamTable`] entry declares (the seed paper's PID
+    /// gains in SI, no estimator; see each entry).
     pub fn defaults(thrusters: &[ThrusterGeometry]) -> Self {
-        let surge_sway = ReferenceDof {
-            zeta: 1.0,
-            omega_rad_s: 0.05,
-            max_velocity: 0.5,
-            max_acceleration: 0.05,
-        };
-        let heading = ReferenceDof {
-            zeta: 1.0,
-            omega_rad_s: 0.05,
-            max_velocity: 1f64.to_radians(),
-            max_acceleration: 0.1f64.to_radians(),
-        };
-        Self {
-            reference: [surge_sway, surge_sway, heading],
-            pid: [
-                PidGains {
-                    kp: 400e3,
-                    ki: 50.0,
-                    kd: 2000e3,
-                    integral_limit: 300e3,
-                },
-                PidGains {
-                    kp: 400e3,
-                    ki: 50.0,
-                    kd: 2000e3,
-                    integral_limit: 300e3,
-                },
-                PidGains {
-                    kp: 400e6,
-                    ki: 2e3,
-                    kd: 200e6,
-                    integral_limit: 15e6,
-                },
-            ],
-            allocation: AllocationSettings::defaults(thrusters),
-            stale: StaleSettings {
-                stale_after_s: 0.5,
-                hold_s: 2.0,
-                ramp_down_s: 10.0,
-                dead_reckoning_s: 0.0,
-            },
-            observer: ObserverSettings::defaults(),
-            control: ControlSettings {
-                bias_feedforward: 0.0,
-                feedback_force_input: false,
-                wind_feedforward: 0.0,
-            },
-            estimator: EstimatorKind::None,
-            setpoint_max_distance_m: 300.0,
-            reference_filter: ReferenceFilterKind::ThirdOrder,
-            motion_controller: MotionControllerKind::Pid,
-            allocator: AllocatorKind::TaylorQp,
-        }
+        // The inertia only sets the gains' ranges, not their defaults.
+        ParamTable::new(thrusters, [1.0; 3]).defaults()
     }
 }
 
@@ -222,6 +171,8 @@ pub struct ParamSpec {
     pub max: f64,
     /// Allowed names of a choice (empty for numbers).
     pub choices: &'static [&'static str],
+    /// The value a controller starts with when no file or change sets it.
+    pub default: ParamValue,
     pub description: String,
 }
 
@@ -237,6 +188,7 @@ fn choice(
     id: ParamId,
     name: &str,
     choices: &'static [&'static str],
+    default: usize,
     description: &str,
 ) -> ParamSpec {
     ParamSpec {
@@ -246,6 +198,7 @@ fn choice(
         min: f64::NAN,
         max: f64::NAN,
         choices,
+        default: ParamValue::Choice(choices[default]),
         description: description.into(),
     }
 }
@@ -280,23 +233,35 @@ pub struct ParamTable {
     specs: Vec<ParamSpec>,
 }
 
+/// A number parameter: `[min, max]` in `unit`, starting at `default`.
+struct Number {
+    min: f64,
+    max: f64,
+    default: f64,
+}
+
 fn number(
     id: ParamId,
     name: String,
     unit: &'static str,
-    min: f64,
-    max: f64,
+    range: Number,
     description: String,
 ) -> ParamSpec {
     ParamSpec {
         id,
         name,
         unit,
-        min,
-        max,
+        min: range.min,
+        max: range.max,
         choices: &[],
+        default: ParamValue::Number(range.default),
         description,
     }
+}
+
+/// `[min, max]` starting at `default`.
+fn range(min: f64, max: f64, default: f64) -> Number {
+    Number { min, max, default }
 }
 
 impl ParamTable {
@@ -320,32 +285,28 @@ impl ParamTable {
                 ParamId::Zeta(k),
                 format!("reference.zeta_{d}"),
                 "-",
-                0.1,
-                5.0,
+                range(0.1, 5.0, 1.0),
                 format!("reference-filter relative damping, {d}"),
             ));
             s.push(number(
                 ParamId::Omega(k),
                 format!("reference.omega_{d}"),
                 "rad/s",
-                1e-3,
-                2.0,
+                range(1e-3, 2.0, 0.05),
                 format!("reference-filter natural frequency, {d}"),
             ));
             s.push(number(
                 ParamId::MaxVelocity(k),
                 format!("reference.max_velocity_{d}"),
                 rate,
-                1e-4,
-                10.0,
+                range(1e-4, 10.0, if k == 2 { 1f64.to_radians() } else { 0.5 }),
                 format!("reference velocity limit, {d} ({lin})"),
             ));
             s.push(number(
                 ParamId::MaxAcceleration(k),
                 format!("reference.max_acceleration_{d}"),
                 acc,
-                1e-5,
-                5.0,
+                range(1e-5, 5.0, if k == 2 { 0.1f64.to_radians() } else { 0.05 }),
                 format!("reference acceleration limit, {d}"),
             ));
         }
@@ -359,75 +320,82 @@ impl ParamTable {
                 ParamId::Kp(k),
                 format!("pid.kp_{d}"),
                 p,
-                0.0,
-                inertia[k] * MAX_LOOP_RAD_S * MAX_LOOP_RAD_S,
+                range(
+                    0.0,
+                    inertia[k] * MAX_LOOP_RAD_S * MAX_LOOP_RAD_S,
+                    [400e3, 400e3, 400e6][k],
+                ),
                 format!("proportional gain, {d} (at most M ω² for ω = {MAX_LOOP_RAD_S} rad/s)"),
             ));
             s.push(number(
                 ParamId::Ki(k),
                 format!("pid.ki_{d}"),
                 i,
-                0.0,
-                inertia[k] * MAX_LOOP_RAD_S.powi(3),
+                range(
+                    0.0,
+                    inertia[k] * MAX_LOOP_RAD_S.powi(3),
+                    [50.0, 50.0, 2e3][k],
+                ),
                 format!("integral gain, {d} (at most M ω³)"),
             ));
             s.push(number(
                 ParamId::Kd(k),
                 format!("pid.kd_{d}"),
                 dd,
-                0.0,
-                2.0 * MAX_ZETA * inertia[k] * MAX_LOOP_RAD_S,
+                range(
+                    0.0,
+                    2.0 * MAX_ZETA * inertia[k] * MAX_LOOP_RAD_S,
+                    [2000e3, 2000e3, 200e6][k],
+                ),
                 format!("derivative gain, {d} (at most 2 ζ ω M for ζ = {MAX_ZETA})"),
             ));
             s.push(number(
                 ParamId::IntegralLimit(k),
                 format!("pid.integral_limit_{d}"),
                 f,
-                0.0,
-                if k == 2 { rated * lever } else { rated },
+                range(
+                    0.0,
+                    if k == 2 { rated * lever } else { rated },
+                    [300e3, 300e3, 15e6][k],
+                ),
                 format!("largest integral term, {d} (at most what all thrusters together give)"),
             ));
         }
         for (k, d) in DOF.iter().enumerate() {
             s.push(number(
-                ParamId::SlackWeight(k),
-                format!("allocation.slack_weight_{d}"),
-                "1/kN²",
-                1.0,
-                1e5,
-                format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the moment row is in kN after dividing by the largest lever arm)"),
-            ));
+ParamId::SlackWeight(k),
+format!("allocation.slack_weight_{d}"),
+"1/kN²",
+range(1.0, 1e5, 500.0),
+format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the moment row is in kN after dividing by the largest lever arm)"),
+));
         }
         s.push(number(
             ParamId::ThrustChangeWeight,
             "allocation.thrust_change_weight".into(),
             "1/kN²",
-            0.0,
-            1e4,
+            range(0.0, 1e4, 0.0),
             "weight of the squared thrust change per cycle (damps dither)".into(),
         ));
         s.push(number(
             ParamId::AzimuthChangeWeight,
             "allocation.azimuth_change_weight".into(),
             "1/rad²",
-            0.0,
-            1e7,
+            range(0.0, 1e7, 1000.0),
             "Ω, weight of the squared azimuth change per cycle".into(),
         ));
         s.push(number(
             ParamId::SingularityWeight,
             "allocation.singularity_weight".into(),
             "-",
-            0.0,
-            1e5,
+            range(0.0, 1e5, 10.0),
             "ρ of the singularity-avoidance term".into(),
         ));
         s.push(number(
             ParamId::SingularityEpsilon,
             "allocation.singularity_epsilon".into(),
             "-",
-            1e-6,
-            1e3,
+            range(1e-6, 1e3, 1.0),
             "ε of the singularity-avoidance term".into(),
         ));
         for (i, t) in thrusters.iter().enumerate() {
@@ -435,16 +403,14 @@ impl ParamTable {
                 ParamId::ThrusterMax(i),
                 format!("thruster.{}.max_thrust_n", i + 1),
                 "N",
-                0.0,
-                t.max_thrust_n,
+                range(0.0, t.max_thrust_n, t.max_thrust_n),
                 format!("thrust limit of {} (≤ its rating)", t.name),
             ));
             s.push(number(
                 ParamId::ThrusterPowerWeight(i),
                 format!("thruster.{}.power_weight", i + 1),
                 "-",
-                1e-3,
-                1e3,
+                range(1e-3, 1e3, 1.0),
                 format!("power weight of {}", t.name),
             ));
         }
@@ -452,159 +418,140 @@ impl ParamTable {
             ParamId::StaleAfter,
             "stale.after_s".into(),
             "s (wall)",
-            0.01,
-            60.0,
+            range(0.01, 60.0, 0.5),
             "age at which the state is stale".into(),
         ));
         s.push(number(
             ParamId::Hold,
             "stale.hold_s".into(),
             "s",
-            0.0,
-            600.0,
+            range(0.0, 600.0, 2.0),
             "how long the last command is held on stale state".into(),
         ));
         s.push(number(
             ParamId::RampDown,
             "stale.ramp_down_s".into(),
             "s",
-            0.0,
-            600.0,
+            range(0.0, 600.0, 10.0),
             "ramp to zero thrust after the hold".into(),
         ));
         s.push(number(
             ParamId::DeadReckoning,
             "stale.dead_reckoning_s".into(),
             "s",
-            0.0,
-            600.0,
+            range(0.0, 600.0, 0.0),
             "regulate on the estimator's prediction this long before the hold (estimator ≠ none)"
                 .into(),
         ));
-        let obs: [(ParamId, &str, &str, f64, f64, &str); 14] = [
+        let obs: [(ParamId, &str, &str, Number, &str); 14] = [
             (
                 ParamId::WaveOmega,
                 "observer.wave_omega_rad_s",
                 "rad/s",
-                0.1,
-                3.0,
+                range(0.1, 3.0, 2.0 * std::f64::consts::PI / 8.0),
                 "ω₀, wave-model peak frequency (2π/Tp)",
             ),
             (
                 ParamId::WaveDamping,
                 "observer.wave_damping",
                 "-",
-                0.01,
-                1.0,
+                range(0.01, 1.0, 0.1),
                 "λ, wave-model relative damping",
             ),
             (
                 ParamId::NotchZeta,
                 "observer.notch_zeta",
                 "-",
-                0.1,
-                5.0,
+                range(0.1, 5.0, 2.0),
                 "ζₙ, notch relative damping (passive)",
             ),
             (
                 ParamId::CutoffRatio,
                 "observer.cutoff_ratio",
                 "-",
-                0.1,
-                10.0,
+                range(0.1, 10.0, 0.7),
                 "ω_c / ω₀, kinematic cut-off (passive)",
             ),
             (
                 ParamId::K4(0),
                 "observer.k4_x",
                 "-",
-                0.0,
-                10.0,
+                range(0.0, 10.0, 0.5),
                 "K₄ surge, × m·g/L (passive)",
             ),
             (
                 ParamId::K4(1),
                 "observer.k4_y",
                 "-",
-                0.0,
-                10.0,
+                range(0.0, 10.0, 0.5),
                 "K₄ sway, × m·g/L (passive)",
             ),
             (
                 ParamId::K4(2),
                 "observer.k4_psi",
                 "-",
-                0.0,
-                10.0,
+                range(0.0, 10.0, 0.05),
                 "K₄ yaw, × m·g·L (passive)",
             ),
             (
                 ParamId::K3Ratio,
                 "observer.k3_ratio",
                 "-",
-                0.0,
-                10.0,
+                range(0.0, 10.0, 0.05),
                 "K₃ = ratio · K₄ / √(L/g), bias gain (passive)",
             ),
             (
                 ParamId::BiasTimeConstant,
                 "observer.bias_time_constant_s",
                 "s",
-                10.0,
-                1e9,
+                range(10.0, 1e9, 1e6),
                 "T_b, bias time constant",
             ),
             (
                 ParamId::KalmanPositionNoise,
                 "observer.kalman_position_noise_m",
                 "m",
-                1e-4,
-                10.0,
+                range(1e-4, 10.0, 0.5),
                 "measurement noise, position (Kalman)",
             ),
             (
                 ParamId::KalmanHeadingNoise,
                 "observer.kalman_heading_noise_rad",
                 "rad",
-                1e-5,
-                1.0,
+                range(1e-5, 1.0, 0.01),
                 "measurement noise, heading (Kalman)",
             ),
             (
                 ParamId::KalmanWaveNoise,
                 "observer.kalman_wave_noise",
                 "m/s^1.5",
-                1e-4,
-                100.0,
+                range(1e-4, 100.0, 1.0),
                 "process noise of the wave model (Kalman; heading ÷ L)",
             ),
             (
                 ParamId::KalmanBiasNoise,
                 "observer.kalman_bias_noise",
                 "N/s^0.5",
-                0.0,
-                1e7,
+                range(0.0, 1e7, 100.0),
                 "process noise of the bias (Kalman; yaw × L)",
             ),
             (
                 ParamId::KalmanVelocityNoise,
                 "observer.kalman_velocity_noise",
                 "m/s^1.5",
-                1e-8,
-                1.0,
+                range(1e-8, 1.0, 2e-4),
                 "process noise of the LF velocity (Kalman; yaw ÷ L)",
             ),
         ];
-        for (id, name, unit, min, max, d) in obs {
-            s.push(number(id, name.into(), unit, min, max, d.into()));
+        for (id, name, unit, r, d) in obs {
+            s.push(number(id, name.into(), unit, r, d.into()));
         }
         for (k, d) in DOF.iter().enumerate() {
             s.push(number(
                 ParamId::ObserverDamping(k),
                 format!("observer.damping_time_constant_{d}"),
                 "s",
-                1.0,
-                1e5,
+                range(1.0, 1e5, [300.0, 100.0, 100.0][k]),
                 format!("T of the observer's linear damping D = M / T, {d}"),
             ));
         }
@@ -612,71 +559,88 @@ impl ParamTable {
             ParamId::Substeps,
             "observer.substeps".into(),
             "-",
-            1.0,
-            50.0,
+            range(1.0, 50.0, 5.0),
             "integration sub-steps per cycle (whole number)".into(),
         ));
         s.push(number(
             ParamId::BiasFeedforward,
             "control.bias_feedforward".into(),
             "-",
-            0.0,
-            1.0,
+            range(0.0, 1.0, 0.0),
             "fraction of the estimated bias fed forward as integral action".into(),
         ));
         s.push(number(
             ParamId::WindFeedforward,
             "control.wind_feedforward".into(),
             "-",
-            0.0,
-            1.0,
+            range(0.0, 1.0, 0.0),
             "fraction of the measured wind's load fed forward (needs a wind measurement)".into(),
         ));
         s.push(number(
             ParamId::SetpointMaxDistance,
             "setpoint.max_distance_m".into(),
             "m",
-            1.0,
-            10_000.0,
+            range(1.0, 10_000.0, 300.0),
             "setpoints farther than this from the vessel are refused".into(),
         ));
         s.push(choice(
             ParamId::AdaptiveWaveOmega,
             "observer.adaptive_wave_omega",
             ON_OFF,
+            0,
             "track ω₀ from the measured wave-frequency motion",
         ));
         s.push(choice(
             ParamId::ForceInput,
             "observer.force_input",
             FORCE_INPUTS,
+            0,
             "estimator force input: the command through the thrusters' lag, or the thrusters' fresh feedback",
         ));
         s.push(choice(
             ParamId::Estimator,
             "algorithm.estimator",
             ESTIMATORS,
+            0,
             "state estimator between the measurement and the motion controller",
         ));
         s.push(choice(
             ParamId::ReferenceFilter,
             "algorithm.reference_filter",
             REFERENCE_FILTERS,
+            0,
             "reference filter",
         ));
         s.push(choice(
             ParamId::MotionController,
             "algorithm.motion_controller",
             MOTION_CONTROLLERS,
+            0,
             "motion controller",
         ));
         s.push(choice(
             ParamId::Allocator,
             "algorithm.allocator",
             ALLOCATORS,
+            0,
             "thrust allocator",
         ));
         Self { specs: s }
+    }
+
+    /// Every parameter at its declared default.
+    pub fn defaults(&self) -> ControllerParams {
+        let mut p = blank();
+        for spec in &self.specs {
+            match spec.default {
+                ParamValue::Number(v) => write_number(&mut p, spec.id, v),
+                ParamValue::Choice(c) => {
+                    let pos = spec.choices.iter().position(|x| *x == c).unwrap_or(0);
+                    write_choice(&mut p, spec.id, pos)
+                }
+            }
+        }
+        p
     }
 
     pub fn specs(&self) -> &[ParamSpec] {
@@ -774,21 +738,7 @@ impl ParamTable {
                 }
                 return Err(r);
             };
-            match spec.id {
-                ReferenceFilter => {
-                    p.reference_filter = if pos == 0 {
-                        ReferenceFilterKind::ThirdOrder
-                    } else {
-                        ReferenceFilterKind::Off
-                    }
-                }
-                MotionController => p.motion_controller = MotionControllerKind::Pid,
-                Allocator => p.allocator = AllocatorKind::ALL[pos],
-                Estimator => p.estimator = EstimatorKind::ALL[pos],
-                AdaptiveWaveOmega => p.observer.adaptive_wave_omega = pos == 1,
-                ForceInput => p.control.feedback_force_input = pos == 1,
-                _ => unreachable!("only choice ids have choices"),
-            }
+            write_choice(p, spec.id, pos);
             return Ok(());
         }
         let ParamInput::Number(v) = value else {
@@ -808,48 +758,7 @@ impl ParamTable {
                 "`{name}` must be a whole number, got {v}"
             )));
         }
-        match spec.id {
-            Zeta(k) => p.reference[k].zeta = v,
-            Omega(k) => p.reference[k].omega_rad_s = v,
-            MaxVelocity(k) => p.reference[k].max_velocity = v,
-            MaxAcceleration(k) => p.reference[k].max_acceleration = v,
-            Kp(k) => p.pid[k].kp = v,
-            Ki(k) => p.pid[k].ki = v,
-            Kd(k) => p.pid[k].kd = v,
-            IntegralLimit(k) => p.pid[k].integral_limit = v,
-            SlackWeight(k) => p.allocation.slack_weight[k] = v,
-            ThrustChangeWeight => p.allocation.thrust_change_weight = v,
-            AzimuthChangeWeight => p.allocation.azimuth_change_weight = v,
-            SingularityWeight => p.allocation.singularity_weight = v,
-            SingularityEpsilon => p.allocation.singularity_epsilon = v,
-            ThrusterMax(i) => p.allocation.max_thrust_n[i] = v,
-            ThrusterPowerWeight(i) => p.allocation.power_weight[i] = v,
-            StaleAfter => p.stale.stale_after_s = v,
-            Hold => p.stale.hold_s = v,
-            RampDown => p.stale.ramp_down_s = v,
-            DeadReckoning => p.stale.dead_reckoning_s = v,
-            WaveOmega => p.observer.wave_omega_rad_s = v,
-            WaveDamping => p.observer.wave_damping = v,
-            NotchZeta => p.observer.notch_zeta = v,
-            CutoffRatio => p.observer.cutoff_ratio = v,
-            K4(k) => p.observer.k4[k] = v,
-            K3Ratio => p.observer.k3_ratio = v,
-            BiasTimeConstant => p.observer.bias_time_constant_s = v,
-            ObserverDamping(k) => p.observer.damping_time_constants_s[k] = v,
-            KalmanPositionNoise => p.observer.kalman_position_noise_m = v,
-            KalmanHeadingNoise => p.observer.kalman_heading_noise_rad = v,
-            KalmanWaveNoise => p.observer.kalman_wave_noise = v,
-            KalmanBiasNoise => p.observer.kalman_bias_noise = v,
-            KalmanVelocityNoise => p.observer.kalman_velocity_noise = v,
-            Substeps => p.observer.substeps = v as u32,
-            BiasFeedforward => p.control.bias_feedforward = v,
-            WindFeedforward => p.control.wind_feedforward = v,
-            SetpointMaxDistance => p.setpoint_max_distance_m = v,
-            Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController
-            | Allocator => {
-                unreachable!("choices are handled above")
-            }
-        }
+        write_number(p, spec.id, v);
         Ok(())
     }
 
@@ -925,6 +834,137 @@ impl ParamTable {
     }
 }
 
+/// Writes choice `pos` of parameter `id` (already validated).
+fn write_choice(p: &mut ControllerParams, id: ParamId, pos: usize) {
+    use ParamId::*;
+    match id {
+        ReferenceFilter => {
+            p.reference_filter = if pos == 0 {
+                ReferenceFilterKind::ThirdOrder
+            } else {
+                ReferenceFilterKind::Off
+            }
+        }
+        MotionController => p.motion_controller = MotionControllerKind::Pid,
+        Allocator => p.allocator = AllocatorKind::ALL[pos],
+        Estimator => p.estimator = EstimatorKind::ALL[pos],
+        AdaptiveWaveOmega => p.observer.adaptive_wave_omega = pos == 1,
+        ForceInput => p.control.feedback_force_input = pos == 1,
+        _ => unreachable!("only choice ids have choices"),
+    }
+}
+
+/// Writes number `v` to parameter `id` (already validated).
+fn write_number(p: &mut ControllerParams, id: ParamId, v: f64) {
+    use ParamId::*;
+    match id {
+        Zeta(k) => p.reference[k].zeta = v,
+        Omega(k) => p.reference[k].omega_rad_s = v,
+        MaxVelocity(k) => p.reference[k].max_velocity = v,
+        MaxAcceleration(k) => p.reference[k].max_acceleration = v,
+        Kp(k) => p.pid[k].kp = v,
+        Ki(k) => p.pid[k].ki = v,
+        Kd(k) => p.pid[k].kd = v,
+        IntegralLimit(k) => p.pid[k].integral_limit = v,
+        SlackWeight(k) => p.allocation.slack_weight[k] = v,
+        ThrustChangeWeight => p.allocation.thrust_change_weight = v,
+        AzimuthChangeWeight => p.allocation.azimuth_change_weight = v,
+        SingularityWeight => p.allocation.singularity_weight = v,
+        SingularityEpsilon => p.allocation.singularity_epsilon = v,
+        ThrusterMax(i) => p.allocation.max_thrust_n[i] = v,
+        ThrusterPowerWeight(i) => p.allocation.power_weight[i] = v,
+        StaleAfter => p.stale.stale_after_s = v,
+        Hold => p.stale.hold_s = v,
+        RampDown => p.stale.ramp_down_s = v,
+        DeadReckoning => p.stale.dead_reckoning_s = v,
+        WaveOmega => p.observer.wave_omega_rad_s = v,
+        WaveDamping => p.observer.wave_damping = v,
+        NotchZeta => p.observer.notch_zeta = v,
+        CutoffRatio => p.observer.cutoff_ratio = v,
+        K4(k) => p.observer.k4[k] = v,
+        K3Ratio => p.observer.k3_ratio = v,
+        BiasTimeConstant => p.observer.bias_time_constant_s = v,
+        ObserverDamping(k) => p.observer.damping_time_constants_s[k] = v,
+        KalmanPositionNoise => p.observer.kalman_position_noise_m = v,
+        KalmanHeadingNoise => p.observer.kalman_heading_noise_rad = v,
+        KalmanWaveNoise => p.observer.kalman_wave_noise = v,
+        KalmanBiasNoise => p.observer.kalman_bias_noise = v,
+        KalmanVelocityNoise => p.observer.kalman_velocity_noise = v,
+        Substeps => p.observer.substeps = v as u32,
+        BiasFeedforward => p.control.bias_feedforward = v,
+        WindFeedforward => p.control.wind_feedforward = v,
+        SetpointMaxDistance => p.setpoint_max_distance_m = v,
+        Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController
+        | Allocator => {
+            unreachable!("choices are handled above")
+        }
+    }
+}
+
+/// Every field zero or its first kind: what [`ParamTable::defaults`] writes the declared
+/// defaults over (every field is a parameter, so none stays blank).
+fn blank() -> ControllerParams {
+    let dof = ReferenceDof {
+        zeta: 0.0,
+        omega_rad_s: 0.0,
+        max_velocity: 0.0,
+        max_acceleration: 0.0,
+    };
+    let pid = PidGains {
+        kp: 0.0,
+        ki: 0.0,
+        kd: 0.0,
+        integral_limit: 0.0,
+    };
+    ControllerParams {
+        reference: [dof; 3],
+        pid: [pid; 3],
+        allocation: AllocationSettings {
+            slack_weight: [0.0; 3],
+            thrust_change_weight: 0.0,
+            azimuth_change_weight: 0.0,
+            singularity_weight: 0.0,
+            singularity_epsilon: 0.0,
+            // Slots beyond the vessel's thrusters are never read; 1 keeps them neutral.
+            power_weight: [1.0; shared_types::MAX_THRUSTERS],
+            max_thrust_n: [0.0; shared_types::MAX_THRUSTERS],
+        },
+        stale: StaleSettings {
+            stale_after_s: 0.0,
+            hold_s: 0.0,
+            ramp_down_s: 0.0,
+            dead_reckoning_s: 0.0,
+        },
+        observer: ObserverSettings {
+            wave_omega_rad_s: 0.0,
+            adaptive_wave_omega: false,
+            wave_damping: 0.0,
+            notch_zeta: 0.0,
+            cutoff_ratio: 0.0,
+            k4: [0.0; 3],
+            k3_ratio: 0.0,
+            bias_time_constant_s: 0.0,
+            damping_time_constants_s: [0.0; 3],
+            kalman_position_noise_m: 0.0,
+            kalman_heading_noise_rad: 0.0,
+            kalman_wave_noise: 0.0,
+            kalman_bias_noise: 0.0,
+            kalman_velocity_noise: 0.0,
+            substeps: 0,
+        },
+        control: ControlSettings {
+            bias_feedforward: 0.0,
+            feedback_force_input: false,
+            wind_feedforward: 0.0,
+        },
+        estimator: EstimatorKind::ALL[0],
+        setpoint_max_distance_m: 0.0,
+        reference_filter: ReferenceFilterKind::ThirdOrder,
+        motion_controller: MotionControllerKind::Pid,
+        allocator: AllocatorKind::ALL[0],
+    }
+}
+
 fn flatten(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, toml::Value>) {
     match v {
         toml::Value::Table(t) => {
@@ -949,6 +989,90 @@ mod tests {
 
     /// The bundled tanker's M_RB + A(0) (kg, kg, kg·m²).
     const INERTIA: [f64; 3] = [2.26e7, 3.87e7, 3.87e10];
+
+    #[test]
+    fn every_declared_default_is_a_valid_value() {
+        let g = geometry();
+        let table = ParamTable::new(&g, INERTIA);
+        let mut p = ControllerParams::defaults(&g);
+        for spec in table.specs() {
+            let input = match &spec.default {
+                ParamValue::Number(v) => ParamInput::Number(*v),
+                ParamValue::Choice(c) => ParamInput::Text(c),
+            };
+            table
+                .set(&mut p, &spec.name, input)
+                .unwrap_or_else(|why| panic!("{}: default refused: {why}", spec.name));
+            assert_eq!(table.get(&p, spec.id), spec.default, "{}", spec.name);
+        }
+        assert_eq!(p, ControllerParams::defaults(&g));
+    }
+
+    /// The bundled parameter files use only the table's names, within its ranges (loading
+    /// checks both), and every unit they write in a comment is the table's.
+    #[test]
+    fn the_bundled_parameter_files_agree_with_the_table() {
+        let g = geometry();
+        let table = ParamTable::new(&g, INERTIA);
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/controller");
+        let mut files = 0;
+        let mut units = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let file = entry.unwrap().path();
+            if file.extension().is_none_or(|e| e != "toml") {
+                continue;
+            }
+            files += 1;
+            let mut p = ControllerParams::defaults(&g);
+            table.load_file(&mut p, &file).unwrap();
+            let text = std::fs::read_to_string(&file).unwrap();
+            let mut section = String::new();
+            for line in text.lines() {
+                let line = line.trim();
+                if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+                    section = name.to_string();
+                    continue;
+                }
+                let (Some((key, _)), Some((_, comment))) =
+                    (line.split_once('='), line.split_once('#'))
+                else {
+                    continue;
+                };
+                if line.starts_with('#') {
+                    continue;
+                }
+                let name = format!("{section}.{}", key.trim());
+                let spec = table.find(&name).unwrap();
+                let written = comment.split_whitespace().next().unwrap_or("");
+                let written = written.replace('*', "·").replace("^2", "²");
+                assert_eq!(written, spec.unit, "{}: {name}", file.display());
+                units += 1;
+            }
+        }
+        assert!(files >= 2 && units >= 20, "{files} files, {units} units");
+    }
+
+    /// The seed paper's loop is the table's defaults: its file sets them to the same values.
+    #[test]
+    fn the_paper_file_holds_the_declared_defaults() {
+        let g = geometry();
+        let table = ParamTable::new(&g, INERTIA);
+        let mut p = ControllerParams::defaults(&g);
+        let file =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/controller/paper_pid.toml");
+        table.load_file(&mut p, &file).unwrap();
+        for spec in table.specs() {
+            if let (ParamValue::Number(a), ParamValue::Number(b)) =
+                (table.get(&p, spec.id), &spec.default)
+            {
+                assert!(
+                    (a - b).abs() <= 1e-4 * b.abs(),
+                    "{}: file {a}, declared {b}",
+                    spec.name
+                );
+            }
+        }
+    }
 
     fn geometry() -> Vec<ThrusterGeometry> {
         let v = shared_types::config::VesselConfig::load(

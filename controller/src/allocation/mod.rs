@@ -213,20 +213,9 @@ pub struct AllocationSettings {
 }
 
 impl AllocationSettings {
+    /// The parameter table's defaults (declared there, once).
     pub fn defaults(thrusters: &[ThrusterGeometry]) -> Self {
-        let mut max = [0.0; MAX_THRUSTERS];
-        for (m, t) in max.iter_mut().zip(thrusters) {
-            *m = t.max_thrust_n;
-        }
-        Self {
-            slack_weight: [500.0; 3],
-            thrust_change_weight: 0.0,
-            azimuth_change_weight: 1000.0,
-            singularity_weight: 10.0,
-            singularity_epsilon: 1.0,
-            power_weight: [1.0; MAX_THRUSTERS],
-            max_thrust_n: max,
-        }
+        crate::params::ControllerParams::defaults(thrusters).allocation
     }
 }
 

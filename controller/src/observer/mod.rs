@@ -145,24 +145,9 @@ impl ObserverSettings {
     /// lower cut-off and a deeper notch (ω_c = 0.7 ω₀, ζₙ = 2), which halve the aft azimuth's
     /// thrust activity in beam seas, K₄ × 5 and K₃ ÷ 2, which bring the box manoeuvre's tracking
     /// error under 1 m; the Kalman noises chosen on the same sweep.
+    /// The parameter table's defaults (declared there, once).
     pub fn defaults() -> Self {
-        Self {
-            wave_omega_rad_s: 2.0 * std::f64::consts::PI / 8.0,
-            adaptive_wave_omega: false,
-            wave_damping: 0.1,
-            notch_zeta: 2.0,
-            cutoff_ratio: 0.7,
-            k4: [0.5, 0.5, 0.05],
-            k3_ratio: 0.05,
-            bias_time_constant_s: 1e6,
-            damping_time_constants_s: [300.0, 100.0, 100.0],
-            kalman_position_noise_m: 0.5,
-            kalman_heading_noise_rad: 0.01,
-            kalman_wave_noise: 1.0,
-            kalman_bias_noise: 100.0,
-            kalman_velocity_noise: 2e-4,
-            substeps: 5,
-        }
+        crate::params::ControllerParams::defaults(&[]).observer
     }
 }
 
