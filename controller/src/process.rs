@@ -442,6 +442,9 @@ fn describe(dp: &DpController, spec: &crate::params::ParamSpec, r: &mut ParamRes
             r.kind = param_kind::NUMBER;
             r.value = v;
             write_fixed_str(&mut r.text, spec.unit);
+            if let ParamValue::Number(d) = spec.default {
+                let _ = write!(detail, " (default {})", crate::params::readable(d));
+            }
         }
         ParamValue::Choice(c) => {
             r.kind = param_kind::CHOICE;
@@ -449,6 +452,9 @@ fn describe(dp: &DpController, spec: &crate::params::ParamSpec, r: &mut ParamRes
             let _ = write!(detail, " (one of");
             for (i, ch) in spec.choices.iter().enumerate() {
                 let _ = write!(detail, "{} {ch}", if i > 0 { "," } else { "" });
+            }
+            if let ParamValue::Choice(d) = spec.default {
+                let _ = write!(detail, "; default {d}");
             }
             let _ = write!(detail, ")");
         }
