@@ -40,7 +40,7 @@ impl Models {
         let plant = PlantConfig::load(plant_file)?;
         let hydro = HydroDatabase::load(&plant.hydrodynamics, plant.base())?;
         let g = ThrusterGeometry::from_vessel(&vessel)?;
-        let observer = ObserverModel::from_database(&vessel, &hydro).map_err(anyhow::Error::msg)?;
+        let observer = ObserverModel::from_database(&vessel, &hydro)?;
         let mut params = ControllerParams::defaults(&g);
         if let Some(f) = controller_params {
             ParamTable::new(&g, observer.inertia).load_file(&mut params, f)?;

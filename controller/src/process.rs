@@ -233,14 +233,11 @@ fn model_from_plant(
 ) -> anyhow::Result<ObserverModel> {
     let db = plant_sim::hydro::HydroDatabase::load(&config.hydrodynamics, config.base())
         .with_context(|| format!("{}: hydrodynamic database", file.display()))?;
-    ObserverModel::from_database(vessel, &db).map_err(anyhow::Error::msg)
+    Ok(ObserverModel::from_database(vessel, &db)?)
 }
 
 pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
-    let options = args
-        .loop_args
-        .options("controller", DEFAULT_RATE_HZ)
-        .map_err(anyhow::Error::msg)?;
+    let options = args.loop_args.options("controller", DEFAULT_RATE_HZ)?;
     let mut dp = build_controller(args)?;
     dp.time_stages(true);
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;

@@ -45,6 +45,13 @@ fn parse_trigger(s: &str) -> Result<Trigger, String> {
     }
 }
 
+/// Loop arguments that cannot make a loop.
+#[derive(Debug, thiserror::Error)]
+pub enum LoopArgsError {
+    #[error("--rate-hz must be within (0, {max}], got {0}", max = shared_types::config::MAX_RATE_HZ)]
+    Rate(f64),
+}
+
 impl LoopArgs {
     pub fn from_process(p: &ProcessConfig) -> Self {
         Self {
@@ -87,13 +94,14 @@ impl LoopArgs {
     }
 
     /// Options for a loop named `default_name` running at `default_rate_hz` unless overridden.
-    pub fn options(&self, default_name: &str, default_rate_hz: f64) -> Result<LoopOptions, String> {
+    pub fn options(
+        &self,
+        default_name: &str,
+        default_rate_hz: f64,
+    ) -> Result<LoopOptions, LoopArgsError> {
         let rate = self.rate_hz.unwrap_or(default_rate_hz);
         if !(rate.is_finite() && rate > 0.0 && rate <= shared_types::config::MAX_RATE_HZ) {
-            return Err(format!(
-                "--rate-hz must be within (0, {}], got {rate}",
-                shared_types::config::MAX_RATE_HZ
-            ));
+            return Err(LoopArgsError::Rate(rate));
         }
         Ok(LoopOptions {
             name: self

@@ -20,7 +20,7 @@ mod schedule;
 pub mod signals;
 mod stats;
 
-pub use args::LoopArgs;
+pub use args::{LoopArgs, LoopArgsError};
 pub use lock_step::LockStepLoop;
 pub use schedule::{FixedRateLoop, LoopError, LoopOptions, Tick};
 pub use stats::{LoopStats, LoopSummary, Percentiles};

@@ -29,26 +29,38 @@ impl RealtimeReport {
     }
 }
 
-fn errno_text() -> String {
-    std::io::Error::last_os_error().to_string()
+/// A real-time setting the OS refused (the message keeps the OS's reason).
+#[derive(Debug, thiserror::Error)]
+pub enum RealtimeError {
+    #[error("cannot list CPU cores")]
+    NoCoreList,
+    #[error("core {core} does not exist (cores: {cores})")]
+    NoSuchCore { core: usize, cores: usize },
+    #[error("pinning to core {0} failed")]
+    Pin(usize),
+    #[error("{0}")]
+    Os(#[from] std::io::Error),
 }
 
 /// Pins the calling thread to `core`.
-pub fn pin_to_core(core: usize) -> Result<(), String> {
-    let ids = core_affinity::get_core_ids().ok_or("cannot list CPU cores")?;
+pub fn pin_to_core(core: usize) -> Result<(), RealtimeError> {
+    let ids = core_affinity::get_core_ids().ok_or(RealtimeError::NoCoreList)?;
     let id = ids
         .iter()
         .find(|c| c.id == core)
-        .ok_or_else(|| format!("core {core} does not exist (cores: {})", ids.len()))?;
+        .ok_or(RealtimeError::NoSuchCore {
+            core,
+            cores: ids.len(),
+        })?;
     if core_affinity::set_for_current(*id) {
         Ok(())
     } else {
-        Err(format!("pinning to core {core} failed"))
+        Err(RealtimeError::Pin(core))
     }
 }
 
 /// SCHED_FIFO at `priority` for the calling thread.
-pub fn set_fifo(priority: i32) -> Result<(), String> {
+pub fn set_fifo(priority: i32) -> Result<(), RealtimeError> {
     let param = libc::sched_param {
         sched_priority: priority,
     };
@@ -56,28 +68,26 @@ pub fn set_fifo(priority: i32) -> Result<(), String> {
     if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } == 0 {
         Ok(())
     } else {
-        Err(errno_text())
+        Err(std::io::Error::last_os_error().into())
     }
 }
 
 /// mlockall(MCL_CURRENT | MCL_FUTURE).
-pub fn lock_memory() -> Result<(), String> {
+pub fn lock_memory() -> Result<(), RealtimeError> {
     // SAFETY: plain syscall.
     if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } == 0 {
         Ok(())
     } else {
-        Err(errno_text())
+        Err(std::io::Error::last_os_error().into())
     }
 }
 
 /// Holds /dev/cpu_dma_latency at 0 µs (what cyclictest does) while the file stays open.
-pub fn hold_cpu_dma_latency() -> Result<File, String> {
+pub fn hold_cpu_dma_latency() -> Result<File, RealtimeError> {
     let mut f = std::fs::OpenOptions::new()
         .write(true)
-        .open("/dev/cpu_dma_latency")
-        .map_err(|e| e.to_string())?;
-    f.write_all(&0i32.to_ne_bytes())
-        .map_err(|e| e.to_string())?;
+        .open("/dev/cpu_dma_latency")?;
+    f.write_all(&0i32.to_ne_bytes())?;
     Ok(f)
 }
 

@@ -128,7 +128,8 @@ impl GatewayConfig {
         let err = |k: &str, r: String| ConfigError::new(file, k, r);
         shared_types::froude::FroudeScale::new(c.scale.lambda, c.scale.gamma)
             .map_err(|e| err("scale", e.to_string()))?;
-        crate::pose::FrameMap::new(&c.basin_frame).map_err(|e| err("basin_frame", e))?;
+        crate::pose::FrameMap::new(&c.basin_frame)
+            .map_err(|e| err("basin_frame", e.to_string()))?;
         if !(1..=1000).contains(&c.qtm.rate_hz) {
             return Err(err(
                 "qtm.rate_hz",

@@ -63,10 +63,27 @@ pub struct FrameMap {
     heading_offset_rad: f64,
 }
 
+/// A basin frame that does not make a frame map.
+#[derive(Debug, thiserror::Error)]
+pub enum FrameMapError {
+    #[error("{key}: `{value}` is not one of +x -x +y -y +z -z")]
+    NotAnAxis { key: &'static str, value: String },
+    #[error("north_axis `{0}` and east_axis `{1}` must differ")]
+    SameGlobalAxes(String, String),
+    #[error("body axes `{0}` and `{1}` must differ")]
+    SameBodyAxes(String, String),
+    #[error("origin_mm and heading_offset_deg must be finite")]
+    NotFinite,
+}
+
 impl FrameMap {
-    pub fn new(f: &BasinFrame) -> Result<Self, String> {
-        let get =
-            |k: &str, v: &str| axis(v).ok_or(format!("{k}: `{v}` is not one of +x -x +y -y +z -z"));
+    pub fn new(f: &BasinFrame) -> Result<Self, FrameMapError> {
+        let get = |key: &'static str, v: &str| {
+            axis(v).ok_or_else(|| FrameMapError::NotAnAxis {
+                key,
+                value: v.to_string(),
+            })
+        };
         let n = get("north_axis", &f.north_axis)?;
         let e = get("east_axis", &f.east_axis)?;
         let fw = get("body_forward_axis", &f.body_forward_axis)?;
@@ -74,19 +91,19 @@ impl FrameMap {
         let d = cross(n, e);
         let dn = cross(fw, sb);
         if d.iter().all(|v| *v == 0.0) {
-            return Err(format!(
-                "north_axis `{}` and east_axis `{}` must differ",
-                f.north_axis, f.east_axis
+            return Err(FrameMapError::SameGlobalAxes(
+                f.north_axis.clone(),
+                f.east_axis.clone(),
             ));
         }
         if dn.iter().all(|v| *v == 0.0) {
-            return Err(format!(
-                "body axes `{}` and `{}` must differ",
-                f.body_forward_axis, f.body_starboard_axis
+            return Err(FrameMapError::SameBodyAxes(
+                f.body_forward_axis.clone(),
+                f.body_starboard_axis.clone(),
             ));
         }
         if !f.heading_offset_deg.is_finite() || f.origin_mm.iter().any(|v| !v.is_finite()) {
-            return Err("origin_mm and heading_offset_deg must be finite".into());
+            return Err(FrameMapError::NotFinite);
         }
         let body = [
             [fw[0], sb[0], dn[0]],
@@ -378,8 +395,14 @@ mod tests {
             body_starboard_axis: "-y".into(),
             heading_offset_deg: 0.0,
         };
-        assert!(FrameMap::new(&f).unwrap_err().contains("must differ"));
+        assert!(FrameMap::new(&f)
+            .unwrap_err()
+            .to_string()
+            .contains("must differ"));
         f.east_axis = "sideways".into();
-        assert!(FrameMap::new(&f).unwrap_err().contains("east_axis"));
+        assert!(FrameMap::new(&f)
+            .unwrap_err()
+            .to_string()
+            .contains("east_axis"));
     }
 }

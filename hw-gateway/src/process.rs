@@ -126,7 +126,7 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
     let node = ipc::create_node("hw-gateway-qtm", &ipc_config)?;
     let mut states = VESSEL_STATE.publisher(&node)?;
     let scale = FroudeScale::new(cfg.scale.lambda, cfg.scale.gamma)?;
-    let map = FrameMap::new(&cfg.basin_frame).map_err(anyhow::Error::msg)?;
+    let map = FrameMap::new(&cfg.basin_frame)?;
     let mut tracker = PoseTracker::new(map, scale, cfg.velocity.filter_s);
     let stale_after = Duration::from_millis(cfg.loss.stale_after_ms);
     let invalid_after = Duration::from_millis(cfg.loss.invalid_after_ms);
@@ -321,8 +321,7 @@ fn plc_thread(
         &vessel.thrusters,
         cfg.plc.thruster.clone(),
         cfg.scale.model_water_density_kg_m3,
-    )
-    .map_err(anyhow::Error::msg)?;
+    )?;
     let mut link = PlcLink::new(PlcSettings {
         host: cfg.plc.host.clone(),
         port: cfg.plc.port,
@@ -426,10 +425,7 @@ fn plc_thread(
 }
 
 pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
-    let options = args
-        .loop_args
-        .options("hw-gateway", DEFAULT_RATE_HZ)
-        .map_err(anyhow::Error::msg)?;
+    let options = args.loop_args.options("hw-gateway", DEFAULT_RATE_HZ)?;
     let vessel = VesselConfig::load(&args.vessel)?;
     let mut cfg = GatewayConfig::load(&args.gateway_config)?;
     if let Some(a) = args.qtm_addr {

@@ -183,7 +183,24 @@ pub struct CheckInputs<'a> {
 /// The time step the checks run the time-domain model at.
 pub const DT_S: f64 = 0.05;
 
-pub fn run(inp: &CheckInputs<'_>) -> Result<PlantCheck, String> {
+/// Why the check could not run to the end.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckError {
+    #[error(transparent)]
+    Model(#[from] crate::cummins::ModelError),
+    #[error(transparent)]
+    Plant(#[from] crate::plant::PlantError),
+    #[error("{0}: the free decay did not oscillate")]
+    NoOscillation(&'static str),
+    #[error("singular RAO system at {0} rad/s")]
+    SingularRao(f64),
+    #[error(
+        "regular wave {omega_rad_s} rad/s: the moored hull's heading wandered to {heading_deg:.2}°"
+    )]
+    HeadingWandered { omega_rad_s: f64, heading_deg: f64 },
+}
+
+pub fn run(inp: &CheckInputs<'_>) -> Result<PlantCheck, CheckError> {
     let mut out = PlantCheck {
         rows: Vec::new(),
         loads: Vec::new(),
@@ -274,7 +291,7 @@ fn natural_periods(
     inp: &CheckInputs<'_>,
     model: &CumminsModel,
     out: &mut PlantCheck,
-) -> Result<(), String> {
+) -> Result<(), CheckError> {
     let mrb = rigid_body_mass(inp.vessel);
     for (k, initial, what) in [
         (2usize, 0.5, "heave"),
@@ -282,8 +299,7 @@ fn natural_periods(
         (4, 0.5f64.to_radians(), "pitch"),
     ] {
         let w = natural_frequency(inp.db, &mrb, k);
-        let decay = free_decay_period(model, k, initial)
-            .ok_or_else(|| format!("{what}: the free decay did not oscillate"))?;
+        let decay = free_decay_period(model, k, initial).ok_or(CheckError::NoOscillation(what))?;
         out.rows.push(row(
             "natural period",
             format!("{what}, free decay of the time-domain model"),
@@ -448,7 +464,11 @@ pub fn regular_wave_response(
     )
 }
 
-fn raos(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) -> Result<(), String> {
+fn raos(
+    inp: &CheckInputs<'_>,
+    model: &CumminsModel,
+    out: &mut PlantCheck,
+) -> Result<(), CheckError> {
     let g = inp.db.g;
     let springs = mooring(inp.vessel, inp.db);
     // Long waves: the hull follows the surface — heave → 1, roll (beam) and pitch (head) →
@@ -456,8 +476,9 @@ fn raos(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) -> Re
     let w = 0.15;
     let k = w * w / g;
     let none = [0.0; 3];
-    let r90 = rao(inp.vessel, inp.db, model, w, -PI / 2.0, none).ok_or("singular RAO system")?;
-    let r180 = rao(inp.vessel, inp.db, model, w, PI, none).ok_or("singular RAO system")?;
+    let r90 =
+        rao(inp.vessel, inp.db, model, w, -PI / 2.0, none).ok_or(CheckError::SingularRao(w))?;
+    let r180 = rao(inp.vessel, inp.db, model, w, PI, none).ok_or(CheckError::SingularRao(w))?;
     out.rows.push(row(
         "long waves",
         "heave RAO at 0.15 rad/s, beam",
@@ -489,12 +510,13 @@ fn raos(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) -> Re
     for w in [0.4, 0.7, 1.0] {
         let (got, heading) = regular_wave_response(inp, model, w, beta);
         if heading.abs() > 1f64.to_radians() {
-            return Err(format!(
-                "regular wave {w} rad/s: the moored hull's heading wandered to {:.2}°",
-                heading.to_degrees()
-            ));
+            return Err(CheckError::HeadingWandered {
+                omega_rad_s: w,
+                heading_deg: heading.to_degrees(),
+            });
         }
-        let want = rao(inp.vessel, inp.db, model, w, beta, springs).ok_or("singular RAO system")?;
+        let want =
+            rao(inp.vessel, inp.db, model, w, beta, springs).ok_or(CheckError::SingularRao(w))?;
         for (dof, name, unit) in [
             (2usize, "heave", "m/m"),
             (3, "roll", "rad/m"),
@@ -528,7 +550,7 @@ fn sea_state(env: &EnvironmentConfig) -> WaveConditions {
     })
 }
 
-fn drift(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
+fn drift(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), CheckError> {
     let (rho, g) = (inp.db.rho, inp.db.g);
     // Short beam waves are fully reflected by a wall-sided hull: D → ½ ρ g L per unit A².
     let last = inp.db.drift_omegas.len() - 1;
@@ -555,8 +577,7 @@ fn drift(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
         waves: Some(c.clone()),
         ..Default::default()
     };
-    let mut p =
-        Plant::new(inp.vessel, inp.config, inp.db, &env, DT_S).map_err(|e| e.to_string())?;
+    let mut p = Plant::new(inp.vessel, inp.config, inp.db, &env, DT_S)?;
     let springs = mooring(inp.vessel, inp.db);
     let n = (3600.0 / DT_S) as usize;
     let mut mean_sway = 0.0;
@@ -596,9 +617,9 @@ fn drift(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
     Ok(())
 }
 
-fn current(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), String> {
+fn current(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), CheckError> {
     let env = EnvironmentConfig::default();
-    let p = Plant::new(inp.vessel, inp.config, inp.db, &env, DT_S).map_err(|e| e.to_string())?;
+    let p = Plant::new(inp.vessel, inp.config, inp.db, &env, DT_S)?;
     let a0 = inp
         .db
         .added_mass_zero
@@ -676,5 +697,5 @@ pub fn run_files(
         environment: &f.environment,
         hull,
     })
-    .map_err(anyhow::Error::msg)
+    .map_err(anyhow::Error::from)
 }

@@ -110,6 +110,17 @@ fn kinematics(eta: &[f64; 6], nu: &Vector6<f64>) -> [f64; 6] {
     ]
 }
 
+/// A vessel the Cummins model cannot move: it would not be a physical body.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    #[error("M_RB + A(∞) is not positive definite (smallest eigenvalue {0:.3e}): check the mass properties and the A(∞) rows (PER = 0) of the .1 file")]
+    MassNotPositiveDefinite(f64),
+    #[error("M_RB + A(∞) is singular: check the mass properties and the A(∞) rows of the .1 file")]
+    MassSingular,
+    #[error("heave stiffness C33 = {0:.3e} N/m must be > 0 (a floating hull has a waterplane): check the .hst file")]
+    NoHeaveStiffness(f64),
+}
+
 impl CumminsModel {
     pub fn new(
         vessel: &VesselConfig,
@@ -117,22 +128,18 @@ impl CumminsModel {
         radiation: &RadiationConfig,
         damping: &DampingConfig,
         dt_s: f64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ModelError> {
         let mrb = rigid_body_mass(vessel);
         let mass = mrb + db.added_mass_infinite;
         // A physical vessel: inertia positive definite, and it floats (heave stiffness > 0).
         let sym = (mass + mass.transpose()) * 0.5;
         if sym.cholesky().is_none() {
-            return Err(format!(
-                "M_RB + A(∞) is not positive definite (smallest eigenvalue {:.3e}): check the mass properties and the A(∞) rows (PER = 0) of the .1 file",
-                sym.symmetric_eigenvalues().min()
+            return Err(ModelError::MassNotPositiveDefinite(
+                sym.symmetric_eigenvalues().min(),
             ));
         }
         if db.restoring[(2, 2)].is_nan() || db.restoring[(2, 2)] <= 0.0 {
-            return Err(format!(
-                "heave stiffness C33 = {:.3e} N/m must be > 0 (a floating hull has a waterplane): check the .hst file",
-                db.restoring[(2, 2)]
-            ));
+            return Err(ModelError::NoHeaveStiffness(db.restoring[(2, 2)]));
         }
         let kernel =
             RetardationKernel::from_damping(db, radiation.cutoff_s, radiation.taper_fraction, dt_s);
@@ -154,9 +161,7 @@ impl CumminsModel {
             d[(k, k)] = lf[slot] / damping.low_frequency_time_constants_s[slot];
         }
         let damping_total = d + memory.instantaneous_damping();
-        let mass_inv = mass.try_inverse().ok_or(
-            "M_RB + A(∞) is singular: check the mass properties and the A(∞) rows of the .1 file",
-        )?;
+        let mass_inv = mass.try_inverse().ok_or(ModelError::MassSingular)?;
         Ok(Self {
             mass,
             mass_inv,

@@ -90,7 +90,7 @@ pub enum PlantError {
     #[error("plant step {0} s must be within (0, 1] s")]
     Step(f64),
     #[error("vessel model: {0}")]
-    Model(String),
+    Model(#[from] crate::cummins::ModelError),
     #[error("thruster_fault[{0}]: thruster {1} does not exist (the vessel has {2})")]
     NoSuchThruster(usize, usize, usize),
 }
@@ -143,8 +143,7 @@ impl Plant {
                 .filter(|w| w.gust == Some(GustKind::Npd))
                 .map(|w| Gust::npd(w.speed_m_s, w.gust_seed, 400)),
             pending_faults,
-            model: CumminsModel::new(vessel, db, &config.radiation, &config.damping, dt_s)
-                .map_err(PlantError::Model)?,
+            model: CumminsModel::new(vessel, db, &config.radiation, &config.damping, dt_s)?,
             lf_position: [0.0; 2],
             thrusters: ThrusterBank::new(vessel),
             waves: env

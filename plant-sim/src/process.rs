@@ -54,10 +54,7 @@ pub struct PlantArgs {
 }
 
 pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
-    let options = args
-        .loop_args
-        .options("plant-sim", DEFAULT_RATE_HZ)
-        .map_err(anyhow::Error::msg)?;
+    let options = args.loop_args.options("plant-sim", DEFAULT_RATE_HZ)?;
     let dt_s = if args.lock_step {
         args.dt_s
     } else {

@@ -291,12 +291,22 @@ fn physically_impossible_data_is_refused_before_a_step() {
     let e = CumminsModel::new(&s.vessel, &db, &s.config.radiation, &s.config.damping, 0.05)
         .err()
         .expect("refused");
-    assert!(e.contains("not positive definite"), "{e}");
+    assert!(
+        matches!(
+            e,
+            plant_sim::cummins::ModelError::MassNotPositiveDefinite(_)
+        ) && e.to_string().contains("not positive definite"),
+        "{e}"
+    );
     // A hull that does not float.
     let mut db = s.db.clone();
     db.restoring[(2, 2)] = -1.0;
     let e = CumminsModel::new(&s.vessel, &db, &s.config.radiation, &s.config.damping, 0.05)
         .err()
         .expect("refused");
-    assert!(e.contains("C33"), "{e}");
+    assert!(
+        matches!(e, plant_sim::cummins::ModelError::NoHeaveStiffness(_))
+            && e.to_string().contains("C33"),
+        "{e}"
+    );
 }

@@ -62,10 +62,7 @@ pub fn utc_stamp(unix_s: u64) -> String {
 }
 
 pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
-    let options = args
-        .loop_args
-        .options("recorder", DEFAULT_RATE_HZ)
-        .map_err(anyhow::Error::msg)?;
+    let options = args.loop_args.options("recorder", DEFAULT_RATE_HZ)?;
     if options.priority.is_some() || options.core.is_some() {
         anyhow::bail!(
             "the recorder is not a real-time loop: give it no priority and no core (it would take them from the controller)"

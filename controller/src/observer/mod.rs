@@ -68,9 +68,18 @@ pub struct ObserverModel {
     pub length_m: f64,
 }
 
+/// An observer model with a non-finite or non-positive entry.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("observer model: low-frequency inertia {inertia:?}, mass {mass_kg} kg and length {length_m} m must be finite and positive")]
+pub struct ObserverModelError {
+    pub inertia: [f64; 3],
+    pub mass_kg: f64,
+    pub length_m: f64,
+}
+
 impl ObserverModel {
     /// Every entry must be finite and positive.
-    pub fn new(inertia: [f64; 3], mass_kg: f64, length_m: f64) -> Result<Self, String> {
+    pub fn new(inertia: [f64; 3], mass_kg: f64, length_m: f64) -> Result<Self, ObserverModelError> {
         if inertia
             .iter()
             .chain([&mass_kg, &length_m])
@@ -82,9 +91,11 @@ impl ObserverModel {
                 length_m,
             })
         } else {
-            Err(format!(
-                "observer model: low-frequency inertia {inertia:?}, mass {mass_kg} kg and length {length_m} m must be finite and positive"
-            ))
+            Err(ObserverModelError {
+                inertia,
+                mass_kg,
+                length_m,
+            })
         }
     }
 
@@ -92,7 +103,7 @@ impl ObserverModel {
     pub fn from_database(
         vessel: &shared_types::config::VesselConfig,
         db: &plant_sim::hydro::HydroDatabase,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ObserverModelError> {
         Self::new(
             plant_sim::cummins::low_frequency_inertia(vessel, db),
             vessel.mass.mass_kg,

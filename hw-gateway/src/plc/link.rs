@@ -112,25 +112,33 @@ pub struct PlcScaling {
     azimuth: [f64; MAX_THRUSTERS],
 }
 
+/// A vessel and calibration the PLC map cannot drive.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlcScalingError {
+    #[error("the default PLC map has 4 thrusters, the vessel has {0}")]
+    TooManyThrusters(usize),
+    #[error("{calibrations} thruster calibrations for {thrusters} thrusters")]
+    CalibrationCount {
+        calibrations: usize,
+        thrusters: usize,
+    },
+}
+
 impl PlcScaling {
     pub fn new(
         scale: FroudeScale,
         thrusters: &[Thruster],
         calibration: Vec<Calibration>,
         density: f64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, PlcScalingError> {
         if thrusters.len() > 4 {
-            return Err(format!(
-                "the default PLC map has 4 thrusters, the vessel has {}",
-                thrusters.len()
-            ));
+            return Err(PlcScalingError::TooManyThrusters(thrusters.len()));
         }
         if calibration.len() != thrusters.len() {
-            return Err(format!(
-                "{} thruster calibrations for {} thrusters",
-                calibration.len(),
-                thrusters.len()
-            ));
+            return Err(PlcScalingError::CalibrationCount {
+                calibrations: calibration.len(),
+                thrusters: thrusters.len(),
+            });
         }
         let mut azimuth = [0.0; MAX_THRUSTERS];
         for (a, t) in azimuth.iter_mut().zip(thrusters) {

@@ -144,8 +144,8 @@ impl QtmSession {
             }
         };
         let names = super::six_d_body_names(&xml);
-        let body_index =
-            super::resolve_body(&names, body).map_err(|e| QtmError::Protocol(e, addr.clone()))?;
+        let body_index = super::resolve_body(&names, body)
+            .map_err(|e| QtmError::Protocol(e.to_string(), addr.clone()))?;
         let udp = UdpSocket::bind((
             if peer.ip().is_loopback() {
                 "127.0.0.1"

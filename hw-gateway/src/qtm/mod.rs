@@ -31,7 +31,16 @@ pub fn six_d_body_names(xml: &str) -> Vec<String> {
 }
 
 /// The index of `name` among the 6D bodies: absent or ambiguous is an error naming the bodies.
-pub fn resolve_body(names: &[String], name: &str) -> Result<usize, String> {
+/// A rigid body that QTM does not name exactly once.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BodyError {
+    #[error("rigid body `{name}` is not among QTM's 6D bodies {names:?}")]
+    Missing { name: String, names: Vec<String> },
+    #[error("rigid body `{name}` is ambiguous: {} bodies share the name (indices {indices:?})", indices.len())]
+    Ambiguous { name: String, indices: Vec<usize> },
+}
+
+pub fn resolve_body(names: &[String], name: &str) -> Result<usize, BodyError> {
     let hits: Vec<usize> = names
         .iter()
         .enumerate()
@@ -40,13 +49,14 @@ pub fn resolve_body(names: &[String], name: &str) -> Result<usize, String> {
         .collect();
     match hits.as_slice() {
         [i] => Ok(*i),
-        [] => Err(format!(
-            "rigid body `{name}` is not among QTM's 6D bodies {names:?}"
-        )),
-        many => Err(format!(
-            "rigid body `{name}` is ambiguous: {} bodies share the name (indices {many:?})",
-            many.len()
-        )),
+        [] => Err(BodyError::Missing {
+            name: name.to_string(),
+            names: names.to_vec(),
+        }),
+        many => Err(BodyError::Ambiguous {
+            name: name.to_string(),
+            indices: many.to_vec(),
+        }),
     }
 }
 
@@ -63,9 +73,11 @@ mod tests {
         assert_eq!(resolve_body(&names, "tanker"), Ok(1));
         assert!(resolve_body(&names, "wand")
             .unwrap_err()
+            .to_string()
             .contains("ambiguous"));
         assert!(resolve_body(&names, "barge")
             .unwrap_err()
+            .to_string()
             .contains("not among"));
         assert!(six_d_body_names("<nothing/>").is_empty());
     }

@@ -61,9 +61,8 @@ impl PlantBody {
             gateway.plc.thruster.clone(),
             gateway.scale.model_water_density_kg_m3,
         )
-        .map_err(|e| anyhow::anyhow!("plc.thruster: {e}"))?;
-        let map =
-            FrameMap::new(&gateway.basin_frame).map_err(|e| anyhow::anyhow!("basin_frame: {e}"))?;
+        .context("plc.thruster")?;
+        let map = FrameMap::new(&gateway.basin_frame).context("basin_frame")?;
         Ok(Self {
             plant,
             scaling,
