@@ -29,16 +29,26 @@ pub struct SetpointRequest {
     pub standby: bool,
 }
 
+/// A setpoint message from the viewer that is not a [`SetpointRequest`].
+#[derive(Debug, thiserror::Error)]
+#[error("setpoint not understood ({0}); publish JSON like {{\"x_m\": 0, \"y_m\": 5, \"psi_deg\": 90}} (\"standby\": true for zero thrust)")]
+pub struct SetpointRequestError(#[from] serde_json::Error);
+
+/// A parameter value from the viewer that the controller cannot take.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParameterValueError {
+    #[error("expected a number or a choice's name")]
+    NotNumberOrName,
+    #[error("a parameter cannot be unset")]
+    Unset,
+}
+
 impl SetpointRequest {
     /// The JSON Schema the viewer's publish panel is told about.
     pub const SCHEMA: &'static str = r#"{"title":"holdfast.SetpointRequest","type":"object","additionalProperties":false,"required":["x_m","y_m","psi_deg"],"properties":{"x_m":{"type":"number","description":"north (m)"},"y_m":{"type":"number","description":"east (m)"},"psi_deg":{"type":"number","description":"heading (deg)"},"standby":{"type":"boolean","description":"zero thrust instead of position hold"}}}"#;
 
-    pub fn parse(payload: &[u8]) -> Result<Self, String> {
-        serde_json::from_slice(payload).map_err(|e| {
-            format!(
-                "setpoint not understood ({e}); publish JSON like {{\"x_m\": 0, \"y_m\": 5, \"psi_deg\": 90}} (\"standby\": true for zero thrust)"
-            )
-        })
+    pub fn parse(payload: &[u8]) -> Result<Self, SetpointRequestError> {
+        Ok(serde_json::from_slice(payload)?)
     }
 }
 
@@ -150,13 +160,13 @@ fn to_parameter(r: &ParamReport) -> Parameter {
 }
 
 /// The text `Operator::set` takes: a number, or a choice's name.
-fn value_text(v: &Option<ParameterValue>) -> Result<String, String> {
+fn value_text(v: &Option<ParameterValue>) -> Result<String, ParameterValueError> {
     match v {
         Some(ParameterValue::Float64(x)) => Ok(x.to_string()),
         Some(ParameterValue::Integer(i)) => Ok(i.to_string()),
         Some(ParameterValue::String(s)) => Ok(s.clone()),
-        Some(_) => Err("expected a number or a choice's name".into()),
-        None => Err("a parameter cannot be unset".into()),
+        Some(_) => Err(ParameterValueError::NotNumberOrName),
+        None => Err(ParameterValueError::Unset),
     }
 }
 
@@ -189,7 +199,7 @@ fn serve(op: &Operator, requests: &mpsc::Receiver<Action>) -> u64 {
                 let mut now_in_force = Vec::with_capacity(parameters.len());
                 for p in &parameters {
                     let outcome = value_text(&p.value)
-                        .map_err(anyhow::Error::msg)
+                        .map_err(anyhow::Error::from)
                         .and_then(|v| op.set(&p.name, &v));
                     match outcome {
                         Ok(r) => {

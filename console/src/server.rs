@@ -55,7 +55,7 @@ impl ServerListener for Listener {
             Ok(request) => {
                 let _ = self.queue.send(Action::Setpoint { request, client });
             }
-            Err(e) => client.send_status(Status::error(e)),
+            Err(e) => client.send_status(Status::error(e.to_string())),
         }
     }
 }

@@ -421,7 +421,11 @@ fn plc_thread(
         Ok(()) => println!("[hw-gateway] orderly stop: zero rpm written and every enable bit cleared on the PLC"),
         Err(e) => eprintln!("[hw-gateway] orderly stop: could not write zero rpm to the PLC ({e}); its watchdog will stop the thrusters"),
     }
-    Ok((link.transactions, link.failures, link.last_error.clone()))
+    Ok((
+        link.transactions,
+        link.failures,
+        link.last_error.as_ref().map(|e| e.to_string()),
+    ))
 }
 
 pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {

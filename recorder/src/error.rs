@@ -50,3 +50,43 @@ impl RecordingError {
         }
     }
 }
+
+/// What is wrong with one recorded message's JSON, and where in it.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum DecodeError {
+    #[error("not JSON: {0}")]
+    NotJson(String),
+    #[error("expected {expected}, found {found}")]
+    Type { expected: String, found: String },
+    #[error("expected {want} elements, found {got}")]
+    Length { want: usize, got: usize },
+    #[error("no field `{0}`")]
+    MissingField(&'static str),
+    #[error("channel `{topic}` has schema `{found}`, `{expected}` expected")]
+    Schema {
+        topic: &'static str,
+        found: String,
+        expected: &'static str,
+    },
+    #[error("unknown topic `{topic}` (schema `{schema}`)")]
+    UnknownTopic { topic: String, schema: String },
+    /// `inner`, at `at` (a schema, or `schema.field`).
+    #[error("{at}: {inner}")]
+    At { at: String, inner: Box<DecodeError> },
+}
+
+impl DecodeError {
+    pub(crate) fn wrong_type(expected: impl Into<String>, found: &serde_json::Value) -> Self {
+        Self::Type {
+            expected: expected.into(),
+            found: found.to_string(),
+        }
+    }
+
+    pub(crate) fn at(self, at: impl Into<String>) -> Self {
+        Self::At {
+            at: at.into(),
+            inner: Box::new(self),
+        }
+    }
+}

@@ -8,6 +8,8 @@
 use std::fmt::Write;
 
 use serde_json::{json, Map, Value};
+
+use crate::error::DecodeError;
 use shared_types::{
     ControllerCycleInputs, ControllerTelemetry, EnvironmentTruth, LoopHealth, MessageHeader,
     ParameterChange, Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback, VesselState,
@@ -16,7 +18,7 @@ use shared_types::{
 /// A value inside a message: a number, a fixed array of them, a name, or a nested object.
 pub(crate) trait Field: Sized {
     fn write_json(&self, out: &mut String);
-    fn read_json(v: &Value) -> Result<Self, String>;
+    fn read_json(v: &Value) -> Result<Self, DecodeError>;
     fn schema(unit: &str) -> Value;
     /// CSV column names (with units) of a field called `name`.
     fn columns(name: &str, unit: &str, out: &mut Vec<String>);
@@ -40,11 +42,13 @@ impl Field for f64 {
             out.push_str("null");
         }
     }
-    fn read_json(v: &Value) -> Result<Self, String> {
+    fn read_json(v: &Value) -> Result<Self, DecodeError> {
         match v {
             Value::Null => Ok(f64::NAN),
-            Value::Number(n) => n.as_f64().ok_or_else(|| format!("{n} is not a number")),
-            other => Err(format!("expected a number, found {other}")),
+            Value::Number(n) => n
+                .as_f64()
+                .ok_or_else(|| DecodeError::wrong_type("a number", v)),
+            other => Err(DecodeError::wrong_type("a number", other)),
         }
     }
     fn schema(unit: &str) -> Value {
@@ -73,10 +77,10 @@ macro_rules! integer_field {
             fn write_json(&self, out: &mut String) {
                 let _ = write!(out, "{self}");
             }
-            fn read_json(v: &Value) -> Result<Self, String> {
+            fn read_json(v: &Value) -> Result<Self, DecodeError> {
                 v.as_u64()
                     .and_then(|n| <$t>::try_from(n).ok())
-                    .ok_or_else(|| format!("expected an unsigned {}-bit integer, found {v}", <$t>::BITS))
+                    .ok_or_else(|| DecodeError::wrong_type(format!("an unsigned {}-bit integer", <$t>::BITS), v))
             }
             fn schema(unit: &str) -> Value {
                 json!({"type": "integer", "minimum": 0, "description": if unit.is_empty() { String::new() } else { format!("unit: {unit}") }})
@@ -113,15 +117,22 @@ impl<T: Field, const N: usize> Field for [T; N] {
         }
         out.push(']');
     }
-    fn read_json(v: &Value) -> Result<Self, String> {
+    fn read_json(v: &Value) -> Result<Self, DecodeError> {
         let a = v
             .as_array()
-            .ok_or_else(|| format!("expected an array of {N}, found {v}"))?;
+            .ok_or_else(|| DecodeError::wrong_type(format!("an array of {N}"), v))?;
         if a.len() != N {
-            return Err(format!("expected {N} elements, found {}", a.len()));
+            return Err(DecodeError::Length {
+                want: N,
+                got: a.len(),
+            });
         }
-        let items: Result<Vec<T>, String> = a.iter().map(T::read_json).collect();
-        items?.try_into().map_err(|_| "length".to_string())
+        let items: Result<Vec<T>, DecodeError> = a.iter().map(T::read_json).collect();
+        let items = items?;
+        let got = items.len();
+        items
+            .try_into()
+            .map_err(|_| DecodeError::Length { want: N, got })
     }
     fn schema(unit: &str) -> Value {
         json!({
@@ -149,10 +160,10 @@ impl<const N: usize> Field for [u8; N] {
         let text = String::from_utf8_lossy(&self[..end]);
         out.push_str(&Value::String(text.into_owned()).to_string());
     }
-    fn read_json(v: &Value) -> Result<Self, String> {
+    fn read_json(v: &Value) -> Result<Self, DecodeError> {
         let s = v
             .as_str()
-            .ok_or_else(|| format!("expected a string, found {v}"))?;
+            .ok_or_else(|| DecodeError::wrong_type("a string", v))?;
         let mut b = [0u8; N];
         let n = s.len().min(N);
         b[..n].copy_from_slice(&s.as_bytes()[..n]);
@@ -179,7 +190,7 @@ pub trait Recordable: shared_types::ipc::Stamped + Copy + Default + 'static {
     const SCHEMA: &'static str;
     /// Appends the message as one JSON object.
     fn to_json(&self, out: &mut String);
-    fn from_json(v: &Value) -> Result<Self, String>;
+    fn from_json(v: &Value) -> Result<Self, DecodeError>;
     /// Its JSON Schema (draft 2020-12).
     fn json_schema() -> Value;
     /// CSV header cells, with units.
@@ -202,12 +213,12 @@ macro_rules! object {
                 let _ = first;
                 out.push('}');
             }
-            fn read_json(v: &Value) -> Result<Self, String> {
-                let o = v.as_object().ok_or_else(|| format!("{}: expected an object", $schema))?;
+            fn read_json(v: &Value) -> Result<Self, DecodeError> {
+                let o = v.as_object().ok_or_else(|| DecodeError::wrong_type("an object", v).at($schema))?;
                 let mut m = <$t>::default();
                 $(
-                    let x = o.get(stringify!($f)).ok_or_else(|| format!("{}: no field `{}`", $schema, stringify!($f)))?;
-                    m.$f = Field::read_json(x).map_err(|e| format!("{}.{}: {e}", $schema, stringify!($f)))?;
+                    let x = o.get(stringify!($f)).ok_or_else(|| DecodeError::MissingField(stringify!($f)).at($schema))?;
+                    m.$f = Field::read_json(x).map_err(|e| e.at(format!("{}.{}", $schema, stringify!($f))))?;
                 )*
                 Ok(m)
             }
@@ -251,7 +262,7 @@ macro_rules! recordable {
             fn to_json(&self, out: &mut String) {
                 self.write_json(out)
             }
-            fn from_json(v: &Value) -> Result<Self, String> {
+            fn from_json(v: &Value) -> Result<Self, DecodeError> {
                 Self::read_json(v)
             }
             fn json_schema() -> Value {

@@ -22,7 +22,7 @@ mod reader;
 mod writer;
 
 pub use csv::export_csv;
-pub use error::RecordingError;
+pub use error::{DecodeError, RecordingError};
 pub use json::Recordable;
 pub use live::{DrainError, LiveTopics, MessageSink};
 pub use reader::{decode, Recording};

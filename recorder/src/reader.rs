@@ -9,7 +9,7 @@ use shared_types::{
     Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback, VesselState,
 };
 
-use crate::error::RecordingError;
+use crate::error::{DecodeError, RecordingError};
 use crate::json::Recordable;
 
 /// A recording read back, by topic.
@@ -34,19 +34,19 @@ pub struct Recording {
 }
 
 /// Decodes one message of `T` from its JSON bytes; the error says what is wrong with it.
-pub fn decode<T: Recordable>(data: &[u8]) -> Result<T, String> {
-    let v: serde_json::Value =
-        serde_json::from_slice(data).map_err(|e| format!("{}: not JSON: {e}", T::SCHEMA))?;
+pub fn decode<T: Recordable>(data: &[u8]) -> Result<T, DecodeError> {
+    let v: serde_json::Value = serde_json::from_slice(data)
+        .map_err(|e| DecodeError::NotJson(e.to_string()).at(T::SCHEMA))?;
     T::from_json(&v)
 }
 
-fn push<T: Recordable>(v: &mut Vec<T>, schema: &str, data: &[u8]) -> Result<(), String> {
+fn push<T: Recordable>(v: &mut Vec<T>, schema: &str, data: &[u8]) -> Result<(), DecodeError> {
     if schema != T::SCHEMA {
-        return Err(format!(
-            "channel `{}` has schema `{schema}`, `{}` expected",
-            T::TOPIC,
-            T::SCHEMA
-        ));
+        return Err(DecodeError::Schema {
+            topic: T::TOPIC,
+            found: schema.to_string(),
+            expected: T::SCHEMA,
+        });
     }
     v.push(decode::<T>(data)?);
     Ok(())
@@ -93,9 +93,12 @@ impl Recording {
                 "parameter_change" => push(&mut r.parameter_changes, schema, data),
                 // Viewer-only channels (the pose as a Foxglove transform) repeat other data.
                 _ if schema.starts_with("foxglove.") => Ok(()),
-                other => Err(format!("unknown topic `{other}` (schema `{schema}`)")),
+                other => Err(DecodeError::UnknownTopic {
+                    topic: other.to_string(),
+                    schema: schema.to_string(),
+                }),
             };
-            pushed.map_err(content)?;
+            pushed.map_err(|e| content(e.to_string()))?;
         }
         for rec in mcap::read::LinearReader::new(bytes).map_err(corrupt)? {
             match rec.map_err(corrupt)? {

@@ -286,8 +286,20 @@ impl Connector {
 /// 10 ms scans, and the reset is lost).
 pub const RESET_PULSE: Duration = Duration::from_millis(100);
 
+/// Why a PLC cycle wrote nothing. Cheap to clone (the loop reports it without allocating).
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum PlcLinkError {
+    /// No connection yet: one is being opened (or the next attempt is due in a second).
+    #[error("PLC link: connecting to {0}")]
+    Connecting(Arc<str>),
+    #[error("PLC link lost: {0}")]
+    Lost(Arc<ModbusError>),
+}
+
 pub struct PlcLink {
     settings: PlcSettings,
+    /// `host:port`, for [`PlcLinkError::Connecting`].
+    address: Arc<str>,
     connector: Connector,
     client: Option<ModbusClient>,
     next_connect: Instant,
@@ -296,13 +308,14 @@ pub struct PlcLink {
     reset_until: Option<Instant>,
     pub transactions: u64,
     pub failures: u64,
-    pub last_error: Option<String>,
+    pub last_error: Option<PlcLinkError>,
 }
 
 impl PlcLink {
     pub fn new(settings: PlcSettings) -> Self {
         Self {
             connector: Connector::start(&settings),
+            address: format!("{}:{}", settings.host, settings.port).into(),
             settings,
             client: None,
             next_connect: Instant::now(),
@@ -322,7 +335,7 @@ impl PlcLink {
         cmd: Option<&ThrustCommand>,
         op: &OperatorState,
         dt_wall_s: f64,
-    ) -> Result<ThrusterFeedback, String> {
+    ) -> Result<ThrusterFeedback, PlcLinkError> {
         self.heartbeat = self.heartbeat.wrapping_add(1);
         let mut word = 0u16;
         if op.enable.load(Ordering::SeqCst) {
@@ -387,9 +400,9 @@ impl PlcLink {
         op: &OperatorState,
         attempts: u32,
         dt_wall_s: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), PlcLinkError> {
         op.drop_enable(DropReason::Stopping);
-        let mut last = String::new();
+        let mut last = PlcLinkError::Connecting(self.address.clone());
         for _ in 0..attempts {
             // The stop may wait for a connection (no loop runs any more).
             if self.client.is_none() {
@@ -408,14 +421,11 @@ impl PlcLink {
 
     /// Takes a connection the connector made, or asks it for one when a reconnect is due.
     /// Err while there is none yet (the cycle then writes nothing).
-    fn poll_connection(&mut self) -> Result<(), String> {
+    fn poll_connection(&mut self) -> Result<(), PlcLinkError> {
         let waiting = || {
-            self.last_error.clone().unwrap_or_else(|| {
-                format!(
-                    "PLC link: connecting to {}:{}",
-                    self.settings.host, self.settings.port
-                )
-            })
+            self.last_error
+                .clone()
+                .unwrap_or_else(|| PlcLinkError::Connecting(self.address.clone()))
         };
         let Some(requests) = &self.connector.requests else {
             // No connector thread: connect inline.
@@ -446,7 +456,7 @@ impl PlcLink {
     }
 
     /// Connects in the caller's thread (the orderly stop, which may wait).
-    fn connect_now(&mut self) -> Result<(), String> {
+    fn connect_now(&mut self) -> Result<(), PlcLinkError> {
         match ModbusClient::connect(
             &self.settings.host,
             self.settings.port,
@@ -461,13 +471,13 @@ impl PlcLink {
         }
     }
 
-    fn fail(&mut self, e: ModbusError) -> String {
+    fn fail(&mut self, e: ModbusError) -> PlcLinkError {
         self.failures += 1;
         self.client = None;
         self.next_connect = Instant::now() + Duration::from_secs(1);
-        let msg = format!("PLC link lost: {e}");
-        self.last_error = Some(msg.clone());
-        msg
+        let e = PlcLinkError::Lost(Arc::new(e));
+        self.last_error = Some(e.clone());
+        e
     }
 
     pub fn heartbeat(&self) -> u16 {
