@@ -131,8 +131,19 @@ pub fn run_case(
     .map_err(|_| anyhow::anyhow!("jitter thread panicked"))?
 }
 
+/// Why the cyclictest reference could not be measured.
+#[derive(Debug, thiserror::Error)]
+pub enum CyclictestError {
+    #[error("cyclictest not runnable ({0}): install it with `apt-get install rt-tests` to see the machine's own floor beside these numbers")]
+    NotRunnable(std::io::Error),
+    #[error("cyclictest failed: {0}")]
+    Failed(String),
+    #[error("cyclictest printed no histogram")]
+    NoHistogram,
+}
+
 /// Runs cyclictest at `interval_us` for `seconds`; Err says why it could not.
-pub fn run_cyclictest(interval_us: u64, seconds: f64) -> Result<CyclictestResult, String> {
+pub fn run_cyclictest(interval_us: u64, seconds: f64) -> Result<CyclictestResult, CyclictestError> {
     let secs = seconds.ceil().max(1.0) as u64;
     let core = 1.min(crate::cores() - 1);
     let args = [
@@ -149,17 +160,17 @@ pub fn run_cyclictest(interval_us: u64, seconds: f64) -> Result<CyclictestResult
         "-D".into(),
         secs.to_string(),
     ];
-    let out = Command::new("cyclictest").args(&args).output().map_err(|e| {
-        format!("cyclictest not runnable ({e}): install it with `apt-get install rt-tests` to see the machine's own floor beside these numbers")
-    })?;
+    let out = Command::new("cyclictest")
+        .args(&args)
+        .output()
+        .map_err(CyclictestError::NotRunnable)?;
     if !out.status.success() {
-        return Err(format!(
-            "cyclictest failed: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
+        return Err(CyclictestError::Failed(
+            String::from_utf8_lossy(&out.stderr).trim().to_string(),
         ));
     }
     let text = String::from_utf8_lossy(&out.stdout);
-    let lateness_us = parse_cyclictest_histogram(&text).ok_or("cyclictest printed no histogram")?;
+    let lateness_us = parse_cyclictest_histogram(&text).ok_or(CyclictestError::NoHistogram)?;
     Ok(CyclictestResult {
         interval_us,
         seconds: secs as f64,
@@ -228,7 +239,7 @@ pub fn measure(
         match run_cyclictest(*i, seconds) {
             Ok(r) => cyclic.push(r),
             Err(why) => {
-                missing = Some(why);
+                missing = Some(why.to_string());
                 break;
             }
         }
