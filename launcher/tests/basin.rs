@@ -610,18 +610,7 @@ fn basin_dry_run_rehearses_with_both_emulators() {
 }
 
 fn thrusters_cli(prefix: &str, action: &str) -> (bool, String) {
-    let out = Command::new(holdfast())
-        .args(["thrusters", action, "--ipc-prefix", prefix])
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        ),
-    )
+    holdfast_outcome(&["thrusters", action, "--ipc-prefix", prefix])
 }
 
 #[test]

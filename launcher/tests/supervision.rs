@@ -162,18 +162,15 @@ fn bad_references_and_mismatched_rates_are_refused_before_any_child_starts() {
     let text = std::fs::read_to_string(&set).unwrap();
     let run = |text: &str| {
         std::fs::write(&set, text).unwrap();
-        let out = Command::new(holdfast())
-            .args(["sim", "--set"])
-            .arg(&set)
-            .args(["--ipc-prefix", &unique_prefix("precheck")])
-            .output()
-            .unwrap();
-        let all = format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(!out.status.success(), "{all}");
+        let prefix = unique_prefix("precheck");
+        let (ok, all) = holdfast_outcome(&[
+            "sim",
+            "--set",
+            set.to_str().unwrap(),
+            "--ipc-prefix",
+            &prefix,
+        ]);
+        assert!(!ok, "{all}");
         assert!(
             !all.contains("started controller") && !all.contains("started plant-sim"),
             "a child started: {all}"
@@ -344,17 +341,14 @@ fn a_state_triggered_basin_step_must_be_whole_qtm_frames() {
     let run = |text: &str| {
         let set = dir.join("basin.toml");
         std::fs::write(&set, text).unwrap();
-        let out = Command::new(holdfast())
-            .args(["basin", "--set", set.to_str().unwrap(), "--ipc-prefix"])
-            .arg(unique_prefix("basinstep"))
-            .output()
-            .unwrap();
-        let all = format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        (out.status.success(), all)
+        let prefix = unique_prefix("basinstep");
+        holdfast_outcome(&[
+            "basin",
+            "--set",
+            set.to_str().unwrap(),
+            "--ipc-prefix",
+            &prefix,
+        ])
     };
     let tenth = bundled
         .replace("\"0.07071067811865475\"", "\"0.1\"")
