@@ -115,6 +115,7 @@ pub fn run_case(
             lock_memory: case.fifo_priority.is_some(),
             cpu_dma_latency: case.cpu_dma_latency,
             trigger: shared_types::config::Trigger::Clock,
+            stop: fixed_rate::StopToken::new(),
         };
         let mut l = FixedRateLoop::start(&options)?;
         let cycles = (seconds * case.rate_hz).ceil() as u64;

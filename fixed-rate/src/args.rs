@@ -115,6 +115,7 @@ impl LoopArgs {
             lock_memory: self.lock_memory,
             cpu_dma_latency: self.cpu_dma_latency,
             trigger: self.trigger,
+            stop: crate::StopToken::new(),
         })
     }
 }

@@ -23,4 +23,5 @@ mod stats;
 pub use args::{LoopArgs, LoopArgsError};
 pub use lock_step::LockStepLoop;
 pub use schedule::{FixedRateLoop, LoopError, LoopOptions, Tick};
+pub use signals::StopToken;
 pub use stats::{LoopStats, LoopSummary, Percentiles};

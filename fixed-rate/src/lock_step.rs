@@ -7,8 +7,9 @@ use shared_types::ipc::{IpcError, TopicPublisher};
 use shared_types::time::monotonic_ns;
 use shared_types::LoopHealth;
 
+use crate::signals::{self, StopToken};
 use crate::stats::{LoopStats, LoopSummary};
-use crate::{alloc_counter, health, signals};
+use crate::{alloc_counter, health};
 
 /// How often the loop wakes without input to notice a stop request.
 const STOP_POLL: Duration = Duration::from_millis(100);
@@ -22,6 +23,7 @@ pub struct LockStepLoop {
     /// (start ns, allocation count) of the open cycle.
     open: Option<(u64, u64)>,
     health: TopicPublisher<LoopHealth>,
+    stop: StopToken,
 }
 
 impl LockStepLoop {
@@ -34,7 +36,18 @@ impl LockStepLoop {
             stats: LoopStats::default(),
             open: None,
             health,
+            stop: StopToken::new(),
         }
+    }
+
+    /// Stops with `stop` (shared with other loops) instead of its own token.
+    pub fn with_stop(mut self, stop: StopToken) -> Self {
+        self.stop = stop;
+        self
+    }
+
+    pub fn stop_token(&self) -> &StopToken {
+        &self.stop
     }
 
     /// Closes the open cycle, then waits until `input(timeout)` returns true (an input is
@@ -44,7 +57,7 @@ impl LockStepLoop {
         mut input: impl FnMut(Duration) -> Result<bool, E>,
     ) -> Result<bool, E> {
         self.finish_cycle()?;
-        while !signals::stop_requested() {
+        while !self.stop.is_stopped() {
             if input(STOP_POLL)? {
                 self.stats.cycles += 1;
                 self.open = Some((monotonic_ns(), alloc_counter::thread_allocations()));

@@ -7,7 +7,7 @@ use shared_types::time::monotonic_ns;
 use thiserror::Error;
 
 use crate::realtime::{self, RealtimeReport};
-use crate::signals;
+use crate::signals::{self, StopToken};
 use crate::stats::{LoopStats, LoopSummary};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -23,6 +23,8 @@ pub struct LoopOptions {
     pub cpu_dma_latency: bool,
     /// The clock, or the loop's input ([`FixedRateLoop::wait_for_input`]).
     pub trigger: Trigger,
+    /// What stops the loop (its own token unless the caller shares one).
+    pub stop: StopToken,
 }
 
 /// With [`Trigger::State`], the cycle runs anyway this many periods after the last one when no
@@ -42,6 +44,7 @@ impl LoopOptions {
             lock_memory: false,
             cpu_dma_latency: false,
             trigger: Trigger::Clock,
+            stop: StopToken::new(),
         }
     }
 }
@@ -87,6 +90,7 @@ pub struct FixedRateLoop {
     allocations_at_wake: u64,
     stats: LoopStats,
     realtime: RealtimeReport,
+    stop: StopToken,
 }
 
 fn sleep_until(deadline_ns: u64) -> bool {
@@ -157,7 +161,14 @@ impl FixedRateLoop {
             allocations_at_wake: 0,
             stats: LoopStats::default(),
             realtime,
+            stop: options.stop.clone(),
         })
+    }
+
+    /// What stops this loop; clone it to stop it from another thread (or to stop other loops
+    /// with it).
+    pub fn stop_token(&self) -> &StopToken {
+        &self.stop
     }
 
     pub fn name(&self) -> &str {
@@ -174,7 +185,7 @@ impl FixedRateLoop {
         if self.current.is_some() {
             self.finish_cycle();
         }
-        if signals::stop_requested() {
+        if self.stop.is_stopped() {
             return None;
         }
         let deadline = self.next_deadline_ns;
@@ -183,7 +194,7 @@ impl FixedRateLoop {
         }
         let mut now = monotonic_ns();
         while now < deadline {
-            if signals::stop_requested() {
+            if self.stop.is_stopped() {
                 return None;
             }
             std::hint::spin_loop();
@@ -236,7 +247,7 @@ impl FixedRateLoop {
         const STOP_POLL: Duration = Duration::from_millis(50);
         let deadline = self.next_deadline_ns;
         let (woke, lateness, on_input) = loop {
-            if signals::stop_requested() {
+            if self.stop.is_stopped() {
                 return Ok(None);
             }
             let now = monotonic_ns();
@@ -337,6 +348,26 @@ mod tests {
             20 * 2_000_000 + last_skips(&l) * 2_000_000
         );
         assert_eq!(l.stats().cycles, 21);
+    }
+
+    /// Two loops in one process (a test's, a process's threads): stopping one's token ends it
+    /// at its next wake-up; the other, with its own token, runs on.
+    #[test]
+    fn a_stop_token_stops_only_the_loops_that_hold_it() {
+        let a = LoopOptions::plain("a", Duration::from_millis(2));
+        let token = a.stop.clone();
+        let other = std::thread::spawn(|| {
+            let mut l =
+                FixedRateLoop::start(&LoopOptions::plain("b", Duration::from_millis(2))).unwrap();
+            (0..50).filter(|_| l.wait().is_some()).count()
+        });
+        let mut l = FixedRateLoop::start(&a).unwrap();
+        assert!(l.wait().is_some());
+        assert_eq!(l.stop_token(), &token, "the loop holds the options' token");
+        token.stop();
+        assert!(l.wait().is_none(), "stopped at the next wake-up");
+        assert!(l.wait().is_none(), "and stays stopped");
+        assert_eq!(other.join().unwrap(), 50, "the other loop ran every cycle");
     }
 
     fn last_skips(l: &FixedRateLoop) -> u64 {

@@ -3,7 +3,7 @@
 //! clock_nanosleep returns EINTR and the loop notices at once.
 
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
-use std::sync::Once;
+use std::sync::{Arc, Once};
 
 static STOP: AtomicBool = AtomicBool::new(false);
 static LAST_SIGNAL: AtomicI32 = AtomicI32::new(0);
@@ -39,6 +39,35 @@ pub fn stop_requested() -> bool {
 /// Asks every loop in this process to stop (as a signal would).
 pub fn request_stop() {
     STOP.store(true, Ordering::SeqCst);
+}
+
+/// A stop request for one loop or a group of loops (a process's threads share one). Tripping
+/// it stops only the loops that hold it — a test's loop, a process's own threads — never the
+/// rest of the process; every token also reads as stopped once SIGINT or SIGTERM arrived, so a
+/// set still stops as a whole.
+#[derive(Debug, Clone, Default)]
+pub struct StopToken(Arc<AtomicBool>);
+
+/// The same token (not merely two tokens in the same state).
+impl PartialEq for StopToken {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl StopToken {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Stops the loops holding this token at their next wake-up (at most a period away).
+    pub fn stop(&self) {
+        self.0.store(true, Ordering::SeqCst);
+    }
+
+    pub fn is_stopped(&self) -> bool {
+        self.0.load(Ordering::SeqCst) || stop_requested()
+    }
 }
 
 /// The last stop signal received (0 if none).

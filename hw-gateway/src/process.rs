@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use clap::Args;
 use fixed_rate::health::HealthReporter;
-use fixed_rate::{signals, FixedRateLoop, LoopArgs, LoopOptions};
+use fixed_rate::{signals, FixedRateLoop, LoopArgs, LoopOptions, StopToken};
 use shared_types::config::{Trigger, VesselConfig};
 use shared_types::froude::FroudeScale;
 use shared_types::ipc::{
@@ -121,7 +121,11 @@ fn invalid_state(vessel_time_s: f64) -> VesselState {
     s
 }
 
-fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<()> {
+fn qtm_thread(
+    cfg: GatewayConfig,
+    counters: Arc<QtmCounters>,
+    stop: StopToken,
+) -> anyhow::Result<()> {
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
     let node = ipc::create_node("hw-gateway-qtm", &ipc_config)?;
     let mut states = VESSEL_STATE.publisher(&node)?;
@@ -132,7 +136,7 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
     let invalid_after = Duration::from_millis(cfg.loss.invalid_after_ms);
     let mut backoff = Duration::from_millis(250);
     let mut last_vessel_time = 0.0;
-    while !signals::stop_requested() {
+    while !stop.is_stopped() {
         let session = QtmSession::connect(
             &cfg.qtm.host,
             cfg.qtm.port,
@@ -147,7 +151,7 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
                 states.publish(invalid_state(last_vessel_time))?;
                 counters.published_invalid.fetch_add(1, Ordering::Relaxed);
                 let until = Instant::now() + backoff;
-                while Instant::now() < until && !signals::stop_requested() {
+                while Instant::now() < until && !stop.is_stopped() {
                     std::thread::sleep(Duration::from_millis(20));
                 }
                 backoff = (backoff * 2).min(Duration::from_secs(5));
@@ -182,7 +186,7 @@ fn qtm_thread(cfg: GatewayConfig, counters: Arc<QtmCounters>) -> anyhow::Result<
         let mut last_gap_publish = Instant::now();
         let mut last_tcp_poll = Instant::now() - Duration::from_secs(1);
         'session: loop {
-            if signals::stop_requested() {
+            if stop.is_stopped() {
                 return Ok(());
             }
             if last_tcp_poll.elapsed() >= Duration::from_millis(10) {
@@ -310,6 +314,7 @@ fn plc_thread(
     cfg: GatewayConfig,
     vessel: VesselConfig,
     op: Arc<OperatorState>,
+    stop: StopToken,
 ) -> anyhow::Result<(u64, u64, Option<String>)> {
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
     let node = ipc::create_node("hw-gateway-plc", &ipc_config)?;
@@ -338,6 +343,7 @@ fn plc_thread(
     let period = Duration::from_secs_f64(1.0 / cfg.plc.rate_hz);
     let mut options = LoopOptions::plain("hw-gateway-plc", period);
     options.trigger = Trigger::State;
+    options.stop = stop;
     let mut rt = FixedRateLoop::start(&options)?;
     let mut health = HealthReporter::new(LOOP_HEALTH.publisher(&node)?, rt.period_ns(), 1.0);
     let mut latest: Option<shared_types::ThrustCommand> = None;
@@ -450,16 +456,17 @@ pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
     let counters = Arc::new(QtmCounters::default());
     let op = Arc::new(OperatorState::default());
     let qtm = {
-        let (cfg, counters) = (cfg.clone(), counters.clone());
+        let (cfg, counters, stop) = (cfg.clone(), counters.clone(), options.stop.clone());
         std::thread::Builder::new()
             .name("qtm".into())
-            .spawn(move || qtm_thread(cfg, counters))?
+            .spawn(move || qtm_thread(cfg, counters, stop))?
     };
     let plc = {
         let (cfg, vessel, op) = (cfg.clone(), vessel.clone(), op.clone());
+        let stop = options.stop.clone();
         std::thread::Builder::new()
             .name("plc".into())
-            .spawn(move || plc_thread(cfg, vessel, op))?
+            .spawn(move || plc_thread(cfg, vessel, op, stop))?
     };
     println!(
         "[{}] λ = {}, γ = {}; QTM {}:{} body `{}`; PLC {}:{}; thrusters disabled: a PLC starts with its watchdog tripped, so `holdfast thrusters reset`, then `holdfast thrusters enable`",
@@ -515,7 +522,8 @@ pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
         }
     }
     rt.finish_cycle();
-    signals::request_stop();
+    // The gateway's three loops share one token: the QTM and PLC threads stop with this one.
+    options.stop.stop();
     let qtm_result = qtm
         .join()
         .map_err(|_| anyhow::anyhow!("QTM thread panicked"))?;
