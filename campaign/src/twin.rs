@@ -82,16 +82,12 @@ pub fn twin_scenario(r: &Recording, source: &Path, params_out: &Path) -> anyhow:
     }
     // The recorded controller's step (a basin set's h may be one QTM frame of vessel time).
     let controller_step_s = match r.metadata.get("controller_step_s") {
-        Some(v) => v
-            .parse::<f64>()
-            .ok()
-            .filter(|h| *h > 0.0 && *h <= 10.0)
-            .with_context(|| {
-                format!(
-                    "{}: metadata controller_step_s `{v}` is not a step in (0, 10] s",
-                    source.display()
-                )
-            })?,
+        Some(v) => v.parse::<f64>().with_context(|| {
+            format!(
+                "{}: metadata controller_step_s `{v}` is not a number",
+                source.display()
+            )
+        })?,
         None => crate::runner::CONTROLLER_STEP_S,
     };
     let duration_s = (last.header.vessel_time_s - t0 + controller_step_s).max(1.0);
@@ -101,7 +97,7 @@ pub fn twin_scenario(r: &Recording, source: &Path, params_out: &Path) -> anyhow:
         .or(r.metadata.get("set"))
         .cloned()
         .unwrap_or_else(|| "recorded run".into());
-    Ok(Scenario {
+    let sc = Scenario {
         name: format!("simulated twin of {name}"),
         duration_s,
         environment,
@@ -116,7 +112,10 @@ pub fn twin_scenario(r: &Recording, source: &Path, params_out: &Path) -> anyhow:
             psi_deg: first.eta[5].to_degrees(),
         }),
         controller_step_s,
-    })
+    };
+    // What a scenario file is checked for (the recorded step among it).
+    sc.validate(source)?;
+    Ok(sc)
 }
 
 /// The Froude scale a basin run was recorded at.

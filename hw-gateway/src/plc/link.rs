@@ -280,7 +280,6 @@ impl Connector {
     }
 }
 
-/// The link's state between cycles.
 /// How long the gateway holds FAULT_RESET: longer than any PLC scan, so the PLC sees the edge
 /// whatever the write rate (a single 10 ms write at a 100 Hz command rate can fall between two
 /// 10 ms scans, and the reset is lost).
@@ -296,6 +295,7 @@ pub enum PlcLinkError {
     Lost(Arc<ModbusError>),
 }
 
+/// The link's state between cycles.
 pub struct PlcLink {
     settings: PlcSettings,
     /// `host:port`, for [`PlcLinkError::Connecting`].

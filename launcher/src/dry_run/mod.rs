@@ -13,7 +13,7 @@ use hw_gateway::config::GatewayConfig;
 use hw_gateway::emulator::{plc, qtm};
 use shared_types::config::ProcessSetConfig;
 
-pub use plant_body::PlantBody;
+use plant_body::PlantBody;
 
 pub enum Emulator {
     Qtm {

@@ -16,7 +16,7 @@ use hw_gateway::emulator::qtm::QtmPose;
 use hw_gateway::plc::link::PlcScaling;
 use hw_gateway::plc::map::{COMMAND_LEN, FEEDBACK_LEN};
 use hw_gateway::pose::FrameMap;
-use plant_sim::plant::Plant;
+use plant_sim::plant::{Plant, PlantFiles};
 use shared_types::config::ProcessSetConfig;
 use shared_types::froude::{FroudeScale, Quantity};
 use shared_types::ThrustCommand;
@@ -47,17 +47,18 @@ impl PlantBody {
             .find(|p| p.program == shared_types::config::Program::Controller)
             .map(|p| p.controller_step_s())
             .unwrap_or(shared_types::config::DEFAULT_CONTROLLER_STEP_S);
-        let plant = Plant::from_files(
-            &set.vessel,
-            plant_file,
-            set.environment.as_deref(),
+        let files = PlantFiles::load(&set.vessel, plant_file, set.environment.as_deref())?;
+        let plant = Plant::new(
+            &files.vessel,
+            &files.config,
+            &files.db,
+            &files.environment,
             campaign::runner::plant_steps(h).1,
         )?;
-        let vessel = shared_types::config::VesselConfig::load(&set.vessel)?;
         let scale = FroudeScale::new(gateway.scale.lambda, gateway.scale.gamma)?;
         let scaling = PlcScaling::new(
             scale,
-            &vessel.thrusters,
+            &files.vessel.thrusters,
             gateway.plc.thruster.clone(),
             gateway.scale.model_water_density_kg_m3,
         )
