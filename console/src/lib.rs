@@ -25,8 +25,7 @@ mod server;
 use std::time::Duration;
 
 use anyhow::Context;
-use fixed_rate::health::HealthReporter;
-use fixed_rate::{FixedRateLoop, LoopOptions};
+use fixed_rate::{Flow, LoopOptions, Task, Tick};
 use shared_types::ipc::{self, LOOP_HEALTH};
 
 pub use actions::SetpointRequest;
@@ -61,7 +60,7 @@ pub fn run(prefix: &str, args: &ConsoleArgs) -> anyhow::Result<()> {
     let name = format!("holdfast-console-{}", std::process::id());
     let ipc_config = ipc::config_for_prefix(prefix)?;
     let node = ipc::create_node(&name, &ipc_config)?;
-    let mut topics = recorder::LiveTopics::open(&node)?;
+    let topics = recorder::LiveTopics::open(&node)?;
     let health_pub = LOOP_HEALTH.publisher(&node)?;
 
     let desk = actions::Desk::start(prefix).context("attaching the console's operator desk")?;
@@ -77,37 +76,46 @@ pub fn run(prefix: &str, args: &ConsoleArgs) -> anyhow::Result<()> {
     );
 
     let options = LoopOptions::plain("console", Duration::from_secs_f64(1.0 / args.rate_hz));
-    let mut rt = FixedRateLoop::start(&options)?;
-    let mut health = HealthReporter::new(health_pub, rt.period_ns(), 1.0);
-    let mut sink = channels::FoxgloveSink::new();
-    let mut alarms = alarms::AlarmStatuses::default();
-    let mut result = Ok(());
-    while let Some(_tick) = rt.wait() {
-        let cycle = (|| -> anyhow::Result<()> {
-            topics.drain_into(&mut sink)?;
-            // Viewers subscribed to a parameter see every change, whoever made it.
-            let changed = sink.take_parameter_changes();
-            if !changed.is_empty() {
-                server.publish_parameter_values(changed);
-            }
-            if let Some(t) = sink.latest_telemetry() {
-                alarms.update(t, server::take_new_client_flag(), &server);
-            }
-            health.cycle(&rt, sink.vessel_time_s())?;
-            Ok(())
-        })();
-        if let Err(e) = cycle {
-            result = Err(e.context("console cycle"));
-            break;
-        }
-    }
-    rt.finish_cycle();
+    let mut module = ConsoleModule {
+        topics,
+        sink: channels::FoxgloveSink::new(),
+        alarms: alarms::AlarmStatuses::default(),
+        server: &server,
+    };
+    let finished = fixed_rate::run(&options, &mut module, health_pub)?;
+    let forwarded = module.sink.forwarded();
     let actions = desk.stop();
     server.stop().wait_blocking();
-    println!("{}", rt.summary());
-    println!(
-        "[console] forwarded {} messages; {actions} operator actions",
-        sink.forwarded()
-    );
-    result
+    println!("[console] forwarded {forwarded} messages; {actions} operator actions");
+    finished.report().context("console cycle")
+}
+
+/// The console's subscribers and viewers; the runtime calls one cycle per period.
+struct ConsoleModule<'a> {
+    topics: recorder::LiveTopics,
+    sink: channels::FoxgloveSink,
+    alarms: alarms::AlarmStatuses,
+    server: &'a foxglove::WebSocketServerHandle,
+}
+
+impl Task for ConsoleModule<'_> {
+    type Error = anyhow::Error;
+
+    fn run_cycle(&mut self, _tick: &Tick) -> anyhow::Result<Flow> {
+        self.topics.drain_into(&mut self.sink)?;
+        // Viewers subscribed to a parameter see every change, whoever made it.
+        let changed = self.sink.take_parameter_changes();
+        if !changed.is_empty() {
+            self.server.publish_parameter_values(changed);
+        }
+        if let Some(t) = self.sink.latest_telemetry() {
+            self.alarms
+                .update(t, server::take_new_client_flag(), self.server);
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn vessel_time_s(&self) -> f64 {
+        self.sink.vessel_time_s()
+    }
 }

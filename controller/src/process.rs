@@ -18,8 +18,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 use clap::Args;
-use fixed_rate::health::HealthReporter;
-use fixed_rate::{FixedRateLoop, LockStepLoop, LoopArgs};
+use fixed_rate::{Flow, LockStepLoop, LoopArgs, Task, Tick};
 use shared_types::config::{Trigger, VesselConfig};
 use shared_types::ipc::{
     self, RpcServer, TopicPublisher, TopicSubscriber, CONTROLLER_PARAMETERS, CONTROLLER_TELEMETRY,
@@ -65,7 +64,8 @@ pub struct ControllerArgs {
     pub standby: bool,
 }
 
-/// The controller's ports and pipeline; one [`Self::run_cycle`] per loop iteration.
+/// The controller's ports and pipeline; the runtime ([`fixed_rate::run`]) calls one cycle per
+/// loop iteration.
 pub struct ControllerModule {
     dp: DpController,
     states: TopicSubscriber<VesselState>,
@@ -85,15 +85,42 @@ pub struct ControllerModule {
     latest_state: Option<VesselState>,
     /// Vessel time of the state that last started a cycle (input-triggered mode).
     trigger_vessel_time_s: f64,
+    /// One cycle per received state (the plant's lock-step mode).
+    lock_step: bool,
 }
 
 impl ControllerModule {
+    /// Opens the controller's ports on `node` around the pipeline `dp`.
+    pub fn setup(
+        dp: DpController,
+        node: &ipc::IpcNode,
+        lock_step: bool,
+    ) -> Result<Self, ipc::IpcError> {
+        Ok(Self {
+            dp,
+            states: VESSEL_STATE.subscriber(node)?,
+            setpoints: SETPOINT.subscriber(node)?,
+            setpoints_received: ipc::SETPOINT_RECEIVED.publisher(node)?,
+            feedback: THRUSTER_FEEDBACK.subscriber(node)?,
+            wind: ipc::ENVIRONMENT_TRUTH.subscriber(node)?,
+            commands: THRUST_COMMAND.publisher(node)?,
+            telemetry: CONTROLLER_TELEMETRY.publisher(node)?,
+            estimates: STATE_ESTIMATE.publisher(node)?,
+            cycle_inputs: ipc::CONTROLLER_CYCLE_INPUTS.publisher(node)?,
+            parameter_changes: ipc::PARAMETER_CHANGE.publisher(node)?,
+            parameters: CONTROLLER_PARAMETERS.server(node)?,
+            latest_state: None,
+            trigger_vessel_time_s: f64::NAN,
+            lock_step,
+        })
+    }
+
     /// Input-triggered mode: waits at most `timeout` for the state that starts the next cycle,
     /// one step h (in vessel time) after the last such state, so a source publishing faster than
     /// 1 / h is decimated and the step stays exact. Returns its host time when it came. States
     /// in between are kept as the newest state; a state older than the last by more than a step
     /// (a restarted source) or without a finite time starts a cycle at once.
-    pub fn wait_for_state(&mut self, timeout: Duration) -> Result<Option<u64>, ipc::IpcError> {
+    fn wait_for_state(&mut self, timeout: Duration) -> Result<Option<u64>, ipc::IpcError> {
         self.states.wait(timeout)?;
         let Some(s) = self.states.latest()? else {
             return Ok(None);
@@ -113,7 +140,7 @@ impl ControllerModule {
 
     /// Serves parameter requests, takes the newest setpoint and state, runs the pipeline and
     /// publishes. `woke_ns` is when the cycle started; the telemetry carries its compute time.
-    pub fn run_cycle(
+    fn cycle(
         &mut self,
         woke_ns: u64,
         lateness_ns: u64,
@@ -236,29 +263,36 @@ fn model_from_plant(
     Ok(ObserverModel::from_database(vessel, &db)?)
 }
 
+impl Task for ControllerModule {
+    type Error = ipc::IpcError;
+
+    /// Lock-step: any new state starts the cycle. Input-triggered: the state one step newer
+    /// ([`ControllerModule::wait_for_state`]).
+    fn wait_for_input(&mut self, timeout: Duration) -> Result<Option<u64>, ipc::IpcError> {
+        if self.lock_step {
+            return Ok(self.states.wait(timeout)?.then(monotonic_ns));
+        }
+        self.wait_for_state(timeout)
+    }
+
+    fn run_cycle(&mut self, tick: &Tick) -> Result<Flow, ipc::IpcError> {
+        self.cycle(tick.woke_ns, tick.lateness_ns, tick.deadline_misses)?;
+        Ok(Flow::Continue)
+    }
+
+    fn vessel_time_s(&self) -> f64 {
+        self.dp.cycle() as f64 * self.dp.step_s()
+    }
+}
+
 pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
     let options = args.loop_args.options("controller", DEFAULT_RATE_HZ)?;
     let mut dp = build_controller(args)?;
     dp.time_stages(true);
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
     let node = ipc::create_node(&options.name, &ipc_config)?;
-    let mut module = ControllerModule {
-        dp,
-        states: VESSEL_STATE.subscriber(&node)?,
-        setpoints: SETPOINT.subscriber(&node)?,
-        setpoints_received: ipc::SETPOINT_RECEIVED.publisher(&node)?,
-        feedback: THRUSTER_FEEDBACK.subscriber(&node)?,
-        wind: ipc::ENVIRONMENT_TRUTH.subscriber(&node)?,
-        commands: THRUST_COMMAND.publisher(&node)?,
-        telemetry: CONTROLLER_TELEMETRY.publisher(&node)?,
-        estimates: STATE_ESTIMATE.publisher(&node)?,
-        cycle_inputs: ipc::CONTROLLER_CYCLE_INPUTS.publisher(&node)?,
-        parameter_changes: ipc::PARAMETER_CHANGE.publisher(&node)?,
-        parameters: CONTROLLER_PARAMETERS.server(&node)?,
-        latest_state: None,
-        trigger_vessel_time_s: f64::NAN,
-    };
-    let health_publisher = LOOP_HEALTH.publisher(&node)?;
+    let mut module = ControllerModule::setup(dp, &node, args.lock_step)?;
+    let health = LOOP_HEALTH.publisher(&node)?;
     println!(
         "[{}] step h = {} s (vessel time), {} thrusters, estimator {}, allocator {}{}",
         options.name,
@@ -274,38 +308,14 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
             ""
         }
     );
-    let result = if args.lock_step {
-        run_lock_step(&options.name, &mut module, health_publisher)
+    let finished = if args.lock_step {
+        let rt = LockStepLoop::start(&options.name, "lock-step (one cycle per state)", health)
+            .with_stop(options.stop.clone());
+        fixed_rate::run_lock_step(rt, &mut module)
     } else {
-        let mut rt = FixedRateLoop::start(&options)?;
-        let mut health = HealthReporter::new(health_publisher, rt.period_ns(), 1.0);
-        let mut result = Ok(());
-        loop {
-            let tick = match options.trigger {
-                Trigger::Clock => rt.wait(),
-                Trigger::State => match rt.wait_for_input(|t| module.wait_for_state(t)) {
-                    Ok(t) => t,
-                    Err(e) => {
-                        result =
-                            Err(anyhow::Error::new(e).context("controller waiting for a state"));
-                        break;
-                    }
-                },
-            };
-            let Some(tick) = tick else { break };
-            let misses = rt.stats().deadline_misses;
-            let r = module
-                .run_cycle(tick.woke_ns, tick.lateness_ns, misses)
-                .and_then(|_| health.cycle(&rt, module.dp.cycle() as f64 * module.dp.step_s()));
-            if let Err(e) = r {
-                result = Err(anyhow::Error::new(e).context("controller cycle"));
-                break;
-            }
-        }
-        rt.finish_cycle();
-        println!("{}", rt.summary());
-        result
+        fixed_rate::run(&options, &mut module, health)?
     };
+    let result = finished.report().context("controller cycle");
     let c = &module.dp.allocator().counters;
     println!(
         "[{}] allocation: {} solved, {} accepted inexact, {} held, {} fallback, {} pseudo-inverse, {} bad demands; {} setpoints refused; alarms {:#x}",
@@ -313,20 +323,6 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
         module.dp.rejected_setpoints(), module.dp.alarms()
     );
     result
-}
-
-fn run_lock_step(
-    name: &str,
-    module: &mut ControllerModule,
-    health: TopicPublisher<shared_types::LoopHealth>,
-) -> anyhow::Result<()> {
-    let mut rt = LockStepLoop::start(name, "lock-step (one cycle per state)", health);
-    // Sleep until the plant publishes.
-    while rt.wait(|timeout| module.states.wait(timeout))? {
-        module.run_cycle(monotonic_ns(), 0, 0)?;
-    }
-    println!("{}", rt.summary());
-    Ok(())
 }
 
 /// The change `req` made, when it was an accepted set or alarm reset (for the recording).

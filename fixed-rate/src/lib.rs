@@ -1,5 +1,7 @@
 //! The fixed-rate runtime (design §4).
 //!
+//! - [`Task`], [`run`], [`run_lock_step`]: the shape of every process loop — the process's setup
+//!   builds a module with its ports, the runtime owns the loop and calls one cycle at a time.
 //! - [`FixedRateLoop`]: absolute deadlines on CLOCK_MONOTONIC (clock_nanosleep with
 //!   TIMER_ABSTIME), an optional sleep-then-spin margin, wake-up lateness and compute time in
 //!   hdrhistograms, deadline misses counted with catch-up skipped.
@@ -19,9 +21,11 @@ pub mod realtime;
 mod schedule;
 pub mod signals;
 mod stats;
+mod task;
 
 pub use args::{LoopArgs, LoopArgsError};
 pub use lock_step::LockStepLoop;
 pub use schedule::{FixedRateLoop, LoopError, LoopOptions, Tick};
 pub use signals::StopToken;
 pub use stats::{LoopStats, LoopSummary, Percentiles};
+pub use task::{run, run_lock_step, Finished, Flow, Task};

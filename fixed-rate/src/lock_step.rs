@@ -9,7 +9,7 @@ use shared_types::LoopHealth;
 
 use crate::signals::{self, StopToken};
 use crate::stats::{LoopStats, LoopSummary};
-use crate::{alloc_counter, health};
+use crate::{alloc_counter, health, Tick};
 
 /// How often the loop wakes without input to notice a stop request.
 const STOP_POLL: Duration = Duration::from_millis(100);
@@ -50,21 +50,31 @@ impl LockStepLoop {
         &self.stop
     }
 
-    /// Closes the open cycle, then waits until `input(timeout)` returns true (an input is
-    /// there). Returns Ok(false) when a stop was requested.
+    /// Closes the open cycle, then waits until `input(timeout)` returns the host time an input
+    /// was produced at. Returns Ok(None) when a stop was requested. There is no deadline: the
+    /// tick's deadline is its wake-up, its lateness 0.
     pub fn wait<E: From<IpcError>>(
         &mut self,
-        mut input: impl FnMut(Duration) -> Result<bool, E>,
-    ) -> Result<bool, E> {
+        mut input: impl FnMut(Duration) -> Result<Option<u64>, E>,
+    ) -> Result<Option<Tick>, E> {
         self.finish_cycle()?;
         while !self.stop.is_stopped() {
-            if input(STOP_POLL)? {
+            if input(STOP_POLL)?.is_some() {
                 self.stats.cycles += 1;
-                self.open = Some((monotonic_ns(), alloc_counter::thread_allocations()));
-                return Ok(true);
+                let woke_ns = monotonic_ns();
+                self.open = Some((woke_ns, alloc_counter::thread_allocations()));
+                return Ok(Some(Tick {
+                    cycle: self.stats.cycles,
+                    deadline_ns: woke_ns,
+                    woke_ns,
+                    lateness_ns: 0,
+                    skipped_before: 0,
+                    on_input: true,
+                    deadline_misses: 0,
+                }));
             }
         }
-        Ok(false)
+        Ok(None)
     }
 
     /// Records the open cycle's compute time and allocations; publishes loop health when due.

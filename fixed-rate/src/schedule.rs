@@ -76,6 +76,8 @@ pub struct Tick {
     /// Started by its input ([`FixedRateLoop::wait_for_input`]); false on the clock and when the
     /// input's backup deadline ran the cycle.
     pub on_input: bool,
+    /// Deadline misses the loop counted so far (a backup cycle's own included).
+    pub deadline_misses: u64,
 }
 
 pub struct FixedRateLoop {
@@ -222,6 +224,7 @@ impl FixedRateLoop {
             lateness_ns,
             skipped_before,
             on_input,
+            deadline_misses: self.stats.deadline_misses,
         };
         self.current = Some(tick);
         self.allocations_at_wake = crate::alloc_counter::thread_allocations();

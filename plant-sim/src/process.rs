@@ -12,13 +12,15 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
-use fixed_rate::health::HealthReporter;
-use fixed_rate::{FixedRateLoop, LockStepLoop, LoopArgs};
+use std::time::Duration;
+
+use fixed_rate::{Flow, LockStepLoop, LoopArgs, Task, Tick};
 use shared_types::ipc::{
-    self, ENVIRONMENT_TRUTH, LOOP_HEALTH, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
+    self, TopicPublisher, TopicSubscriber, ENVIRONMENT_TRUTH, LOOP_HEALTH, THRUSTER_FEEDBACK,
+    THRUST_COMMAND, VESSEL_STATE,
 };
-use shared_types::time::{age_s, monotonic_ns};
-use shared_types::ThrustCommand;
+use shared_types::time::{age_s, monotonic_ns, ChangeWatch};
+use shared_types::{EnvironmentTruth, ThrustCommand, ThrusterFeedback, VesselState};
 
 use crate::plant::Plant;
 
@@ -53,6 +55,182 @@ pub struct PlantArgs {
     pub command_timeout_ms: u64,
 }
 
+/// How the plant advances: on the wall clock with the newest command, or one controller period
+/// per received command.
+enum Pace {
+    RealTime {
+        /// A command older than this (wall s), or frozen, becomes zero thrust.
+        command_timeout_s: f64,
+        last_command: Option<ThrustCommand>,
+        timed_out: bool,
+        cycles: ChangeWatch,
+    },
+    LockStep {
+        /// Plant steps per command.
+        substeps: usize,
+        /// The command that started the cycle.
+        command: Option<ThrustCommand>,
+        /// A command came: the first state no longer needs re-publishing.
+        started: bool,
+    },
+}
+
+/// The plant's ports and model; the runtime calls one cycle per loop iteration.
+pub struct PlantModule {
+    name: String,
+    plant: Plant,
+    commands: TopicSubscriber<ThrustCommand>,
+    states: TopicPublisher<VesselState>,
+    feedback: TopicPublisher<ThrusterFeedback>,
+    truth: TopicPublisher<EnvironmentTruth>,
+    pace: Pace,
+}
+
+impl PlantModule {
+    /// Loads the plant from `args` with its integration step `dt_s` and opens its ports.
+    pub fn setup(
+        args: &PlantArgs,
+        name: &str,
+        dt_s: f64,
+        node: &ipc::IpcNode,
+    ) -> anyhow::Result<Self> {
+        let plant = Plant::from_files(
+            &args.vessel,
+            &args.plant_config,
+            args.environment.as_deref(),
+            dt_s,
+        )
+        .with_context(|| format!("setting up the plant from {}", args.plant_config.display()))?;
+        let pace = if args.lock_step {
+            Pace::LockStep {
+                substeps: (args.command_period_s / dt_s).round().max(1.0) as usize,
+                command: None,
+                started: false,
+            }
+        } else {
+            if args.command_timeout_ms == 0 {
+                anyhow::bail!("--command-timeout-ms must be > 0");
+            }
+            Pace::RealTime {
+                command_timeout_s: args.command_timeout_ms as f64 / 1e3,
+                last_command: None,
+                timed_out: false,
+                cycles: ChangeWatch::default(),
+            }
+        };
+        Ok(Self {
+            name: name.to_string(),
+            plant,
+            commands: THRUST_COMMAND.subscriber(node)?,
+            states: VESSEL_STATE.publisher(node)?,
+            feedback: THRUSTER_FEEDBACK.publisher(node)?,
+            truth: ENVIRONMENT_TRUTH.publisher(node)?,
+            pace,
+        })
+    }
+
+    fn publish(&mut self) -> Result<(), ipc::IpcError> {
+        self.states.publish(self.plant.state())?;
+        self.feedback.publish(self.plant.feedback())?;
+        self.truth.publish(self.plant.truth())?;
+        Ok(())
+    }
+
+    /// Real time: takes the newest command; an old or frozen one becomes zero thrust, as the
+    /// basin gateway does.
+    fn take_command(&mut self) -> Result<(), ipc::IpcError> {
+        let Pace::RealTime {
+            command_timeout_s,
+            last_command,
+            timed_out,
+            cycles,
+        } = &mut self.pace
+        else {
+            return Ok(());
+        };
+        if let Some(cmd) = self.commands.latest()? {
+            self.plant.command(&cmd);
+            *last_command = Some(cmd);
+        }
+        let Some(c) = last_command else {
+            return Ok(());
+        };
+        // Old, or frozen: new samples whose controller cycle stopped moving.
+        let now = monotonic_ns();
+        let stale = age_s(c.header.host_time_ns, now) > *command_timeout_s
+            || cycles.observe(c.controller_cycle, now) > *command_timeout_s;
+        if stale {
+            // Zero thrust, azimuths where they were; the thrusters' lag applies.
+            let mut zero = *c;
+            zero.thrust_n = [0.0; shared_types::MAX_THRUSTERS];
+            self.plant.command(&zero);
+        }
+        if stale && !*timed_out {
+            eprintln!(
+                "[{}] ALARM: thrust commands stopped or froze (older than {} ms): zero thrust, as the basin gateway does",
+                self.name,
+                (*command_timeout_s * 1e3).round()
+            );
+        } else if !stale && *timed_out {
+            eprintln!("[{}] thrust commands are back", self.name);
+        }
+        *timed_out = stale;
+        Ok(())
+    }
+}
+
+impl Task for PlantModule {
+    type Error = ipc::IpcError;
+
+    /// Lock-step: waits for a command. Until the controller answers, the first state goes out
+    /// again every wait (it may have missed it while starting).
+    fn wait_for_input(&mut self, timeout: Duration) -> Result<Option<u64>, ipc::IpcError> {
+        let woke = self.commands.wait(timeout)?;
+        let command = self.commands.latest()?;
+        if let Pace::LockStep {
+            command: c,
+            started,
+            ..
+        } = &mut self.pace
+        {
+            *c = command;
+            if command.is_none() && !woke && !*started {
+                self.publish()?;
+            }
+        }
+        Ok(command.map(|c| c.header.host_time_ns))
+    }
+
+    fn run_cycle(&mut self, _tick: &Tick) -> Result<Flow, ipc::IpcError> {
+        match &mut self.pace {
+            Pace::LockStep {
+                substeps,
+                command,
+                started,
+            } => {
+                let Some(c) = command.take() else {
+                    return Ok(Flow::Continue);
+                };
+                *started = true;
+                self.plant.command(&c);
+                for _ in 0..*substeps {
+                    self.plant.step();
+                }
+            }
+            Pace::RealTime { .. } => {
+                self.take_command()?;
+                self.plant.step();
+            }
+        }
+        self.publish()?;
+        Ok(Flow::Continue)
+    }
+
+    fn vessel_time_s(&self) -> f64 {
+        self.plant.vessel_time_s()
+    }
+}
+
 pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     let options = args.loop_args.options("plant-sim", DEFAULT_RATE_HZ)?;
     let dt_s = if args.lock_step {
@@ -60,129 +238,38 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     } else {
         options.period.as_secs_f64()
     };
-    let mut plant = Plant::from_files(
-        &args.vessel,
-        &args.plant_config,
-        args.environment.as_deref(),
-        dt_s,
-    )
-    .with_context(|| format!("setting up the plant from {}", args.plant_config.display()))?;
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
     let node = ipc::create_node(&options.name, &ipc_config)?;
-    let mut commands = THRUST_COMMAND.subscriber(&node)?;
-    let mut states = VESSEL_STATE.publisher(&node)?;
-    let mut feedback = THRUSTER_FEEDBACK.publisher(&node)?;
-    let mut truth = ENVIRONMENT_TRUTH.publisher(&node)?;
-    let health_pub = LOOP_HEALTH.publisher(&node)?;
+    let mut module = PlantModule::setup(args, &options.name, dt_s, &node)?;
+    let health = LOOP_HEALTH.publisher(&node)?;
     println!(
         "[{}] 6-DOF Cummins model, {} thrusters, step {dt_s} s{}{}",
         options.name,
-        plant.thruster_count(),
+        module.plant.thruster_count(),
         if args.lock_step { ", lock-step" } else { "" },
         args.environment
             .as_ref()
             .map(|e| format!(", environment {}", e.display()))
             .unwrap_or_default()
     );
-    let mut publish = |plant: &Plant| -> anyhow::Result<()> {
-        states.publish(plant.state())?;
-        feedback.publish(plant.feedback())?;
-        truth.publish(plant.truth())?;
-        Ok(())
-    };
-    let result = if args.lock_step {
-        let substeps = (args.command_period_s / dt_s).round().max(1.0) as usize;
-        let mut rt = LockStepLoop::start(
+    let finished = if args.lock_step {
+        module.publish()?;
+        let rt = LockStepLoop::start(
             &options.name,
             "lock-step (one controller period per command)",
-            health_pub,
-        );
-        publish(&plant)?;
-        let mut started = false;
-        let mut cmd = None;
-        let result = (|| -> anyhow::Result<()> {
-            loop {
-                let next = rt.wait(|timeout| -> anyhow::Result<bool> {
-                    let woke = commands.wait(timeout)?;
-                    cmd = commands.latest()?;
-                    // Until the controller answers, the first state goes out again (it may have
-                    // missed it while starting).
-                    if cmd.is_none() && !woke && !started {
-                        publish(&plant)?;
-                    }
-                    Ok(cmd.is_some())
-                })?;
-                let Some(c) = cmd.filter(|_| next) else { break };
-                started = true;
-                plant.command(&c);
-                for _ in 0..substeps {
-                    plant.step();
-                }
-                publish(&plant)?;
-            }
-            rt.finish_cycle()?;
-            Ok(())
-        })();
-        // The summary also when the loop ended on an error.
-        println!("{}", rt.summary());
-        result
+            health,
+        )
+        .with_stop(options.stop.clone());
+        fixed_rate::run_lock_step(rt, &mut module)
     } else {
-        if args.command_timeout_ms == 0 {
-            anyhow::bail!("--command-timeout-ms must be > 0");
-        }
-        let timeout_s = args.command_timeout_ms as f64 / 1e3;
-        let mut rt = FixedRateLoop::start(&options)?;
-        let mut health = HealthReporter::new(health_pub, rt.period_ns(), 1.0);
-        let mut result = Ok(());
-        let mut last_command: Option<ThrustCommand> = None;
-        let mut timed_out = false;
-        let mut cycles = shared_types::time::ChangeWatch::default();
-        while let Some(_tick) = rt.wait() {
-            let cycle = (|| -> anyhow::Result<()> {
-                if let Some(cmd) = commands.latest()? {
-                    plant.command(&cmd);
-                    last_command = Some(cmd);
-                }
-                if let Some(c) = &last_command {
-                    // Old, or frozen: new samples whose controller cycle stopped moving.
-                    let now = monotonic_ns();
-                    let stale = age_s(c.header.host_time_ns, now) > timeout_s
-                        || cycles.observe(c.controller_cycle, now) > timeout_s;
-                    if stale {
-                        // Zero thrust, azimuths where they were; the thrusters' lag applies.
-                        let mut zero = *c;
-                        zero.thrust_n = [0.0; shared_types::MAX_THRUSTERS];
-                        plant.command(&zero);
-                    }
-                    if stale && !timed_out {
-                        eprintln!(
-                            "[{}] ALARM: thrust commands stopped or froze (older than {} ms): zero thrust, as the basin gateway does",
-                            options.name, args.command_timeout_ms
-                        );
-                    } else if !stale && timed_out {
-                        eprintln!("[{}] thrust commands are back", options.name);
-                    }
-                    timed_out = stale;
-                }
-                plant.step();
-                publish(&plant)?;
-                health.cycle(&rt, plant.vessel_time_s())?;
-                Ok(())
-            })();
-            if let Err(e) = cycle {
-                result = Err(e.context("plant-sim cycle"));
-                break;
-            }
-        }
-        rt.finish_cycle();
-        println!("{}", rt.summary());
-        result
+        fixed_rate::run(&options, &mut module, health)?
     };
+    let result = finished.report().context("plant-sim cycle");
     println!(
         "[{}] rejected thrust commands: {}, non-finite steps refused: {}",
         options.name,
-        plant.rejected_commands(),
-        plant.non_finite_steps()
+        module.plant.rejected_commands(),
+        module.plant.non_finite_steps()
     );
     result
 }

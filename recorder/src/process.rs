@@ -7,12 +7,12 @@
 //! written as `<name>.partial` and renamed when complete. A write error (a full disk) ends the
 //! process at once, naming the file; the launcher then stops the set.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use clap::Args;
-use fixed_rate::health::HealthReporter;
-use fixed_rate::{FixedRateLoop, LoopArgs};
+use fixed_rate::{Flow, LoopArgs, Task, Tick};
 use shared_types::config::ProcessSetConfig;
 use shared_types::ipc::{self, LOOP_HEALTH};
 
@@ -61,6 +61,63 @@ pub fn utc_stamp(unix_s: u64) -> String {
     )
 }
 
+/// The recorder's subscribers and open file; the runtime calls one cycle per period.
+struct RecorderModule {
+    subs: LiveTopics,
+    rec: Recorder,
+    path: PathBuf,
+    /// File name stem (set name and start time); files are `<stem>_<index>.mcap`.
+    stem: String,
+    folder: PathBuf,
+    meta: crate::writer::RecordingMeta,
+    index: u32,
+    file_started: Instant,
+    last_flush: Instant,
+    max_bytes: u64,
+    max_age: Duration,
+    /// Files completed by rotation.
+    files: Vec<PathBuf>,
+}
+
+impl RecorderModule {
+    fn open(
+        folder: &Path,
+        stem: &str,
+        index: u32,
+        meta: &crate::writer::RecordingMeta,
+    ) -> anyhow::Result<(Recorder, PathBuf)> {
+        let path = folder.join(format!("{stem}_{index:03}.mcap"));
+        Ok((Recorder::create(&path, meta)?, path))
+    }
+}
+
+impl Task for RecorderModule {
+    type Error = anyhow::Error;
+
+    fn run_cycle(&mut self, _tick: &Tick) -> anyhow::Result<Flow> {
+        self.subs.drain_into(&mut self.rec)?;
+        if self.last_flush.elapsed() >= Duration::from_secs(1) {
+            self.last_flush = Instant::now();
+            self.rec.flush()?;
+        }
+        if self.rec.bytes_on_disk() >= self.max_bytes || self.file_started.elapsed() >= self.max_age
+        {
+            self.index += 1;
+            let (next, next_path) = Self::open(&self.folder, &self.stem, self.index, &self.meta)?;
+            let done = std::mem::replace(&mut self.rec, next);
+            self.files.push(done.finish()?);
+            self.path = next_path;
+            self.file_started = Instant::now();
+        }
+        Ok(Flow::Continue)
+    }
+
+    /// What arrived since the last cycle is kept too.
+    fn teardown(&mut self) -> anyhow::Result<()> {
+        Ok(self.subs.drain_into(&mut self.rec)?)
+    }
+}
+
 pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
     let options = args.loop_args.options("recorder", DEFAULT_RATE_HZ)?;
     if options.priority.is_some() || options.core.is_some() {
@@ -77,16 +134,25 @@ pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
         .with_context(|| format!("creating {}", args.record.display()))?;
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
     let node = ipc::create_node(&options.name, &ipc_config)?;
-    let mut subs = LiveTopics::open(&node)?;
-    let health_pub = LOOP_HEALTH.publisher(&node)?;
+    let subs = LiveTopics::open(&node)?;
+    let health = LOOP_HEALTH.publisher(&node)?;
     let started_s = shared_types::time::unix_time_ns() / 1_000_000_000;
     let stem = format!("{}_{}", set.name, utc_stamp(started_s));
-    let mut index = 0u32;
-    let open = |index: u32| -> anyhow::Result<(Recorder, PathBuf)> {
-        let path = args.record.join(format!("{stem}_{index:03}.mcap"));
-        Ok((Recorder::create(&path, &meta)?, path))
+    let (rec, path) = RecorderModule::open(&args.record, &stem, 0, &meta)?;
+    let mut module = RecorderModule {
+        subs,
+        rec,
+        path,
+        stem,
+        folder: args.record.clone(),
+        meta,
+        index: 0,
+        file_started: Instant::now(),
+        last_flush: Instant::now(),
+        max_bytes: (args.rotate_mb * 1e6) as u64,
+        max_age: Duration::from_secs_f64(args.rotate_minutes * 60.0),
+        files: Vec::new(),
     };
-    let (mut rec, mut path) = open(index)?;
     println!(
         "[{}] recording every topic to {} (new file every {} MB or {} min)",
         options.name,
@@ -94,58 +160,28 @@ pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
         args.rotate_mb,
         args.rotate_minutes
     );
-    let mut rt = FixedRateLoop::start(&options)?;
-    let mut health = HealthReporter::new(health_pub, rt.period_ns(), 1.0);
-    let mut file_started = std::time::Instant::now();
-    let mut last_flush = std::time::Instant::now();
-    let max_bytes = (args.rotate_mb * 1e6) as u64;
-    let max_age = std::time::Duration::from_secs_f64(args.rotate_minutes * 60.0);
-    let mut result = Ok(());
-    let mut files = Vec::new();
-    while let Some(_tick) = rt.wait() {
-        let cycle = (|| -> anyhow::Result<()> {
-            subs.drain_into(&mut rec)?;
-            if last_flush.elapsed() >= std::time::Duration::from_secs(1) {
-                last_flush = std::time::Instant::now();
-                rec.flush()?;
-            }
-            if rec.bytes_on_disk() >= max_bytes || file_started.elapsed() >= max_age {
-                index += 1;
-                let (next, next_path) = open(index)?;
-                let done = std::mem::replace(&mut rec, next);
-                files.push(done.finish()?);
-                path = next_path;
-                file_started = std::time::Instant::now();
-            }
-            health.cycle(&rt, 0.0)?;
-            Ok(())
-        })();
-        if let Err(e) = cycle {
-            result = Err(e.context("recorder cycle"));
-            break;
-        }
+    let finished = fixed_rate::run(&options, &mut module, health)?;
+    let messages = module.rec.messages();
+    let RecorderModule {
+        rec,
+        path,
+        mut files,
+        ..
+    } = module;
+    let result = finished.outcome.context("recorder cycle");
+    if result.is_ok() {
+        files.push(rec.finish()?);
+    } else {
+        let kept = rec.finish_partial();
+        eprintln!(
+            "[{}] the recording stopped early; what was written is kept as {}",
+            options.name,
+            kept.as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_else(|e| format!("(not even that: {e:#})"))
+        );
     }
-    rt.finish_cycle();
-    // What arrived since the last cycle is kept too.
-    let last = subs.drain_into(&mut rec).map_err(anyhow::Error::from);
-    let messages = rec.messages();
-    match (&result, last) {
-        (Ok(()), Ok(())) => files.push(rec.finish()?),
-        (_, last) => {
-            let kept = rec.finish_partial();
-            eprintln!(
-                "[{}] the recording stopped early; what was written is kept as {}",
-                options.name,
-                kept.as_ref()
-                    .map(|p| p.display().to_string())
-                    .unwrap_or_else(|e| format!("(not even that: {e:#})"))
-            );
-            if result.is_ok() {
-                result = last;
-            }
-        }
-    }
-    println!("{}", rt.summary());
+    println!("{}", finished.summary);
     println!(
         "[{}] {} file(s), last {}; {messages} messages in the last",
         options.name,

@@ -216,7 +216,19 @@ impl<T> Topic<T> {
             ..self
         }
     }
+
+    /// A topic every loop of a set publishes to (a process may run several loops).
+    pub const fn every_loop(self) -> Self {
+        Self {
+            max_publishers: LOOPS_PER_SET,
+            ..self
+        }
+    }
 }
+
+/// Loops a set may run at once, counting tools attached to it (the gateway alone runs three;
+/// the console and `bench` add theirs).
+const LOOPS_PER_SET: usize = 12;
 
 /// Samples of the recorded topics a late subscriber still receives: the recorder, started with
 /// the set, gets every message from the first (a replay needs them all), even when it attaches
@@ -242,7 +254,8 @@ pub const STATE_ESTIMATE: Topic<StateEstimate> =
     Topic::new("holdfast/state_estimate", REPLAY_HISTORY, 64);
 pub const ENVIRONMENT_TRUTH: Topic<EnvironmentTruth> =
     Topic::new("holdfast/environment_truth", REPLAY_HISTORY, 64);
-pub const LOOP_HEALTH: Topic<LoopHealth> = Topic::new("holdfast/loop_health", 4, 16);
+pub const LOOP_HEALTH: Topic<LoopHealth> =
+    Topic::new("holdfast/loop_health", 4, 16).every_loop();
 /// What each controller cycle consumed (for replay).
 pub const CONTROLLER_CYCLE_INPUTS: Topic<ControllerCycleInputs> =
     Topic::new("holdfast/controller_cycle_inputs", REPLAY_HISTORY, 64).single_source();
@@ -309,7 +322,7 @@ impl<T: Debug + Copy + ZeroCopySend + Stamped + 'static> Topic<T> {
             .service_builder(&ename)
             .event()
             .max_nodes(MAX_NODES)
-            .max_notifiers(MAX_PUBLISHERS)
+            .max_notifiers(self.max_publishers.max(MAX_PUBLISHERS))
             .max_listeners(MAX_SUBSCRIBERS)
             .open_or_create()
             .map_err(|e| IpcError::new("open service", &event_name, e))?;

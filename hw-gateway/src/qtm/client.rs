@@ -172,8 +172,13 @@ impl QtmSession {
             &addr,
             &format!("StreamFrames Frequency:{rate_hz} UDP:{udp_port} 6D"),
         )?;
-        // Short reads from now on: the session loop polls TCP between datagrams.
-        tcp.set_read_timeout(Some(Duration::from_millis(1))).ok();
+        // Non-blocking reads from now on: the position loop polls TCP between datagrams, and a
+        // read timeout would block it for a whole kernel tick (4 ms at HZ = 250), not 1 ms.
+        tcp.set_nonblocking(true).map_err(|e| QtmError::Io {
+            addr: addr.clone(),
+            what: "making the TCP channel non-blocking",
+            source: e,
+        })?;
         Ok(Self {
             tcp,
             udp,
@@ -189,7 +194,7 @@ impl QtmSession {
         &self.addr
     }
 
-    /// Packets that have arrived on TCP so far (non-blocking beyond a millisecond).
+    /// Packets that have arrived on TCP so far (never blocks).
     /// Err means the connection is gone.
     pub fn poll_tcp(&mut self, out: &mut Vec<Packet>) -> Result<(), QtmError> {
         let mut chunk = [0u8; 4096];
