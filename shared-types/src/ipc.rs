@@ -254,8 +254,7 @@ pub const STATE_ESTIMATE: Topic<StateEstimate> =
     Topic::new("holdfast/state_estimate", REPLAY_HISTORY, 64);
 pub const ENVIRONMENT_TRUTH: Topic<EnvironmentTruth> =
     Topic::new("holdfast/environment_truth", REPLAY_HISTORY, 64);
-pub const LOOP_HEALTH: Topic<LoopHealth> =
-    Topic::new("holdfast/loop_health", 4, 16).every_loop();
+pub const LOOP_HEALTH: Topic<LoopHealth> = Topic::new("holdfast/loop_health", 4, 16).every_loop();
 /// What each controller cycle consumed (for replay).
 pub const CONTROLLER_CYCLE_INPUTS: Topic<ControllerCycleInputs> =
     Topic::new("holdfast/controller_cycle_inputs", REPLAY_HISTORY, 64).single_source();

@@ -129,16 +129,15 @@ fn serve_client(mut tcp: TcpStream, cfg: QtmEmulatorConfig, stop: Arc<AtomicBool
                 .saturating_duration_since(Instant::now())
                 .clamp(Duration::from_micros(20), Duration::from_millis(1)),
         };
-        tcp.set_read_timeout(Some(wait)).ok();
-        match tcp.read(&mut chunk) {
-            Ok(0) => return,
-            Ok(n) => buf.extend_from_slice(&chunk[..n]),
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                ) => {}
-            Err(_) => return,
+        // ppoll, not a read timeout: that rounds up to kernel ticks and would send frames
+        // late and in bunches. After it says readable, a read does not block.
+        if crate::net::readable_within(std::os::fd::AsRawFd::as_raw_fd(&tcp), wait) {
+            match tcp.read(&mut chunk) {
+                Ok(0) => return,
+                Ok(n) => buf.extend_from_slice(&chunk[..n]),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(_) => return,
+            }
         }
         while buf.len() >= 8 {
             let size = u32::from_le_bytes([buf[0], buf[1], buf[2], buf[3]]) as usize;

@@ -6,6 +6,8 @@
 //!   cycle per command, the PLC rate as the backup;
 //! - operator ([`operator`]): serves `THRUSTER_CONTROL` at the set's rate.
 //!
+//! The set's real-time settings for the gateway (priority, core) go to the position and
+//! thruster loops, which carry the frame → PLC path; the operator loop runs under SCHED_OTHER.
 //! Each publishes its `LOOP_HEALTH`.
 
 mod operator;
@@ -50,24 +52,28 @@ pub struct GatewayArgs {
     pub plc_addr: Option<SocketAddr>,
 }
 
-/// Options of one of the gateway's own threads: input-triggered at `period`, stopped by the
+/// Options of the position or thruster loop: input-triggered at `period`, with the real-time
+/// settings the set gives the gateway (these two carry the frame → PLC path), stopped by the
 /// gateway's shared token.
-fn thread_options(name: &str, period: std::time::Duration, stop: &StopToken) -> LoopOptions {
-    let mut options = LoopOptions::plain(name, period);
-    options.trigger = Trigger::State;
-    options.stop = stop.clone();
-    options
+fn io_loop_options(name: &str, period: std::time::Duration, gateway: &LoopOptions) -> LoopOptions {
+    LoopOptions {
+        name: name.to_string(),
+        period,
+        spin_margin: std::time::Duration::ZERO,
+        trigger: Trigger::State,
+        ..gateway.clone()
+    }
 }
 
 /// The position loop's thread body.
 fn position_loop(
     cfg: GatewayConfig,
     counters: Arc<QtmCounters>,
-    stop: StopToken,
+    gateway: LoopOptions,
 ) -> anyhow::Result<()> {
     let name = "hw-gateway-qtm";
     let node = ipc::create_node(name, &ipc::config_for_prefix(&ipc::prefix_from_env())?)?;
-    let options = thread_options(name, PositionModule::period(&cfg), &stop);
+    let options = io_loop_options(name, PositionModule::period(&cfg), &gateway);
     let mut module = PositionModule::setup(cfg, counters, &node)?;
     fixed_rate::run(&options, &mut module, LOOP_HEALTH.publisher(&node)?)?.report()
 }
@@ -77,11 +83,11 @@ fn thruster_loop(
     cfg: GatewayConfig,
     vessel: VesselConfig,
     op: Arc<OperatorState>,
-    stop: StopToken,
+    gateway: LoopOptions,
 ) -> anyhow::Result<PlcTotals> {
     let name = "hw-gateway-plc";
     let node = ipc::create_node(name, &ipc::config_for_prefix(&ipc::prefix_from_env())?)?;
-    let options = thread_options(name, ThrusterModule::period(&cfg), &stop);
+    let options = io_loop_options(name, ThrusterModule::period(&cfg), &gateway);
     let mut module = ThrusterModule::setup(&cfg, &vessel, op, &node)?;
     fixed_rate::run(&options, &mut module, LOOP_HEALTH.publisher(&node)?)?.report()?;
     Ok(module.totals())
@@ -126,12 +132,12 @@ pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
     let op = Arc::new(OperatorState::default());
     let stop = &options.stop;
     let qtm = {
-        let (cfg, counters, s) = (cfg.clone(), counters.clone(), stop.clone());
-        spawn_loop("qtm", stop, move || position_loop(cfg, counters, s))?
+        let (cfg, counters, o) = (cfg.clone(), counters.clone(), options.clone());
+        spawn_loop("qtm", stop, move || position_loop(cfg, counters, o))?
     };
     let plc = {
-        let (cfg, vessel, op, s) = (cfg.clone(), vessel.clone(), op.clone(), stop.clone());
-        spawn_loop("plc", stop, move || thruster_loop(cfg, vessel, op, s))?
+        let (cfg, vessel, op, o) = (cfg.clone(), vessel.clone(), op.clone(), options.clone());
+        spawn_loop("plc", stop, move || thruster_loop(cfg, vessel, op, o))?
     };
     println!(
         "[{}] λ = {}, γ = {}; QTM {}:{} body `{}`; PLC {}:{}; thrusters disabled: a PLC starts with its watchdog tripped, so `holdfast thrusters reset`, then `holdfast thrusters enable`",
@@ -141,7 +147,14 @@ pub fn run(args: &GatewayArgs) -> anyhow::Result<()> {
         let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
         let node = ipc::create_node(&options.name, &ipc_config)?;
         let mut module = OperatorModule::setup(op.clone(), &node)?;
-        fixed_rate::run(&options, &mut module, LOOP_HEALTH.publisher(&node)?)?.report()?;
+        // Operator requests are not on the frame → PLC path: no priority, no core of theirs.
+        let operator = LoopOptions {
+            priority: None,
+            core: None,
+            cpu_dma_latency: false,
+            ..options.clone()
+        };
+        fixed_rate::run(&operator, &mut module, LOOP_HEALTH.publisher(&node)?)?.report()?;
         Ok(())
     })();
     // The gateway's three loops share one token: the QTM and PLC threads stop with this one.

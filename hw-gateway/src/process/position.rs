@@ -326,23 +326,6 @@ impl PositionModule {
     }
 }
 
-/// Waits until `fd` is readable or `timeout` passed; true when readable.
-fn readable_within(fd: i32, timeout: Duration) -> bool {
-    let mut pfd = libc::pollfd {
-        fd,
-        events: libc::POLLIN,
-        revents: 0,
-    };
-    let ts = libc::timespec {
-        tv_sec: timeout.as_secs() as libc::time_t,
-        tv_nsec: timeout.subsec_nanos() as libc::c_long,
-    };
-    // SAFETY: one valid pollfd and a valid timespec for the duration of the call; no signal
-    // mask change (null).
-    let n = unsafe { libc::ppoll(&mut pfd, 1, &ts, std::ptr::null()) };
-    n > 0 && pfd.revents & libc::POLLIN != 0
-}
-
 impl Task for PositionModule {
     type Error = anyhow::Error;
 
@@ -352,7 +335,7 @@ impl Task for PositionModule {
         match &self.stream {
             Some(st) => {
                 let fd = st.session.udp.as_raw_fd();
-                Ok(readable_within(fd, timeout).then(monotonic_ns))
+                Ok(crate::net::readable_within(fd, timeout).then(monotonic_ns))
             }
             None => {
                 let left = self.next_connect.saturating_duration_since(Instant::now());
