@@ -7,6 +7,9 @@ pub mod metrics;
 
 pub mod runner;
 pub mod scenario;
+mod settings;
 pub mod shard;
 pub mod svg;
 pub mod twin;
+
+pub use settings::RunSettings;
