@@ -213,3 +213,68 @@ fn live_against_a_running_sim_set() {
     );
     assert!(v["states_received"].as_u64().unwrap() > 50);
 }
+
+/// The basin chain, each of the gateway's loops measured and published like every other loop:
+/// a closed-loop dry run (the QTM and PLC emulators around the plant) with the thrusters reset
+/// and enabled, so commands reach the PLC registers.
+#[test]
+fn live_against_a_basin_dry_run() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let prefix = format!("hft_livebasin_{}_", std::process::id());
+    let holdfast = root.join("target/release/holdfast");
+    assert!(
+        holdfast.exists(),
+        "build the launcher first: {}",
+        holdfast.display()
+    );
+    let mut set_proc = Command::new(&holdfast)
+        .current_dir(&root)
+        .args(["basin", "--dry-run", "--ipc-prefix", &prefix])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(2500));
+    for action in ["reset", "enable"] {
+        let o = Command::new(&holdfast)
+            .args(["thrusters", action, "--ipc-prefix", &prefix])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "thrusters {action}: {o:?}");
+    }
+    let v = run(
+        "live_basin",
+        &[
+            "live",
+            "--seconds",
+            "2",
+            "--froude-scale",
+            "50",
+            "--raw-rounds",
+            "0",
+            "--ipc-prefix",
+            &prefix,
+        ],
+    );
+    // SAFETY: stopping our own child.
+    unsafe { libc::kill(set_proc.id() as i32, libc::SIGTERM) };
+    let _ = set_proc.wait();
+    let loops = v["loops"].as_array().unwrap();
+    let names: Vec<_> = loops.iter().map(|l| l["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        ["controller", "hw-gateway", "hw-gateway-plc", "hw-gateway-qtm"]
+    );
+    for l in loops {
+        assert!(l["cycles"].as_u64().unwrap() > 0, "{l}");
+        assert!(l["cycle_allocations"].is_u64(), "{l}");
+    }
+    for stage in [
+        "measurement_to_state_us",
+        "state_to_command_us",
+        "command_to_plc_write_us",
+        "measurement_to_plc_write_us",
+    ] {
+        assert!(v[stage]["count"].as_u64().unwrap() > 20, "{stage}: {v}");
+    }
+}
