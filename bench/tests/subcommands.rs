@@ -263,7 +263,12 @@ fn live_against_a_basin_dry_run() {
     let names: Vec<_> = loops.iter().map(|l| l["name"].as_str().unwrap()).collect();
     assert_eq!(
         names,
-        ["controller", "hw-gateway", "hw-gateway-plc", "hw-gateway-qtm"]
+        [
+            "controller",
+            "hw-gateway",
+            "hw-gateway-plc",
+            "hw-gateway-qtm"
+        ]
     );
     for l in loops {
         assert!(l["cycles"].as_u64().unwrap() > 0, "{l}");

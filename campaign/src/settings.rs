@@ -56,7 +56,13 @@ impl RunSettings {
         let algorithm = |k: &str| {
             params
                 .as_ref()
-                .and_then(|p| p.get("algorithm")?.as_table()?.get(k)?.as_str().map(str::to_string))
+                .and_then(|p| {
+                    p.get("algorithm")?
+                        .as_table()?
+                        .get(k)?
+                        .as_str()
+                        .map(str::to_string)
+                })
                 .unwrap_or_else(|| "?".into())
         };
         Self {
@@ -104,9 +110,18 @@ mod tests {
         );
         let s = RunSettings::of(&r);
         assert_eq!(s.scenario, "position keeping, Env.1");
-        assert_eq!((s.duration_s.as_str(), s.controller_step_s.as_str()), ("1800", "0.1"));
-        assert_eq!((s.estimator.as_str(), s.allocator.as_str()), ("kalman", "qp"));
-        assert_eq!(s.environment, "waves Hs 1.5 m, Tp 8 s; wind 5 m/s; current 0.5 m/s");
+        assert_eq!(
+            (s.duration_s.as_str(), s.controller_step_s.as_str()),
+            ("1800", "0.1")
+        );
+        assert_eq!(
+            (s.estimator.as_str(), s.allocator.as_str()),
+            ("kalman", "qp")
+        );
+        assert_eq!(
+            s.environment,
+            "waves Hs 1.5 m, Tp 8 s; wind 5 m/s; current 0.5 m/s"
+        );
         assert_eq!(s.holdfast_version, "0.1.0");
     }
 

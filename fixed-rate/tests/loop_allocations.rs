@@ -83,11 +83,20 @@ fn a_module_that_reads_and_publishes_every_cycle_allocates_nothing_in_its_cycles
     relay.states.latest().unwrap();
     relay.commands.publish(ThrustCommand::default()).unwrap();
     let options = LoopOptions::plain("relay", Duration::from_millis(1));
-    let finished =
-        fixed_rate::run(&options, &mut relay, ipc::LOOP_HEALTH.publisher(&node).unwrap()).unwrap();
+    let finished = fixed_rate::run(
+        &options,
+        &mut relay,
+        ipc::LOOP_HEALTH.publisher(&node).unwrap(),
+    )
+    .unwrap();
     assert!(finished.outcome.is_ok());
     assert_eq!(relay.cycles, 200);
     // The first cycles publish loop health for the first time, which connects it; after
     // that, nothing.
-    assert_eq!(finished.summary.allocations.map(|(total, _)| total), Some(0), "{}", finished.summary);
+    assert_eq!(
+        finished.summary.allocations.map(|(total, _)| total),
+        Some(0),
+        "{}",
+        finished.summary
+    );
 }

@@ -902,3 +902,110 @@ fn a_reset_reaches_the_plc_at_a_fast_command_rate() {
         assert!(cleared, "round {round}: the PLC never saw the reset");
     }
 }
+
+/// A QTM emulator on `listener` with its own stop flag; `dropout_ms` of every 3 s the body is
+/// not seen (its frames carry NaN, as QTM sends an untracked body).
+fn qtm_alone(listener: TcpListener, dropout_ms: f64) -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let cfg = qtm::QtmEmulatorConfig {
+        body: "tanker".into(),
+        camera_rate_hz: 100,
+        dropout_every_s: if dropout_ms > 0.0 { 3.0 } else { 0.0 },
+        dropout_ms,
+        motion: Default::default(),
+        stream_priority: None,
+    };
+    let s = stop.clone();
+    std::thread::spawn(move || qtm::run(listener, cfg, s));
+    stop
+}
+
+/// The loss tiers of the position reference and the reconnect, through the gateway process:
+/// a body QTM stops seeing is published stale after `loss.stale_after_ms` (50 ms), invalid after
+/// `loss.invalid_after_ms` (500 ms), valid again when it is seen; a QTM that goes away gives
+/// invalid states until the gateway has reconnected to the QTM that comes back on its port.
+#[test]
+fn a_lost_body_goes_stale_then_invalid_and_a_restarted_qtm_is_reconnected() {
+    let emu = emulators(false);
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let qtm_addr = listener.local_addr().unwrap();
+    let first_qtm = qtm_alone(listener, 1200.0);
+    let prefix = unique_prefix("loss");
+    let mut gw = gateway(&prefix, qtm_addr, emu.plc);
+    gw.wait_for_line("frames on UDP port", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("{}", gw.output()));
+    let node = ipc::create_node("loss-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+    let mut states = VESSEL_STATE.subscriber(&node).unwrap();
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    enum Seen {
+        Valid,
+        Stale,
+        Invalid,
+    }
+    // The tiers in the order they were published over `for_s`, repeats collapsed.
+    let watch = |states: &mut ipc::TopicSubscriber<shared_types::VesselState>, for_s: f64| {
+        let mut seen: Vec<Seen> = Vec::new();
+        let end = Instant::now() + Duration::from_secs_f64(for_s);
+        while Instant::now() < end {
+            states
+                .drain(|s: &shared_types::VesselState| {
+                    let tier = if s.validity == 0 {
+                        Seen::Invalid
+                    } else if s.validity & validity::STALE != 0 {
+                        Seen::Stale
+                    } else {
+                        Seen::Valid
+                    };
+                    if seen.last() != Some(&tier) {
+                        seen.push(tier);
+                    }
+                })
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        seen
+    };
+    // One dropout (1.2 s of every 3 s) and the frames after it.
+    let tiers = watch(&mut states, 3.5);
+    let dropout = tiers
+        .windows(4)
+        .any(|w| w == [Seen::Valid, Seen::Stale, Seen::Invalid, Seen::Valid]);
+    assert!(
+        dropout,
+        "a 1.2 s dropout: valid, stale, invalid, valid again; saw {tiers:?}\n{}",
+        gw.output()
+    );
+    // QTM goes away, and comes back on the same port.
+    first_qtm.store(true, Ordering::SeqCst);
+    std::thread::sleep(Duration::from_millis(300));
+    let seen = watch(&mut states, 1.0);
+    assert_eq!(seen.last(), Some(&Seen::Invalid), "without QTM: {seen:?}");
+    let listener = TcpListener::bind(qtm_addr).unwrap();
+    let second_qtm = qtm_alone(listener, 0.0);
+    let seen = watch(&mut states, 6.0);
+    assert_eq!(
+        seen.last(),
+        Some(&Seen::Valid),
+        "after QTM came back: {seen:?}\n{}",
+        gw.output()
+    );
+    second_qtm.store(true, Ordering::SeqCst);
+    unsafe { libc::kill(gw.child.id() as i32, libc::SIGTERM) };
+    assert!(
+        gw.wait_exit(Duration::from_secs(5)).unwrap().success(),
+        "{}",
+        gw.output()
+    );
+    let out = gw.output();
+    assert!(
+        out.contains("QTM session with") && out.contains("reconnects"),
+        "{out}"
+    );
+    let reconnects: u64 = out
+        .split("invalid; ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0);
+    assert!(reconnects >= 1, "the summary counts the reconnect: {out}");
+}
