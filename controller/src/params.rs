@@ -215,7 +215,9 @@ pub fn readable(v: f64) -> String {
     }
     let a = v.abs();
     if (1e-3..1e5).contains(&a) {
-        let t = format!("{v:.4}");
+        // Four significant digits: 0.1° in radians reads 0.001745, not 0.0017.
+        let decimals = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
+        let t = format!("{v:.decimals$}");
         t.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         let t = format!("{v:.3e}");
@@ -1154,6 +1156,9 @@ mod tests {
     fn numbers_print_as_a_person_reads_them() {
         assert_eq!(readable(22_600_000.000000004), "2.26e7");
         assert_eq!(readable(0.5), "0.5");
+        assert_eq!(readable(0.1f64.to_radians()), "0.001745");
+        assert_eq!(readable(12_345.6), "12346");
+        assert_eq!(readable(-3.14159), "-3.142");
         assert_eq!(readable(246000.0), "2.46e5");
         assert_eq!(readable(1.0), "1");
         assert_eq!(readable(-1e-5), "-1e-5");
