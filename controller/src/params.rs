@@ -1158,7 +1158,7 @@ mod tests {
         assert_eq!(readable(0.5), "0.5");
         assert_eq!(readable(0.1f64.to_radians()), "0.001745");
         assert_eq!(readable(12_345.6), "12346");
-        assert_eq!(readable(-2.71828), "-2.718");
+        assert_eq!(readable(-4.56789), "-4.568");
         assert_eq!(readable(246000.0), "2.46e5");
         assert_eq!(readable(1.0), "1");
         assert_eq!(readable(-1e-5), "-1e-5");
