@@ -244,7 +244,9 @@ impl PositionModule {
             self.tracker.reset_velocity();
             self.publish_invalid()?;
         }
-        let st = self.stream.as_mut().expect("checked above");
+        let Some(st) = self.stream.as_mut() else {
+            return Ok(true);
+        };
         loop {
             let (n, from) = match st.session.udp.recv_from(&mut self.datagram) {
                 Ok(r) => r,
