@@ -119,7 +119,13 @@ pub fn run_case(
         };
         let mut l = FixedRateLoop::start(&options)?;
         let cycles = (seconds * case.rate_hz).ceil() as u64;
-        let summary = l.run(|t| t.cycle < cycles);
+        while let Some(t) = l.wait() {
+            if t.cycle >= cycles {
+                break;
+            }
+        }
+        l.finish_cycle();
+        let summary = l.summary();
         let s = l.stats();
         Ok((
             Distribution::from_ns(&s.lateness_ns),

@@ -20,8 +20,9 @@ pub struct RunSettings {
     pub environment: String,
 }
 
-fn attachment<'a>(r: &'a Recording, name: &str) -> Option<toml::Table> {
-    let (_, bytes): &'a (String, Vec<u8>) = r.attachments.iter().find(|(n, _)| n == name)?;
+/// The attached TOML file `name`, parsed.
+fn attachment(r: &Recording, name: &str) -> Option<toml::Table> {
+    let (_, bytes) = r.attachments.iter().find(|(n, _)| n == name)?;
     std::str::from_utf8(bytes).ok()?.parse::<toml::Table>().ok()
 }
 

@@ -1,12 +1,13 @@
 //! Publishing a loop's self-measurement ([`LoopHealth`]) about once a second, so that
-//! `bench live` and the console can watch a running set.
+//! `bench live` and the console can watch a running set. The runtime ([`crate::run`],
+//! [`crate::LockStepLoop`]) does it for every loop.
 
 use shared_types::ipc::{IpcError, TopicPublisher};
 use shared_types::LoopHealth;
 
 use crate::FixedRateLoop;
 
-pub struct HealthReporter {
+pub(crate) struct HealthReporter {
     publisher: TopicPublisher<LoopHealth>,
     every_cycles: u64,
     next_cycle: u64,
@@ -14,7 +15,11 @@ pub struct HealthReporter {
 
 impl HealthReporter {
     /// Publishes every `interval_s` of loop time (at least every cycle).
-    pub fn new(publisher: TopicPublisher<LoopHealth>, period_ns: u64, interval_s: f64) -> Self {
+    pub(crate) fn new(
+        publisher: TopicPublisher<LoopHealth>,
+        period_ns: u64,
+        interval_s: f64,
+    ) -> Self {
         let every = ((interval_s * 1e9) / period_ns as f64).round().max(1.0) as u64;
         Self {
             publisher,
@@ -24,28 +29,19 @@ impl HealthReporter {
     }
 
     /// Call once per cycle; publishes when due.
-    pub fn cycle(&mut self, l: &FixedRateLoop, vessel_time_s: f64) -> Result<(), IpcError> {
+    pub(crate) fn cycle(&mut self, l: &FixedRateLoop, vessel_time_s: f64) -> Result<(), IpcError> {
         if l.stats().cycles < self.next_cycle {
             return Ok(());
         }
         self.next_cycle = l.stats().cycles + self.every_cycles;
-        self.publish_now(l, vessel_time_s)
-    }
-
-    pub fn publish_now(&mut self, l: &FixedRateLoop, vessel_time_s: f64) -> Result<(), IpcError> {
-        let mut h = loop_health(l);
+        let mut h = stats_health(l.name(), l.period_ns(), l.stats());
         h.header.vessel_time_s = vessel_time_s;
         self.publisher.publish(h).map(|_| ())
     }
 }
 
-/// The loop's counters and percentiles as a message (header left for the publisher).
-pub fn loop_health(l: &FixedRateLoop) -> LoopHealth {
-    stats_health(l.name(), l.period_ns(), l.stats())
-}
-
 /// The same for any loop's statistics (a lock-step loop has no period: 0).
-pub fn stats_health(name: &str, period_ns: u64, s: &crate::LoopStats) -> LoopHealth {
+pub(crate) fn stats_health(name: &str, period_ns: u64, s: &crate::LoopStats) -> LoopHealth {
     let lat = crate::Percentiles::of(&s.lateness_ns);
     let comp = crate::Percentiles::of(&s.compute_ns);
     let mut h = LoopHealth {

@@ -15,7 +15,7 @@
 
 pub mod alloc_counter;
 mod args;
-pub mod health;
+mod health;
 mod lock_step;
 pub mod realtime;
 mod schedule;

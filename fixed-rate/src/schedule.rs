@@ -319,17 +319,6 @@ impl FixedRateLoop {
         }
         self.stats.summary(&self.name, self.period_ns, &how)
     }
-
-    /// Runs `body` once per period until a stop is requested or `body` returns false.
-    pub fn run(&mut self, mut body: impl FnMut(&Tick) -> bool) -> LoopSummary {
-        while let Some(tick) = self.wait() {
-            if !body(&tick) {
-                self.finish_cycle();
-                break;
-            }
-        }
-        self.summary()
-    }
 }
 
 #[cfg(test)]
