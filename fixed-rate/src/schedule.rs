@@ -14,7 +14,9 @@ use crate::stats::{LoopStats, LoopSummary};
 pub struct LoopOptions {
     pub name: String,
     pub period: Duration,
-    /// Sleep until `spin_margin` before the deadline, then busy-wait the rest.
+    /// Clock-triggered: sleep until `spin_margin` before the deadline, then busy-wait the rest.
+    /// Input-triggered: poll the input, without sleeping, from `spin_margin` before it is due
+    /// (one period after the last) to `spin_margin` after.
     pub spin_margin: Duration,
     pub core: Option<usize>,
     /// SCHED_FIFO priority; None = SCHED_OTHER.
@@ -85,6 +87,9 @@ pub struct FixedRateLoop {
     period_ns: u64,
     spin_margin_ns: u64,
     next_deadline_ns: u64,
+    /// Input-triggered: when the next input is due (the last one's production time plus a
+    /// period; 0 before the first). With a spin margin the loop polls around it.
+    next_input_due_ns: u64,
     trigger: Trigger,
     current: Option<Tick>,
     pending_skips: u64,
@@ -157,6 +162,7 @@ impl FixedRateLoop {
             period_ns,
             spin_margin_ns: options.spin_margin.as_nanos() as u64,
             next_deadline_ns: monotonic_ns() + period_ns,
+            next_input_due_ns: 0,
             trigger: options.trigger,
             current: None,
             pending_skips: 0,
@@ -259,10 +265,25 @@ impl FixedRateLoop {
                 self.stats.input_timeouts += 1;
                 break (now, now - deadline, false);
             }
-            let left = Duration::from_nanos(deadline - now).min(STOP_POLL);
+            let mut left = Duration::from_nanos(deadline - now).min(STOP_POLL);
+            // With a spin margin, the input is polled (timeout zero, no sleep) from a margin
+            // before it is due to a margin after: a sleeping thread's wake-up costs tens of µs
+            // on a VM, a poll a few hundred ns. Outside that window the loop sleeps as usual.
+            let due = self.next_input_due_ns;
+            if self.spin_margin_ns > 0 && due > 0 {
+                let spin_from = due.saturating_sub(self.spin_margin_ns);
+                if now < spin_from {
+                    left = left.min(Duration::from_nanos(spin_from - now));
+                } else if now < due + self.spin_margin_ns {
+                    left = Duration::ZERO;
+                }
+            }
             if let Some(produced_ns) = input(left)? {
                 let now = monotonic_ns();
                 break (now, now.saturating_sub(produced_ns), true);
+            }
+            if left.is_zero() {
+                std::hint::spin_loop();
             }
         };
         Ok(Some(self.open_cycle(deadline, woke, lateness, 0, on_input)))
@@ -287,6 +308,9 @@ impl FixedRateLoop {
             // After an input the next is due one period on, and the backup waits 1.5 periods;
             // while the input stays away the clock takes over at the period, so a policy that
             // counts cycles (the controller's stale hold and ramp) runs at its usual pace.
+            if tick.on_input {
+                self.next_input_due_ns = tick.woke_ns - tick.lateness_ns + self.period_ns;
+            }
             self.next_deadline_ns = if tick.on_input {
                 tick.woke_ns + (self.period_ns as f64 * INPUT_BACKUP_PERIODS) as u64
             } else {
@@ -452,6 +476,69 @@ mod tests {
             l.wait_for_input(|_| Err::<Option<u64>, _>("gone")),
             Err("gone")
         );
+    }
+
+    /// An input source one period apart, waited on as a subscriber would be: sleeps for the
+    /// timeout or until the next input is produced, whichever is first. Records when the
+    /// loop polled (timeout zero).
+    fn periodic_source(
+        l: &mut FixedRateLoop,
+        first_ns: u64,
+        period_ns: u64,
+        cycles: u64,
+    ) -> (Vec<Tick>, Vec<u64>) {
+        let mut next = first_ns;
+        let (mut ticks, mut polls) = (Vec::new(), Vec::new());
+        for _ in 0..cycles {
+            let t = l
+                .wait_for_input(|timeout| {
+                    let now = monotonic_ns();
+                    if timeout.is_zero() {
+                        polls.push(now);
+                    } else if now < next {
+                        let until = (now + timeout.as_nanos() as u64).min(next);
+                        std::thread::sleep(Duration::from_nanos(until - now));
+                    }
+                    if monotonic_ns() >= next {
+                        let produced = next;
+                        next += period_ns;
+                        return Ok::<_, ()>(Some(produced));
+                    }
+                    Ok(None)
+                })
+                .unwrap()
+                .unwrap();
+            ticks.push(t);
+        }
+        (ticks, polls)
+    }
+
+    #[test]
+    fn with_a_spin_margin_the_input_is_polled_only_around_the_time_it_is_due() {
+        let (period, margin) = (20_000_000u64, 2_000_000u64);
+        let mut o = LoopOptions::plain("spin", Duration::from_nanos(period));
+        o.trigger = Trigger::State;
+        o.spin_margin = Duration::from_nanos(margin);
+        let mut l = FixedRateLoop::start(&o).unwrap();
+        let first = monotonic_ns() + 5_000_000;
+        let (ticks, polls) = periodic_source(&mut l, first, period, 5);
+        assert!(ticks.iter().all(|t| t.on_input), "{ticks:?}");
+        assert_eq!(l.stats().deadline_misses, 0);
+        // Polling starts with the second input, the first one whose time is known.
+        assert!(!polls.is_empty(), "the loop never polled");
+        for p in &polls {
+            let k = p.saturating_sub(first) as f64 / period as f64;
+            let due = first + k.round() as u64 * period;
+            assert!(
+                k.round() >= 1.0 && p.abs_diff(due) <= margin,
+                "a poll {} µs from the nearest due input (cycle {k:.2})",
+                p.abs_diff(due) / 1000
+            );
+        }
+        // Without a margin the loop always sleeps.
+        let mut l = input_loop(20);
+        let (_, polls) = periodic_source(&mut l, monotonic_ns() + 5_000_000, period, 3);
+        assert!(polls.is_empty());
     }
 
     #[test]

@@ -463,9 +463,28 @@ impl<T: Debug + Copy + ZeroCopySend + Stamped + 'static> TopicSubscriber<T> {
 
     /// Sleeps until a publisher signals a new message or `timeout` passes. Returns true when
     /// woken by a message. Pending wake-ups are consumed. A signal (SIGINT/SIGTERM) ends the
-    /// wait early with false; the caller checks its stop flag.
+    /// wait early with false; the caller checks its stop flag. A zero timeout does not wait
+    /// at all (false): a poll reads the data with [`Self::latest`].
+    ///
+    /// The wait is ppoll(2) on the listener's socket, then a non-blocking take of its
+    /// notifications (what a WaitSet does): the listener's own timed wait uses a socket read
+    /// timeout, which rounds up to kernel ticks (4 ms here), so a loop could not wake a
+    /// precise time before its input.
     pub fn wait(&self, timeout: Duration) -> Result<bool, IpcError> {
-        match self.listener.timed_wait(|_| {}, timeout) {
+        use iceoryx2::prelude::FileDescriptorBased;
+        if timeout.is_zero() {
+            return Ok(false);
+        }
+        // SAFETY: the descriptor is only polled, for the duration of this call, while the
+        // listener that owns it is borrowed; it is neither kept nor closed.
+        let readable = crate::time::readable_within(
+            unsafe { self.listener.file_descriptor().native_handle() },
+            timeout,
+        );
+        if !readable {
+            return Ok(false);
+        }
+        match self.listener.try_wait(|_| {}) {
             Ok(n) => Ok(n > 0),
             Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => Ok(false),
             Err(e) => Err(IpcError::new("wait", self.name, e)),

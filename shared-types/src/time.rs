@@ -27,6 +27,25 @@ pub fn age_s(stamp_ns: u64, now_ns: u64) -> f64 {
     now_ns.saturating_sub(stamp_ns) as f64 * 1e-9
 }
 
+/// Waits until `fd` is readable or `timeout` has passed; true when readable. ppoll(2) keeps
+/// the timeout to the microsecond, where a socket read timeout (SO_RCVTIMEO) rounds up to
+/// kernel ticks: on this project's machines a 1 ms read timeout blocks 5–12 ms.
+pub fn readable_within(fd: std::os::fd::RawFd, timeout: std::time::Duration) -> bool {
+    let mut pfd = libc::pollfd {
+        fd,
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    let ts = libc::timespec {
+        tv_sec: timeout.as_secs() as libc::time_t,
+        tv_nsec: timeout.subsec_nanos() as libc::c_long,
+    };
+    // SAFETY: one valid pollfd and a valid timespec for the duration of the call; a null
+    // signal mask leaves the thread's mask as it is.
+    let n = unsafe { libc::ppoll(&mut pfd, 1, &ts, std::ptr::null()) };
+    n > 0 && pfd.revents & (libc::POLLIN | libc::POLLHUP | libc::POLLERR) != 0
+}
+
 /// Watches whether a peer's output still *changes*: a frozen peer can keep publishing (fresh
 /// host times, new sequence numbers) the same content. `key` is what must move — the vessel
 /// time of a state, the controller cycle of a command.
@@ -54,7 +73,23 @@ impl ChangeWatch {
 
 #[cfg(test)]
 mod tests {
+    use std::io::Write;
+    use std::os::fd::AsRawFd;
+    use std::time::Duration;
+
     use super::*;
+
+    #[test]
+    fn readable_within_says_whether_data_or_a_hangup_is_waiting() {
+        let (mut a, b) = std::os::unix::net::UnixStream::pair().unwrap();
+        let fd = b.as_raw_fd();
+        assert!(!readable_within(fd, Duration::from_micros(200)));
+        a.write_all(b"x").unwrap();
+        assert!(readable_within(fd, Duration::from_millis(100)));
+        drop(a);
+        // Still readable after the peer hung up (the byte, then end of stream).
+        assert!(readable_within(fd, Duration::ZERO));
+    }
 
     #[test]
     fn a_key_that_stops_changing_ages() {

@@ -131,7 +131,7 @@ fn serve_client(mut tcp: TcpStream, cfg: QtmEmulatorConfig, stop: Arc<AtomicBool
         };
         // ppoll, not a read timeout: that rounds up to kernel ticks and would send frames
         // late and in bunches. After it says readable, a read does not block.
-        if crate::net::readable_within(std::os::fd::AsRawFd::as_raw_fd(&tcp), wait) {
+        if shared_types::time::readable_within(std::os::fd::AsRawFd::as_raw_fd(&tcp), wait) {
             match tcp.read(&mut chunk) {
                 Ok(0) => return,
                 Ok(n) => buf.extend_from_slice(&chunk[..n]),

@@ -337,7 +337,7 @@ impl Task for PositionModule {
         match &self.stream {
             Some(st) => {
                 let fd = st.session.udp.as_raw_fd();
-                Ok(crate::net::readable_within(fd, timeout).then(monotonic_ns))
+                Ok(shared_types::time::readable_within(fd, timeout).then(monotonic_ns))
             }
             None => {
                 let left = self.next_connect.saturating_duration_since(Instant::now());

@@ -69,7 +69,9 @@ pub struct ProcessConfig {
     pub core: Option<usize>,
     /// SCHED_FIFO priority 1..=99; none = SCHED_OTHER.
     pub priority: Option<i32>,
-    /// Sleep until this many µs before each deadline, then spin (0 = pure sleep).
+    /// Sleep until this many µs before each deadline, then spin (0 = pure sleep). With
+    /// `trigger = "state"`: poll for the state, without sleeping, from this many µs before it
+    /// is due to as many after (a woken thread starts its cycle ~100 µs late on a VM).
     #[serde(default)]
     pub spin_margin_us: u64,
     /// mlockall(MCL_CURRENT | MCL_FUTURE) at start-up.
