@@ -39,6 +39,10 @@ pub enum BenchCmd {
         /// Pin the two processes to cores 0 and 1.
         #[arg(long)]
         pin: bool,
+        /// One round trip per this many ms, as a loop of that period sees its input (0: back
+        /// to back).
+        #[arg(long, default_value_t = 0.0)]
+        pace_ms: f64,
     },
     /// Controller cycle compute time per allocator, each estimator's update, and heap
     /// allocations per cycle.
@@ -83,6 +87,11 @@ pub enum BenchCmd {
         /// The set's Froude scale λ, to give latencies in vessel time too (1: the sim).
         #[arg(long, default_value_t = 1.0)]
         froude_scale: f64,
+        /// The running set's file: during the window a raw round trip runs once per controller
+        /// period, between the cores and just below the priorities of the state's source and
+        /// the controller, as the set's own state → command hop does.
+        #[arg(long, default_value = "config/sets/sim.toml")]
+        set: PathBuf,
         #[arg(long, env = shared_types::ipc::PREFIX_ENV, default_value = shared_types::ipc::DEFAULT_PREFIX)]
         ipc_prefix: String,
     },
@@ -92,7 +101,9 @@ pub enum BenchCmd {
         #[arg(long, value_enum)]
         transport: Transport,
         #[arg(long)]
-        pin: bool,
+        core: Option<usize>,
+        #[arg(long)]
+        priority: Option<i32>,
     },
 }
 
@@ -117,8 +128,16 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             let r = jitter::measure(rate_hz, basin_rate_hz, seconds, all)?;
             emit(&args.json, jitter::table(&r), &r)
         }
-        BenchCmd::Ipc { rounds, pin } => {
-            let r = ipc_latency::measure(rounds, pin)?;
+        BenchCmd::Ipc {
+            rounds,
+            pin,
+            pace_ms,
+        } => {
+            if !(pace_ms.is_finite() && (0.0..=10_000.0).contains(&pace_ms)) {
+                anyhow::bail!("--pace-ms must be within [0, 10000], got {pace_ms}");
+            }
+            let pace = (pace_ms > 0.0).then(|| std::time::Duration::from_secs_f64(pace_ms / 1e3));
+            let r = ipc_latency::measure(rounds, pin, pace)?;
             emit(&args.json, ipc_latency::table(&r), &r)
         }
         BenchCmd::Controller {
@@ -154,10 +173,15 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             raw_rounds,
             froude_scale,
             ipc_prefix,
+            set,
         } => {
-            let r = live::measure(&ipc_prefix, seconds, raw_rounds, froude_scale)?;
+            let r = live::measure(&ipc_prefix, seconds, raw_rounds, froude_scale, &set)?;
             emit(&args.json, live::table(&r), &r)
         }
-        BenchCmd::IpcEcho { transport, pin } => ipc_latency::echo(transport, pin),
+        BenchCmd::IpcEcho {
+            transport,
+            core,
+            priority,
+        } => ipc_latency::echo(transport, ipc_latency::Placement { core, priority }),
     }
 }

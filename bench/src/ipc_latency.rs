@@ -52,6 +52,8 @@ pub struct IpcResult {
     pub payload_bytes: usize,
     pub round_trips: u64,
     pub pinned: bool,
+    /// One round per this many µs; null: back to back.
+    pub pace_us: Option<f64>,
     pub round_trip_us: Distribution,
     /// Ratio to iceoryx2-event (p50, p99, p99.9, max).
     pub ratio_to_iceoryx2_event: [f64; 4],
@@ -71,10 +73,53 @@ fn echo_command() -> anyhow::Result<Command> {
     Ok(cmd)
 }
 
-fn pin(core: usize) {
-    if core < crate::cores() {
-        let _ = fixed_rate::realtime::pin_to_core(core);
+/// Where one side of a round trip runs: its core and SCHED_FIFO priority (None: the OS's
+/// choice, SCHED_OTHER).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Placement {
+    pub core: Option<usize>,
+    pub priority: Option<i32>,
+}
+
+impl Placement {
+    /// Applies to the calling thread; what the OS refuses (no root, no such core) is said on
+    /// stderr and the measurement goes on without it.
+    fn apply(&self, side: &str) {
+        if let Some(core) = self.core.filter(|c| *c < crate::cores()) {
+            if let Err(e) = fixed_rate::realtime::pin_to_core(core) {
+                eprintln!("[bench] {side}: not pinned to core {core}: {e}");
+            }
+        }
+        if let Some(p) = self.priority {
+            if let Err(e) = fixed_rate::realtime::set_fifo(p) {
+                eprintln!("[bench] {side}: no SCHED_FIFO {p}: {e}");
+            }
+        }
     }
+
+    fn args(&self) -> Vec<String> {
+        let mut a = Vec::new();
+        if let Some(c) = self.core {
+            a.extend(["--core".to_string(), c.to_string()]);
+        }
+        if let Some(p) = self.priority {
+            a.extend(["--priority".to_string(), p.to_string()]);
+        }
+        a
+    }
+}
+
+/// A set of round trips: how many, how far apart (None: back to back), and where each side
+/// runs.
+#[derive(Debug, Clone, Copy)]
+pub struct RoundTrips {
+    pub transport: Transport,
+    pub rounds: u64,
+    /// One round trip per this period, as a loop of that rate would see its input: after a
+    /// sleep, with caches and the wake-up path gone cold.
+    pub pace: Option<Duration>,
+    pub ping: Placement,
+    pub echo: Placement,
 }
 
 struct Peer {
@@ -89,16 +134,14 @@ impl Drop for Peer {
     }
 }
 
-fn start_peer(t: Transport, prefix: &str, pinned: bool) -> anyhow::Result<Peer> {
+fn start_peer(t: Transport, prefix: &str, echo: Placement) -> anyhow::Result<Peer> {
     let mut cmd = echo_command()?;
     cmd.arg("--transport")
         .arg(t.name())
+        .args(echo.args())
         .env(ipc::PREFIX_ENV, prefix)
         .stdout(Stdio::piped())
         .stdin(Stdio::null());
-    if pinned {
-        cmd.arg("--pin");
-    }
     let mut child = cmd.spawn()?;
     let mut line = String::new();
     BufReader::new(child.stdout.take().expect("piped")).read_line(&mut line)?;
@@ -113,10 +156,8 @@ fn start_peer(t: Transport, prefix: &str, pinned: bool) -> anyhow::Result<Peer> 
 }
 
 /// The echo side (runs in the child process until its parent stops it).
-pub fn echo(t: Transport, pinned: bool) -> anyhow::Result<()> {
-    if pinned {
-        pin(1);
-    }
+pub fn echo(t: Transport, placement: Placement) -> anyhow::Result<()> {
+    placement.apply("echo peer");
     match t {
         Transport::Iceoryx2Event | Transport::Iceoryx2Poll => {
             let config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
@@ -165,23 +206,39 @@ fn port_of(peer: &Peer) -> anyhow::Result<u16> {
         .parse()?)
 }
 
-fn measure_one(t: Transport, rounds: u64, pinned: bool) -> anyhow::Result<Histogram<u64>> {
+/// Runs `plan` from the calling thread (placed as `plan.ping` says) against an echo peer
+/// process.
+pub fn measure_one(plan: &RoundTrips) -> anyhow::Result<Histogram<u64>> {
+    let (t, rounds) = (plan.transport, plan.rounds);
+    plan.ping.apply("ping side");
     let prefix = format!("hfbench_{}_{}_", std::process::id(), t.name());
     let config = ipc::config_for_prefix(&prefix)?;
     let mut h = Histogram::<u64>::new_with_bounds(1, 60_000_000_000, 3)?;
-    let warmup = (rounds / 10).max(10);
+    let warmup = if plan.pace.is_some() {
+        2
+    } else {
+        (rounds / 10).max(10)
+    };
     // The parent's ports exist before the peer starts, so no message is lost at start-up.
     let node = ipc::create_node("bench-ping", &config)?;
     let mut publ = BENCH_PING.publisher(&node)?;
     let mut sub = BENCH_PONG.subscriber(&node)?;
-    let peer = start_peer(t, &prefix, pinned)?;
+    let peer = start_peer(t, &prefix, plan.echo)?;
     let mut msg = VesselState::default();
+    let mut next_round = Instant::now();
+    let mut pace = || {
+        if let Some(p) = plan.pace {
+            next_round += p;
+            std::thread::sleep(next_round.saturating_duration_since(Instant::now()));
+        }
+    };
     match t {
         Transport::Iceoryx2Event | Transport::Iceoryx2Poll => {
             // Let the peer's subscriber connect.
             std::thread::sleep(Duration::from_millis(100));
             for k in 0..rounds + warmup {
                 msg.header.vessel_time_s = k as f64;
+                pace();
                 let start = monotonic_ns();
                 publ.publish(msg)?;
                 let deadline = Instant::now() + Duration::from_secs(2);
@@ -209,6 +266,7 @@ fn measure_one(t: Transport, rounds: u64, pinned: bool) -> anyhow::Result<Histog
             sock.set_read_timeout(Some(Duration::from_secs(2)))?;
             let mut buf = [0u8; PAYLOAD_BYTES];
             for k in 0..rounds + warmup {
+                pace();
                 let start = monotonic_ns();
                 sock.send(&buf)?;
                 sock.recv(&mut buf)?;
@@ -223,6 +281,7 @@ fn measure_one(t: Transport, rounds: u64, pinned: bool) -> anyhow::Result<Histog
             s.set_read_timeout(Some(Duration::from_secs(2)))?;
             let mut buf = [0u8; PAYLOAD_BYTES];
             for k in 0..rounds + warmup {
+                pace();
                 let start = monotonic_ns();
                 s.write_all(&buf)?;
                 s.read_exact(&mut buf)?;
@@ -238,23 +297,42 @@ fn measure_one(t: Transport, rounds: u64, pinned: bool) -> anyhow::Result<Histog
     Ok(h)
 }
 
-/// `rounds` round trips over `t` between this process and an echo peer, unpinned.
-pub fn round_trip(t: Transport, rounds: u64) -> anyhow::Result<Distribution> {
-    Ok(Distribution::from_ns(&measure_one(t, rounds, false)?))
-}
-
-pub fn measure(rounds: u64, pinned: bool) -> anyhow::Result<Vec<IpcResult>> {
-    if pinned {
-        pin(0);
-    }
+/// `bench ipc`: every transport, back to back or one round per `pace`; `pinned` puts this
+/// side on core 0 and the echo on core 1.
+pub fn measure(
+    rounds: u64,
+    pinned: bool,
+    pace: Option<Duration>,
+) -> anyhow::Result<Vec<IpcResult>> {
+    let (ping, echo) = if pinned {
+        (
+            Placement {
+                core: Some(0),
+                priority: None,
+            },
+            Placement {
+                core: Some(1),
+                priority: None,
+            },
+        )
+    } else {
+        (Placement::default(), Placement::default())
+    };
     let mut out: Vec<IpcResult> = Vec::new();
     for t in Transport::ALL {
-        let h = measure_one(t, rounds, pinned)?;
+        let h = measure_one(&RoundTrips {
+            transport: t,
+            rounds,
+            pace,
+            ping,
+            echo,
+        })?;
         out.push(IpcResult {
             transport: t,
             payload_bytes: PAYLOAD_BYTES,
             round_trips: h.len(),
             pinned,
+            pace_us: pace.map(|p| p.as_secs_f64() * 1e6),
             round_trip_us: Distribution::from_ns(&h),
             ratio_to_iceoryx2_event: [1.0; 4],
         });
@@ -274,12 +352,16 @@ pub fn measure(rounds: u64, pinned: bool) -> anyhow::Result<Vec<IpcResult>> {
 
 pub fn table(r: &[IpcResult]) -> String {
     let mut s = format!(
-        "round trip between two processes, {} B payload{}, µs (ratio to iceoryx2-event)\n",
+        "round trip between two processes, {} B payload{}{}, µs (ratio to iceoryx2-event)\n",
         PAYLOAD_BYTES,
         if r.first().is_some_and(|x| x.pinned) {
             ", pinned to cores 0/1"
         } else {
             ""
+        },
+        match r.first().and_then(|x| x.pace_us) {
+            Some(p) => format!(", one round per {p:.0} µs"),
+            None => ", back to back".into(),
         }
     );
     s += &format!(

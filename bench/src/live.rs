@@ -1,18 +1,23 @@
 //! `bench live`: attaches to a running set (sim or basin) and reports the live loops' wake-up
 //! lateness, compute time and deadline misses (from their `LoopHealth` messages), and the
 //! state → command latency from the messages' own timestamps (host time at which the command
-//! was produced minus host time of the state it answered, matched by vessel time).
+//! was produced minus host time of the state it answered, matched by vessel time), beside two
+//! raw iceoryx2 event round trips: one paced like the set's own hop during the window, one
+//! back to back after it.
 
 use std::collections::{BTreeMap, VecDeque};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use hdrhistogram::Histogram;
 use serde::Serialize;
+use shared_types::config::{ProcessSetConfig, Program};
 use shared_types::ipc::{
     self, CONTROLLER_TELEMETRY, LOOP_HEALTH, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE,
 };
 use shared_types::LoopHealth;
 
+use crate::ipc_latency::{Placement, RoundTrips, Transport};
 use crate::report::Distribution;
 
 #[derive(Debug, Serialize)]
@@ -55,12 +60,62 @@ pub struct LiveReport {
     pub measurement_to_plc_write_us: Option<Distribution>,
     /// √λ of `--froude-scale` (vessel time per wall second in the basin; 1 in the sim).
     pub vessel_time_per_wall_s: f64,
-    /// The raw iceoryx2 event round trip between two processes, measured right after the
-    /// window on the same machine (None with `--raw-rounds 0`).
+    /// The raw iceoryx2 event round trip between two processes, back to back, measured right
+    /// after the window on the same machine (None with `--raw-rounds 0`).
     pub raw_iceoryx2_round_trip_us: Option<Distribution>,
+    /// The same round trip during the window, one per controller period, placed as the
+    /// set's state → command hop ([`PacedRawRoundTrip`]).
+    pub raw_iceoryx2_round_trip_paced: Option<PacedRawRoundTrip>,
     pub states_received: u64,
     pub commands_received: u64,
     pub state_sequence_gaps: u64,
+}
+
+/// A raw round trip as the set's own hop sees it: one per controller period, the ping side on
+/// the state source's core, the echo on the controller's, each one priority below its loop
+/// (the set's loops preempt the measurement, not the other way round).
+#[derive(Debug, Serialize)]
+pub struct PacedRawRoundTrip {
+    pub period_us: f64,
+    pub ping: Placement,
+    pub echo: Placement,
+    pub round_trip_us: Distribution,
+}
+
+/// The paced round trips for `set` over `seconds`: the state's source is its plant simulator
+/// or gateway, the consumer its controller.
+fn paced_plan(set: &Path, seconds: f64) -> anyhow::Result<RoundTrips> {
+    let set = ProcessSetConfig::load(set)?;
+    let find = |what: &str, programs: &[Program]| {
+        set.processes
+            .iter()
+            .find(|p| programs.contains(&p.program))
+            .ok_or_else(|| {
+                anyhow::anyhow!("{}: no {what} process in the set", set.source.display())
+            })
+    };
+    let controller = find("controller", &[Program::Controller])?;
+    let source = find(
+        "plant-sim or hw-gateway",
+        &[Program::PlantSim, Program::HwGateway],
+    )?;
+    let below = |p: Option<i32>| p.map(|p| (p - 1).max(1));
+    let period = Duration::from_secs_f64(1.0 / controller.rate_hz);
+    Ok(RoundTrips {
+        transport: Transport::Iceoryx2Event,
+        rounds: ((seconds / period.as_secs_f64()) as u64)
+            .saturating_sub(3)
+            .max(1),
+        pace: Some(period),
+        ping: Placement {
+            core: source.core,
+            priority: below(source.priority),
+        },
+        echo: Placement {
+            core: controller.core,
+            priority: below(controller.priority),
+        },
+    })
 }
 
 pub fn measure(
@@ -68,10 +123,26 @@ pub fn measure(
     seconds: f64,
     raw_rounds: u64,
     froude_scale: f64,
+    set: &Path,
 ) -> anyhow::Result<LiveReport> {
     if !(froude_scale.is_finite() && froude_scale >= 1.0) {
         anyhow::bail!("--froude-scale must be ≥ 1 (1 for the sim), got {froude_scale}");
     }
+    if !(seconds.is_finite() && seconds > 0.0) {
+        anyhow::bail!("--seconds must be > 0, got {seconds}");
+    }
+    let plan = paced_plan(set, seconds)?;
+    // Its own thread: it pins and prioritises itself, and keeps its own pace.
+    let paced = (raw_rounds > 0).then(|| {
+        std::thread::spawn(move || {
+            crate::ipc_latency::measure_one(&plan).map(|h| PacedRawRoundTrip {
+                period_us: plan.pace.unwrap_or_default().as_secs_f64() * 1e6,
+                ping: plan.ping,
+                echo: plan.echo,
+                round_trip_us: Distribution::from_ns(&h),
+            })
+        })
+    });
     let config = ipc::config_for_prefix(prefix)?;
     let node = ipc::create_node(&format!("bench-live-{}", std::process::id()), &config)?;
     let mut health = LOOP_HEALTH.subscriber(&node)?;
@@ -139,11 +210,22 @@ pub fn measure(
         anyhow::bail!("no loop of a set with prefix `{prefix}` reported within {seconds} s: is the set running?");
     }
     let us = |ns: u64| ns as f64 / 1e3;
+    let paced = match paced {
+        Some(t) => Some(
+            t.join()
+                .map_err(|_| anyhow::anyhow!("the paced round trip thread panicked"))??,
+        ),
+        None => None,
+    };
     let raw = if raw_rounds > 0 {
-        Some(crate::ipc_latency::round_trip(
-            crate::ipc_latency::Transport::Iceoryx2Event,
-            raw_rounds,
-        )?)
+        let h = crate::ipc_latency::measure_one(&RoundTrips {
+            transport: Transport::Iceoryx2Event,
+            rounds: raw_rounds,
+            pace: None,
+            ping: Placement::default(),
+            echo: Placement::default(),
+        })?;
+        Some(Distribution::from_ns(&h))
     } else {
         None
     };
@@ -181,6 +263,7 @@ pub fn measure(
             })
             .collect(),
         raw_iceoryx2_round_trip_us: raw,
+        raw_iceoryx2_round_trip_paced: paced,
         measurement_to_state_us: non_empty(&to_state),
         command_to_plc_write_us: non_empty(&to_write),
         measurement_to_plc_write_us: non_empty(&chain),
@@ -277,9 +360,23 @@ pub fn table(r: &LiveReport) -> String {
         }
         s += "\n";
     }
+    if let Some(p) = &r.raw_iceoryx2_round_trip_paced {
+        let raw = p.round_trip_us;
+        s += &format!(
+            "raw iceoryx2 event round trip, one per {:.0} µs during the window (ping {}, echo {}): p50 {:.1}  p99 {:.1}  p99.9 {:.1}  max {:.1}; state → command p50 = {:.2} × raw p50\n",
+            p.period_us,
+            placement(&p.ping),
+            placement(&p.echo),
+            raw.p50,
+            raw.p99,
+            raw.p999,
+            raw.max,
+            d.p50 / raw.p50
+        );
+    }
     if let Some(raw) = r.raw_iceoryx2_round_trip_us {
         s += &format!(
-            "raw iceoryx2 event round trip (measured after the window): p50 {:.1}  p99 {:.1}  p99.9 {:.1}  max {:.1}; state → command p50 = {:.1} × raw p50\n",
+            "raw iceoryx2 event round trip, back to back after the window: p50 {:.1}  p99 {:.1}  p99.9 {:.1}  max {:.1}; state → command p50 = {:.1} × raw p50\n",
             raw.p50,
             raw.p99,
             raw.p999,
@@ -288,4 +385,15 @@ pub fn table(r: &LiveReport) -> String {
         );
     }
     s
+}
+
+fn placement(p: &Placement) -> String {
+    let core = p
+        .core
+        .map(|c| format!("core {c}"))
+        .unwrap_or("any core".into());
+    match p.priority {
+        Some(pr) => format!("{core}, FIFO {pr}"),
+        None => core,
+    }
 }

@@ -101,6 +101,13 @@ fn ipc() {
         v[0]["payload_bytes"],
         std::mem::size_of::<shared_types::VesselState>()
     );
+    assert!(v[0]["pace_us"].is_null());
+    // Paced: one round per 5 ms, every transport.
+    let v = run("ipc_paced", &["ipc", "--rounds", "20", "--pace-ms", "5"]);
+    for r in v.as_array().unwrap() {
+        assert_eq!(r["pace_us"].as_f64(), Some(5000.0), "{r}");
+        assert_eq!(r["round_trips"].as_u64(), Some(20), "{r}");
+    }
 }
 
 #[test]
@@ -192,7 +199,18 @@ fn live_against_a_running_sim_set() {
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(1500));
-    let v = run("live", &["live", "--seconds", "2", "--ipc-prefix", &prefix]);
+    let v = run(
+        "live",
+        &[
+            "live",
+            "--seconds",
+            "2",
+            "--ipc-prefix",
+            &prefix,
+            "--set",
+            set.to_str().unwrap(),
+        ],
+    );
     // SAFETY: stopping our own child.
     unsafe { libc::kill(set_proc.id() as i32, libc::SIGTERM) };
     let _ = set_proc.wait();
@@ -212,6 +230,19 @@ fn live_against_a_running_sim_set() {
         "{v}"
     );
     assert!(v["states_received"].as_u64().unwrap() > 50);
+    // The paced raw round trip ran during the window at the set's controller period (20 Hz),
+    // and the back-to-back one after it.
+    let paced = &v["raw_iceoryx2_round_trip_paced"];
+    assert_eq!(
+        paced["period_us"].as_f64().unwrap().round(),
+        50_000.0,
+        "{v}"
+    );
+    assert!(
+        paced["round_trip_us"]["count"].as_u64().unwrap() >= 20,
+        "{v}"
+    );
+    assert!(v["raw_iceoryx2_round_trip_us"]["count"].as_u64().unwrap() >= 2000);
 }
 
 /// The basin chain, each of the gateway's loops measured and published like every other loop:
