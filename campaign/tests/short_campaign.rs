@@ -257,10 +257,37 @@ fn a_thruster_lost_at_600_s_gives_zero_thrust_after_it() {
         .filter(|f| f.flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
     assert!(flagged.clone().all(|f| f.header.vessel_time_s >= 600.0));
     assert!(flagged.count() > 2900);
-    // The controller keeps trying (it is not told): the command still asks T3 for thrust.
-    assert!(r
-        .commands
+    // The feedback names T3 and the controller deselects it: from the next cycle every
+    // command says so, and within 275 kN / 27.5 kN/s = 10 s it asks T3 for nothing.
+    for f in flagged_t3(&r) {
+        assert!(f >= 600.0, "T3 reported failed at {f} s");
+    }
+    for c in &r.commands {
+        let t = c.header.vessel_time_s;
+        let deselected = shared_types::command_flags::deselected_thrusters(c.flags) == 1 << 2;
+        assert_eq!(deselected, t > 600.05, "at {t} s: flags {:#x}", c.flags);
+        if t > 611.0 {
+            assert!(
+                c.thrust_n[2].abs() < 1.0,
+                "at {t} s T3 asked {} N",
+                c.thrust_n[2]
+            );
+        }
+    }
+    let alarmed = r
+        .telemetry
         .iter()
-        .any(|c| c.header.vessel_time_s > 700.0 && c.thrust_n[2].abs() > 1e3));
+        .filter(|m| m.alarms & controller::dp::alarm::THRUSTER_DESELECTED != 0);
+    assert!(alarmed.clone().all(|m| m.header.vessel_time_s > 600.0));
+    assert!(alarmed.count() > 2900);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Vessel times of the feedback that names T3 failed.
+fn flagged_t3(r: &Recording) -> Vec<f64> {
+    r.feedback
+        .iter()
+        .filter(|f| shared_types::feedback_flags::faulted_thrusters(f.flags) == 1 << 2)
+        .map(|f| f.header.vessel_time_s)
+        .collect()
 }

@@ -42,9 +42,12 @@ pub mod alarm {
     /// States keep arriving but their vessel time stopped moving (a frozen source): they are
     /// not used.
     pub const STATE_FROZEN: u32 = 1 << 3;
+    /// The thruster feedback reported a thruster failed: it is deselected (no thrust asked of
+    /// it; the others take its share) until its fault clears and the alarms are reset.
+    pub const THRUSTER_DESELECTED: u32 = 1 << 4;
 
     /// Every alarm with its name, for the operator.
-    pub const NAMES: [(u32, &str); 4] = [
+    pub const NAMES: [(u32, &str); 5] = [
         (POSITION_REFERENCE_LOST, "position reference lost"),
         (
             NON_FINITE_OUTPUT,
@@ -52,6 +55,7 @@ pub mod alarm {
         ),
         (BAD_SETPOINT, "setpoint refused"),
         (STATE_FROZEN, "state source frozen"),
+        (THRUSTER_DESELECTED, "thruster failed and deselected"),
     ];
 
     /// The names of the alarms set in `bits`, comma-separated ("none" when none).
@@ -146,8 +150,14 @@ pub struct DpController {
     delivered: Actuation,
     feedback: Option<(Actuation, u64)>,
     force_input: [f64; 3],
-    /// Thrust capacity per DOF (N, N, N·m) in pure X, Y and N, from the allocator.
+    /// Thrust capacity per DOF (N, N, N·m) in pure X, Y and N, from the allocator: intact,
+    /// and with each single thruster deselected (computed at start-up, not in the loop).
     capacity: [f64; 3],
+    capacity_without: [[f64; 3]; shared_types::MAX_THRUSTERS],
+    /// Thrusters deselected after a reported failure (bit i = thruster i), and those the
+    /// newest feedback reports failed.
+    deselected: u32,
+    faulted: u32,
     /// Whether the states' vessel time still moves.
     state_changes: shared_types::time::ChangeWatch,
     /// The vessel's wind model, and the newest measured wind (speed m/s, direction it blows
@@ -174,6 +184,16 @@ impl DpController {
     ) -> Result<Self, AllocationSetupError> {
         let table = ParamTable::new(&thrusters, model.inertia);
         let capacity = Allocator::new(thrusters.clone())?.capacity(&params.allocation);
+        let mut capacity_without = [[0.0; 3]; shared_types::MAX_THRUSTERS];
+        for (i, c) in capacity_without
+            .iter_mut()
+            .enumerate()
+            .take(thrusters.len())
+        {
+            let mut settings = params.allocation.clone();
+            settings.max_thrust_n[i] = 0.0;
+            *c = Allocator::new(thrusters.clone())?.capacity(&settings);
+        }
         let allocator = Allocator::new(thrusters)?;
         let command = *allocator.actuation();
         let estimator = StateEstimator::new(model, &params.observer);
@@ -211,6 +231,9 @@ impl DpController {
             feedback: None,
             force_input: [0.0; 3],
             capacity,
+            capacity_without,
+            deselected: 0,
+            faulted: 0,
             state_changes: Default::default(),
             wind_model: None,
             wind: None,
@@ -222,9 +245,24 @@ impl DpController {
         self.estimator.resets()
     }
 
-    /// Thrust capacity per DOF in pure X (N), Y (N) and N (N·m), as the allocator finds it.
+    /// Thrust capacity per DOF in pure X (N), Y (N) and N (N·m), as the allocator finds it
+    /// with the thrusters now selected (with two or more deselected, the least of their single
+    /// failures: a bound from above).
     pub fn capacity(&self) -> [f64; 3] {
-        self.capacity
+        let mut c = self.capacity;
+        for (i, without) in self.capacity_without.iter().enumerate() {
+            if self.deselected & (1 << i) != 0 {
+                for k in 0..3 {
+                    c[k] = c[k].min(without[k]);
+                }
+            }
+        }
+        c
+    }
+
+    /// Thrusters deselected after a reported failure (bit i = thruster i).
+    pub fn deselected_thrusters(&self) -> u32 {
+        self.deselected
     }
 
     /// The vessel's wind load model (for `control.wind_feedforward`).
@@ -261,6 +299,13 @@ impl DpController {
     /// and `observer.force_input` is `feedback`, it is the estimator's force input.
     pub fn apply_feedback(&mut self, fb: &ThrusterFeedback) {
         let n = (fb.thruster_count as usize).min(self.delivered.count);
+        // A failed thruster is deselected at once (DP practice: a thruster in fault is taken
+        // out of the allocation automatically; only the operator puts it back).
+        self.faulted = shared_types::feedback_flags::faulted_thrusters(fb.flags) & ((1 << n) - 1);
+        if self.faulted & !self.deselected != 0 {
+            self.deselected |= self.faulted;
+            self.latch(alarm::THRUSTER_DESELECTED, self.vessel_time_s);
+        }
         let mut a = self.delivered;
         for i in 0..n {
             a.thrust_n[i] = fb.thrust_n[i];
@@ -276,7 +321,7 @@ impl DpController {
     /// and sway, since the filter works in {n} and the heading can be anything).
     fn reference_limits(&self) -> [ReferenceDof; 3] {
         let m = self.estimator.model().inertia;
-        let c = self.capacity;
+        let c = self.capacity();
         let planar =
             (REFERENCE_THRUST_FRACTION * c[0] / m[0]).min(REFERENCE_THRUST_FRACTION * c[1] / m[1]);
         let yaw = REFERENCE_THRUST_FRACTION * c[2] / m[2];
@@ -395,9 +440,15 @@ impl DpController {
         ))
     }
 
+    /// Also re-selects the deselected thrusters whose fault has cleared in the feedback; one
+    /// still failed stays out and its alarm latches again.
     pub fn reset_alarms(&mut self) {
         self.alarms = 0;
         self.alarm_latched_at_s = [f64::NAN; shared_types::ALARM_SLOTS];
+        self.deselected &= self.faulted;
+        if self.deselected != 0 {
+            self.latch(alarm::THRUSTER_DESELECTED, self.vessel_time_s);
+        }
     }
 
     /// Latches `bits`, noting the vessel time of those not latched already.
@@ -643,9 +694,21 @@ impl DpController {
                 }
                 let t_allocation = self.stage_clock();
                 self.stage_ns[1] += t_allocation - t_control;
-                let o =
+                let o = if self.deselected == 0 {
                     self.allocator
-                        .allocate(self.params.allocator, tau, h, &self.params.allocation);
+                        .allocate(self.params.allocator, tau, h, &self.params.allocation)
+                } else {
+                    // A deselected thruster's limit is zero: its thrust goes to zero at its
+                    // rate, and the others take its share (a copy on the stack, no heap).
+                    let mut settings = self.params.allocation.clone();
+                    for i in 0..self.allocator.thrusters().len() {
+                        if self.deselected & (1 << i) != 0 {
+                            settings.max_thrust_n[i] = 0.0;
+                        }
+                    }
+                    self.allocator
+                        .allocate(self.params.allocator, tau, h, &settings)
+                };
                 self.stage_ns[2] += self.stage_clock() - t_allocation;
                 tau = if tau.iter().all(|t| t.is_finite()) {
                     tau
@@ -685,6 +748,12 @@ impl DpController {
             .filter(|t| t.is_finite())
             .unwrap_or(0.0);
         let thrusters = self.allocator.thrusters();
+        let mut flags = flags;
+        for i in 0..thrusters.len() {
+            if self.deselected & (1 << i) != 0 {
+                flags |= command_flags::thruster_deselected(i);
+            }
+        }
         let mut command = ThrustCommand {
             controller_cycle: self.cycle,
             thruster_count: thrusters.len() as u32,

@@ -251,3 +251,40 @@ fn absurd_demands_are_still_solved_not_dropped_to_the_fallback() {
     assert_eq!(a.counters.fallback, 0, "{:?}", a.counters);
     assert_eq!(a.counters.held, 0, "{:?}", a.counters);
 }
+
+/// A thruster limited to nothing (a deselected one) is driven to zero and takes no share: the
+/// others deliver the demand, checked against B(α)u from the vessel's geometry; the QP and
+/// the pseudo-inverse alike.
+#[test]
+fn a_thruster_limited_to_nothing_takes_no_share_and_the_others_meet_the_demand() {
+    let t = tanker();
+    let tau = [120e3, 60e3, 1.5e6];
+    for kind in [AllocatorKind::TaylorQp, AllocatorKind::PseudoInverse] {
+        let mut s = AllocationSettings::defaults(&t);
+        let mut a = Allocator::new(t.clone()).unwrap();
+        converge(&mut a, kind, tau, 300, &s);
+        assert!(a.actuation().thrust_n[1].abs() > 10e3, "{kind:?}: T2 works");
+        // T2 fwd azimuth deselected: T1 (bow) and T3 (aft) still span sway and yaw.
+        s.max_thrust_n[1] = 0.0;
+        converge(&mut a, kind, tau, 400, &s);
+        let u = *a.actuation();
+        assert!(
+            u.thrust_n[1].abs() < 1.0,
+            "{kind:?}: T2 at {} N",
+            u.thrust_n[1]
+        );
+        let mut force = [0.0; 3];
+        for (i, th) in t.iter().enumerate() {
+            let c = shared_types::thrust::configuration_column(th.x_m, th.y_m, u.azimuth_rad[i]);
+            for k in 0..3 {
+                force[k] += c[k] * u.thrust_n[i];
+            }
+        }
+        for k in 0..3 {
+            assert!(
+                (force[k] - tau[k]).abs() < 0.03 * tau[k].abs(),
+                "{kind:?}: B(α)u = {force:?} for τ = {tau:?}"
+            );
+        }
+    }
+}

@@ -6,7 +6,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use common::*;
-use shared_types::ipc::{self, THRUST_COMMAND, VESSEL_STATE};
+use shared_types::ipc::{self, THRUSTER_FEEDBACK, THRUST_COMMAND, VESSEL_STATE};
 use shared_types::{validity, StateSource, ThrustCommand, VesselState};
 
 fn start_controller(prefix: &str, extra: &[&str]) -> Watched {
@@ -270,6 +270,58 @@ fn status_tells_live_from_invalid_and_names_alarms_and_thrusters() {
     assert!(out.status.success());
     let alarms = list(&mut states);
     assert!(alarms.starts_with("no alarms"), "{alarms}");
+    unsafe { libc::kill(ctrl.child.id() as i32, libc::SIGTERM) };
+    assert!(ctrl.wait_exit(Duration::from_secs(5)).unwrap().success());
+}
+
+/// A thruster the feedback reports failed: the running controller deselects it, `status`
+/// marks it and `alarms list` names the alarm; a reset while it is still failed keeps it out.
+#[test]
+fn a_thruster_reported_failed_is_deselected_and_status_says_so() {
+    let prefix = unique_prefix("deselect");
+    let mut ctrl = start_controller(&prefix, &[]);
+    ctrl.wait_for_line("step h", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("{}", ctrl.output()));
+    let node =
+        ipc::create_node("deselect-test", &ipc::config_for_prefix(&prefix).unwrap()).unwrap();
+    let mut states = VESSEL_STATE.publisher(&node).unwrap();
+    let mut feedback = THRUSTER_FEEDBACK.publisher(&node).unwrap();
+    let mut feed = || {
+        states
+            .publish(state([3.0, 4.0, 0.0, 0.0, 0.0, 0.1], validity::ALL))
+            .unwrap();
+        feedback
+            .publish(shared_types::ThrusterFeedback {
+                thruster_count: 4,
+                flags: shared_types::feedback_flags::ENABLED
+                    | shared_types::feedback_flags::THRUSTER_FAULT
+                    | shared_types::feedback_flags::thruster_fault(1),
+                ..Default::default()
+            })
+            .unwrap();
+    };
+    let status = status_while(&prefix, &mut feed);
+    assert!(
+        status.contains("T2 fwd azimuth 0 kN") && status.contains("DESELECTED (failed)"),
+        "{status}"
+    );
+    assert_eq!(
+        status.matches("DESELECTED").count(),
+        1,
+        "only T2 is out: {status}"
+    );
+    assert!(
+        status.contains("thruster failed and deselected"),
+        "{status}"
+    );
+    let out = cli_while(&["alarms", "--ipc-prefix", &prefix, "reset"], &mut feed);
+    assert!(out.status.success());
+    let out = cli_while(&["alarms", "--ipc-prefix", &prefix, "list"], &mut feed);
+    let list = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        list.contains("ALARM thruster failed and deselected"),
+        "{list}"
+    );
     unsafe { libc::kill(ctrl.child.id() as i32, libc::SIGTERM) };
     assert!(ctrl.wait_exit(Duration::from_secs(5)).unwrap().success());
 }

@@ -383,10 +383,13 @@ impl Operator {
                         .get(i)
                         .cloned()
                         .unwrap_or_else(|| format!("T{}", i + 1));
+                    let out =
+                        shared_types::command_flags::deselected_thrusters(c.flags) & (1 << i) != 0;
                     format!(
-                        "{name} {:.0} kN@{:.0}°",
+                        "{name} {:.0} kN@{:.0}°{}",
                         c.thrust_n[i] / 1e3,
-                        c.azimuth_rad[i].to_degrees()
+                        c.azimuth_rad[i].to_degrees(),
+                        if out { " DESELECTED (failed)" } else { "" }
                     )
                 })
                 .collect();

@@ -153,8 +153,11 @@ impl ThrusterBank {
         if self.clamped {
             fb.flags |= shared_types::feedback_flags::CLAMPED;
         }
-        if self.faults.iter().any(|f| f.is_some()) {
-            fb.flags |= shared_types::feedback_flags::THRUSTER_FAULT;
+        for (i, f) in self.faults.iter().enumerate() {
+            if f.is_some() {
+                fb.flags |= shared_types::feedback_flags::THRUSTER_FAULT
+                    | shared_types::feedback_flags::thruster_fault(i);
+            }
         }
         fb.header.vessel_time_s = vessel_time_s;
         fb
@@ -312,6 +315,11 @@ mod fault_tests {
             "the command is reported as received"
         );
         assert!(fb.flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
+        // Each failed thruster is named: 0, 1 and 2 here, not 3.
+        assert_eq!(
+            shared_types::feedback_flags::faulted_thrusters(fb.flags),
+            0b0111
+        );
         assert!(b.feedback(0.0).flags & shared_types::feedback_flags::THRUSTER_FAULT != 0);
         assert!(bank().feedback(0.0).flags & shared_types::feedback_flags::THRUSTER_FAULT == 0);
     }

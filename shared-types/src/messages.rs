@@ -126,6 +126,15 @@ pub mod command_flags {
     pub const ALARM: u32 = 1 << 2;
     /// The state is stale; the command regulates on the estimator's prediction.
     pub const DEAD_RECKONING: u32 = 1 << 3;
+    /// Bits 8.. : thruster `i` (from 0) is deselected (failed): the command asks it for no
+    /// thrust and the others take its share.
+    pub const fn thruster_deselected(i: usize) -> u32 {
+        1 << (8 + i)
+    }
+    /// The deselected thrusters of `flags` as a mask (bit i = thruster i).
+    pub const fn deselected_thrusters(flags: u32) -> u32 {
+        (flags >> 8) & ((1 << crate::MAX_THRUSTERS) - 1)
+    }
 }
 
 /// What the thrusters actually do, full scale. Published by plant-sim or hw-gateway.
@@ -158,6 +167,14 @@ pub mod feedback_flags {
     pub const CLAMPED: u32 = 1 << 3;
     /// At least one thruster has failed (lost, stuck or degraded); `thrust_n` says what it gives.
     pub const THRUSTER_FAULT: u32 = 1 << 4;
+    /// Bits 8.. : thruster `i` (from 0) has failed (with [`THRUSTER_FAULT`] set too).
+    pub const fn thruster_fault(i: usize) -> u32 {
+        1 << (8 + i)
+    }
+    /// The failed thrusters of `flags` as a mask (bit i = thruster i).
+    pub const fn faulted_thrusters(flags: u32) -> u32 {
+        (flags >> 8) & ((1 << crate::MAX_THRUSTERS) - 1)
+    }
 }
 
 /// What the operator asks the vessel to do.

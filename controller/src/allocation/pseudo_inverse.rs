@@ -38,8 +38,8 @@ impl PseudoInverse {
         let mut inv_w = [0.0f64; 2 * MAX_THRUSTERS];
         let mut n = 0;
         for (i, t) in thrusters.iter().enumerate() {
-            let w = settings.power_weight[i].max(1e-9)
-                / settings.max_thrust_n[i].min(t.max_thrust_n).max(1.0);
+            let max = settings.max_thrust_n[i].min(t.max_thrust_n);
+            let w = settings.power_weight[i].max(1e-9) / max.max(1.0);
             let angles: &[f64] = if t.rotatable {
                 &[0.0, std::f64::consts::FRAC_PI_2]
             } else {
@@ -48,7 +48,8 @@ impl PseudoInverse {
             for &a in angles {
                 let c = configuration_column(t.x_m, t.y_m, a);
                 cols[n] = [c[0], c[1], c[2] / l];
-                inv_w[n] = 1.0 / w;
+                // A thruster limited to nothing (deselected) takes no share.
+                inv_w[n] = if max > 0.0 { 1.0 / w } else { 0.0 };
                 n += 1;
             }
         }
