@@ -31,8 +31,8 @@ pub use report::{write_level3, write_quasi_static, RunInfo};
 pub use thrust::{nominal_thrust_n, normal_cdf, ventilation_factor, BETA_MISC};
 pub use time_domain::{
     judge, level3_results, recording_path, run_level3, scenario as level3_scenario, Criterion,
-    Keep, Level3Plan, LowPass, RunVerdict, TrackResult, DESELECT_DELAY_S, HEADING_LIMIT_DEG,
-    PLAN_FILE, POSITION_LIMIT_M,
+    Keep, Level3Plan, LowPass, RunVerdict, TrackResult, HEADING_LIMIT_DEG, PLAN_FILE,
+    POSITION_LIMIT_M,
 };
 pub use window::{
     load_forecast, run_window, windows, Confirm, ForecastStep, HeadingChoice, StepResult, Window,

@@ -333,7 +333,7 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
     }
     let _ = writeln!(md, "Plan: vessel `{}`, plant `{}`, controller parameters `{}`; {} directions, Beaufort rows 1 to {} stepped up until one fails, {} seed(s) × {:.0} s per row, first {:.0} s left out (the vessel starts at rest with the environment on); LF filter: 2nd-order Butterworth low-pass at {} Hz on the north, east and heading errors; pass: LF offset < {POSITION_LIMIT_M} m and |LF heading error| < {HEADING_LIMIT_DEG}° throughout the rest. Waves: long-crested Pierson-Moskowitz (the plant has no spreading yet) with slowly varying drift; wind with NPD gusts; current constant. {}",
         plan.vessel_file.display(), plan.plant_file.display(), plan.controller_params.display(), nd, plan.max_number, plan.seeds, plan.duration_s, plan.transient_s, plan.lf_cutoff_hz,
-        match plan.failure_at_s { Some(t) => format!("Failures strike at {t:.0} s; the controller deselects the lost thrusters {} s later.", crate::time_domain::DESELECT_DELAY_S), None => "Failures are present from the start (the lost thrusters deselected).".into() });
+        match plan.failure_at_s { Some(t) => format!("Failures strike at {t:.0} s; the controller deselects the lost thrusters when the feedback reports them (its next cycle)."), None => "Failures are present from the start (the lost thrusters deselected).".into() });
     let cost = level3_cost(out);
     if cost.runs_made > 0 {
         let per_sim_hour = cost.cpu_s / (cost.simulated_s / 3600.0).max(1e-9);

@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context};
 use campaign::runner::{run_with, Models};
-use campaign::scenario::{Scenario, SetpointStep, TimedParameterChange};
+use campaign::scenario::{Scenario, SetpointStep};
 use campaign::shard::Shard;
 use plant_sim::environment::{FaultKind, ThrusterFault};
 use recorder::Recording;
@@ -30,9 +30,6 @@ pub const POSITION_LIMIT_M: f64 = 5.0;
 pub const HEADING_LIMIT_DEG: f64 = 3.0;
 /// The standard's lowest low-pass cut-off for the LF signal (Hz).
 pub const LOWEST_LF_CUTOFF_HZ: f64 = 0.04;
-/// After a failure at a chosen time, the DP system deselects the lost thrusters this much
-/// later (s): the feedback shows the fault within a cycle; a second covers the alarm logic.
-pub const DESELECT_DELAY_S: f64 = 1.0;
 /// The plan's file in the output folder.
 pub const PLAN_FILE: &str = "capability-plan.toml";
 
@@ -285,8 +282,10 @@ pub fn recording_path(
         .join(format!("bf{number:02}_seed{seed}.mcap"))
 }
 
-/// Loses `case`'s thrusters in `sc`: a plant fault at `failure_at_s` (None: from the start)
-/// and the controller's deselection (at once, or [`DESELECT_DELAY_S`] after the failure).
+/// Loses `case`'s thrusters in `sc`: a plant fault at `failure_at_s` (None: from the start).
+/// The controller deselects a thruster the feedback reports failed on its next cycle; one lost
+/// from the start is also out of the allocation from the first cycle (limit zero, as an
+/// operator deselects a thruster known to be lost before the vessel goes on DP).
 pub(crate) fn lose(sc: &mut Scenario, case: &Case, failure_at_s: Option<f64>) {
     for &i in &case.lost {
         sc.environment.thruster_faults.push(ThrusterFault {
@@ -295,16 +294,9 @@ pub(crate) fn lose(sc: &mut Scenario, case: &Case, failure_at_s: Option<f64>) {
             kind: FaultKind::Lost,
             fraction: None,
         });
-        let name = format!("thruster.{}.max_thrust_n", i + 1);
-        match failure_at_s {
-            None => {
-                sc.controller.insert(name, toml::Value::Float(0.0));
-            }
-            Some(t) => sc.parameter_changes.push(TimedParameterChange {
-                at_s: t + DESELECT_DELAY_S,
-                name,
-                value: toml::Value::Float(0.0),
-            }),
+        if failure_at_s.is_none() {
+            let name = format!("thruster.{}.max_thrust_n", i + 1);
+            sc.controller.insert(name, toml::Value::Float(0.0));
         }
     }
 }
@@ -600,6 +592,30 @@ pub fn level3_results(out: &Path) -> anyhow::Result<(Level3Plan, Vec<TrackResult
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A loss from the start is also out of the allocation from the first cycle; one during
+    /// the run is only a plant fault, which the controller deselects from its feedback.
+    #[test]
+    fn a_lost_group_is_a_plant_fault_and_from_the_start_also_a_zero_limit() {
+        let case = Case {
+            name: "T2 lost".into(),
+            lost: vec![1],
+        };
+        let empty = || toml::from_str::<Scenario>("name = \"s\"\nduration_s = 900.0").unwrap();
+        let mut from_start = empty();
+        lose(&mut from_start, &case, None);
+        let f = &from_start.environment.thruster_faults;
+        assert_eq!((f.len(), f[0].at_s, f[0].thruster), (1, 0.0, 2));
+        assert_eq!(
+            from_start.controller.get("thruster.2.max_thrust_n"),
+            Some(&toml::Value::Float(0.0))
+        );
+        let mut during = empty();
+        lose(&mut during, &case, Some(600.0));
+        let f = &during.environment.thruster_faults;
+        assert_eq!((f.len(), f[0].at_s, f[0].thruster), (1, 600.0, 2));
+        assert!(during.controller.is_empty() && during.parameter_changes.is_empty());
+    }
 
     /// DC gain 1 and −3 dB at the cut-off: the Butterworth response, not the code's own.
     #[test]
