@@ -209,6 +209,18 @@ pub fn measure(
     if loops.is_empty() {
         anyhow::bail!("no loop of a set with prefix `{prefix}` reported within {seconds} s: is the set running?");
     }
+    // The paced yardstick is only the set's hop if `--set` is the running set's file.
+    if let (Some(c), Some(pace)) = (loops.get("controller"), plan.pace) {
+        let live_ns = c.period_ns as f64;
+        if (live_ns - pace.as_nanos() as f64).abs() > 0.01 * live_ns {
+            eprintln!(
+                "[bench] warning: the running controller's period is {:.0} µs, {}'s {:.0} µs: the paced round trip is not its hop (pass the running set's file with --set)",
+                live_ns / 1e3,
+                set.display(),
+                pace.as_secs_f64() * 1e6
+            );
+        }
+    }
     let us = |ns: u64| ns as f64 / 1e3;
     let paced = match paced {
         Some(t) => Some(

@@ -283,6 +283,8 @@ fn live_against_a_basin_dry_run() {
             "50",
             "--raw-rounds",
             "0",
+            "--set",
+            "config/sets/basin.toml",
             "--ipc-prefix",
             &prefix,
         ],
