@@ -109,6 +109,20 @@ impl Placement {
     }
 }
 
+/// "core 1, FIFO 69", "any core".
+impl std::fmt::Display for Placement {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.core {
+            Some(c) => write!(f, "core {c}")?,
+            None => write!(f, "any core")?,
+        }
+        match self.priority {
+            Some(p) => write!(f, ", FIFO {p}"),
+            None => Ok(()),
+        }
+    }
+}
+
 /// A set of round trips: how many, how far apart (None: back to back), and where each side
 /// runs.
 #[derive(Debug, Clone, Copy)]

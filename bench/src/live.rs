@@ -377,8 +377,8 @@ pub fn table(r: &LiveReport) -> String {
         s += &format!(
             "raw iceoryx2 event round trip, one per {:.0} µs during the window (ping {}, echo {}): p50 {:.1}  p99 {:.1}  p99.9 {:.1}  max {:.1}; state → command p50 = {:.2} × raw p50\n",
             p.period_us,
-            placement(&p.ping),
-            placement(&p.echo),
+            p.ping,
+            p.echo,
             raw.p50,
             raw.p99,
             raw.p999,
@@ -397,15 +397,4 @@ pub fn table(r: &LiveReport) -> String {
         );
     }
     s
-}
-
-fn placement(p: &Placement) -> String {
-    let core = p
-        .core
-        .map(|c| format!("core {c}"))
-        .unwrap_or("any core".into());
-    match p.priority {
-        Some(pr) => format!("{core}, FIFO {pr}"),
-        None => core,
-    }
 }

@@ -190,9 +190,8 @@ impl DpController {
             .enumerate()
             .take(thrusters.len())
         {
-            let mut settings = params.allocation.clone();
-            settings.max_thrust_n[i] = 0.0;
-            *c = Allocator::new(thrusters.clone())?.capacity(&settings);
+            *c = Allocator::new(thrusters.clone())?
+                .capacity(&params.allocation.with_deselected(1 << i));
         }
         let allocator = Allocator::new(thrusters)?;
         let command = *allocator.actuation();
@@ -698,14 +697,7 @@ impl DpController {
                     self.allocator
                         .allocate(self.params.allocator, tau, h, &self.params.allocation)
                 } else {
-                    // A deselected thruster's limit is zero: its thrust goes to zero at its
-                    // rate, and the others take its share (a copy on the stack, no heap).
-                    let mut settings = self.params.allocation.clone();
-                    for i in 0..self.allocator.thrusters().len() {
-                        if self.deselected & (1 << i) != 0 {
-                            settings.max_thrust_n[i] = 0.0;
-                        }
-                    }
+                    let settings = self.params.allocation.with_deselected(self.deselected);
                     self.allocator
                         .allocate(self.params.allocator, tau, h, &settings)
                 };
@@ -748,16 +740,10 @@ impl DpController {
             .filter(|t| t.is_finite())
             .unwrap_or(0.0);
         let thrusters = self.allocator.thrusters();
-        let mut flags = flags;
-        for i in 0..thrusters.len() {
-            if self.deselected & (1 << i) != 0 {
-                flags |= command_flags::thruster_deselected(i);
-            }
-        }
         let mut command = ThrustCommand {
             controller_cycle: self.cycle,
             thruster_count: thrusters.len() as u32,
-            flags,
+            flags: flags | command_flags::deselected(self.deselected),
             ..Default::default()
         };
         command.header.vessel_time_s = vessel_time_s;

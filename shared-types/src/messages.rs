@@ -126,15 +126,25 @@ pub mod command_flags {
     pub const ALARM: u32 = 1 << 2;
     /// The state is stale; the command regulates on the estimator's prediction.
     pub const DEAD_RECKONING: u32 = 1 << 3;
-    /// Bits 8.. : thruster `i` (from 0) is deselected (failed): the command asks it for no
-    /// thrust and the others take its share.
-    pub const fn thruster_deselected(i: usize) -> u32 {
-        1 << (8 + i)
+    /// Bits 8.. : the thrusters of `mask` (bit i = thruster i, from 0) are deselected
+    /// (failed): the command asks them for no thrust and the others take their share.
+    pub const fn deselected(mask: u32) -> u32 {
+        super::per_thruster_flags(mask)
     }
     /// The deselected thrusters of `flags` as a mask (bit i = thruster i).
     pub const fn deselected_thrusters(flags: u32) -> u32 {
-        (flags >> 8) & ((1 << crate::MAX_THRUSTERS) - 1)
+        super::per_thruster_mask(flags)
     }
+}
+
+/// Flag words carry one bit per thruster from bit 8 (bit 8 + i = thruster i, from 0).
+const fn per_thruster_flags(mask: u32) -> u32 {
+    (mask & ((1 << MAX_THRUSTERS) - 1)) << 8
+}
+
+/// The per-thruster bits of a flag word as a mask (bit i = thruster i).
+const fn per_thruster_mask(flags: u32) -> u32 {
+    (flags >> 8) & ((1 << MAX_THRUSTERS) - 1)
 }
 
 /// What the thrusters actually do, full scale. Published by plant-sim or hw-gateway.
@@ -169,11 +179,11 @@ pub mod feedback_flags {
     pub const THRUSTER_FAULT: u32 = 1 << 4;
     /// Bits 8.. : thruster `i` (from 0) has failed (with [`THRUSTER_FAULT`] set too).
     pub const fn thruster_fault(i: usize) -> u32 {
-        1 << (8 + i)
+        super::per_thruster_flags(1 << i)
     }
     /// The failed thrusters of `flags` as a mask (bit i = thruster i).
     pub const fn faulted_thrusters(flags: u32) -> u32 {
-        (flags >> 8) & ((1 << crate::MAX_THRUSTERS) - 1)
+        super::per_thruster_mask(flags)
     }
 }
 

@@ -217,6 +217,19 @@ impl AllocationSettings {
     pub fn defaults(thrusters: &[ThrusterGeometry]) -> Self {
         crate::params::ControllerParams::defaults(thrusters).allocation
     }
+
+    /// These settings with the thrusters of `mask` (bit i = thruster i) deselected: their
+    /// limit is zero, so their thrust goes to zero at its rate and the others take their
+    /// share. A copy on the stack (no heap), fit for the loop.
+    pub fn with_deselected(&self, mask: u32) -> Self {
+        let mut s = self.clone();
+        for (i, max) in s.max_thrust_n.iter_mut().enumerate() {
+            if mask & (1 << i) != 0 {
+                *max = 0.0;
+            }
+        }
+        s
+    }
 }
 
 /// Per-thruster thrust (N) and azimuth (rad, in each thruster's representation).
