@@ -73,7 +73,11 @@ pub fn measure(
             state.header.host_time_ns = shared_types::time::monotonic_ns();
             let (a0, b0) = alloc_counter::counts();
             let start = Instant::now();
-            let out = dp.step(Some(&state), state.header.host_time_ns);
+            let out = dp.run_cycle(&controller::dp::CycleInputs {
+                state: Some(&state),
+                now_ns: state.header.host_time_ns,
+                ..Default::default()
+            });
             let ns = start.elapsed().as_nanos() as u64;
             let (a1, b1) = alloc_counter::counts();
             if k >= warmup {

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use anyhow::Context;
 use controller::allocation::ThrusterGeometry;
-use controller::dp::DpController;
+use controller::dp::{CycleInputs, DpController, WindMeasurement};
 use controller::observer::ObserverModel;
 use controller::params::{ControllerParams, ParamInput, ParamTable};
 use plant_sim::config::PlantConfig;
@@ -176,6 +176,9 @@ pub fn run_with(
     let mut inputs = shared_types::ControllerCycleInputs::default();
     let cycles = (scenario.duration_s / h).round() as u64;
     let mut current_setpoint: Option<usize> = None;
+    // Feedback and wind that arrive after a cycle are inputs of the next one.
+    let mut feedback = None;
+    let mut wind = None;
     let mut pending_changes = scenario.parameter_changes.iter().peekable();
     for _ in 0..cycles {
         let t = plant.vessel_time_s();
@@ -201,14 +204,15 @@ pub fn run_with(
             inputs.parameter_changes += 1;
         }
         let idx = scenario.setpoints.iter().rposition(|s| s.at_s <= t);
+        let mut setpoint = None;
         if idx != current_setpoint {
             if let Some(i) = idx {
                 let s = &scenario.setpoints[i];
                 let mut sp = s.to_setpoint();
                 stamp.apply(3, &mut sp, t);
-                dp.apply_setpoint(&sp);
                 rec.record(&sp)?;
                 inputs.setpoint_seq = sp.header.seq;
+                setpoint = Some(sp);
             }
             current_setpoint = idx;
         }
@@ -218,7 +222,13 @@ pub fn run_with(
         inputs.cycle = dp.cycle() + 1;
         inputs.state_seq = state.header.seq;
         inputs.now_ns = state.header.host_time_ns;
-        let mut out = dp.step(Some(&state), state.header.host_time_ns);
+        let mut out = dp.run_cycle(&CycleInputs {
+            state: Some(&state),
+            setpoint: setpoint.as_ref(),
+            feedback: feedback.take().as_ref(),
+            wind: wind.take(),
+            now_ns: state.header.host_time_ns,
+        });
         stamp.apply(7, &mut inputs, t);
         rec.record(&inputs)?;
         inputs = Default::default();
@@ -235,17 +245,13 @@ pub fn run_with(
         let mut fb = plant.feedback();
         stamp.apply(2, &mut fb, plant.vessel_time_s());
         rec.record(&fb)?;
-        dp.apply_feedback(&fb);
         inputs.feedback_seq = fb.header.seq;
+        feedback = Some(fb);
         let mut env = plant.truth();
         stamp.apply(5, &mut env, plant.vessel_time_s());
         rec.record(&env)?;
-        dp.apply_wind(
-            env.wind_speed_m_s,
-            env.wind_direction_rad,
-            env.header.host_time_ns,
-        );
         inputs.wind_seq = env.header.seq;
+        wind = Some(WindMeasurement::from_truth(&env));
     }
     rec.finish()
         .with_context(|| format!("finishing {}", recording.display()))?;

@@ -23,13 +23,18 @@ use shared_types::{
 };
 
 use crate::allocation::{
-    Actuation, AllocationOutcome, AllocationSetupError, AllocationStatus, Allocator,
+    Actuation, AllocationOutcome, AllocationSetupError, AllocationStatus, Allocator, StepBounds,
     ThrusterGeometry,
 };
 use crate::observer::{Estimate, EstimatorKind, ObserverModel, StateEstimator};
 use crate::params::{ControllerParams, ParamInput, ParamTable, Reason, ReferenceFilterKind};
 use crate::pid::{body_error, Pid};
 use crate::reference::{ReferenceDof, ReferenceFilter};
+use crate::stage::safety::{self, Verdict};
+use crate::stage::{
+    AllocationInput, AllocationStage, Choice, MotionControlStage, MotionControllerKind,
+    MotionInput, Registry, StageSetup,
+};
 
 /// Latched alarm bits in [`ControllerTelemetry::alarms`].
 pub mod alarm {
@@ -45,9 +50,13 @@ pub mod alarm {
     /// The thruster feedback reported a thruster failed: it is deselected (no thrust asked of
     /// it; the others take its share) until its fault clears and the alarms are reset.
     pub const THRUSTER_DESELECTED: u32 = 1 << 4;
+    /// A stage's output was not usable — a non-finite demand or command, or a command beyond a
+    /// thruster's limits — and the safety layer held the previous command or clamped it
+    /// (counted in [`super::StageFaults`]).
+    pub const STAGE_OUTPUT_INVALID: u32 = 1 << 5;
 
     /// Every alarm with its name, for the operator.
-    pub const NAMES: [(u32, &str); 5] = [
+    pub const NAMES: [(u32, &str); 6] = [
         (POSITION_REFERENCE_LOST, "position reference lost"),
         (
             NON_FINITE_OUTPUT,
@@ -56,6 +65,10 @@ pub mod alarm {
         (BAD_SETPOINT, "setpoint refused"),
         (STATE_FROZEN, "state source frozen"),
         (THRUSTER_DESELECTED, "thruster failed and deselected"),
+        (
+            STAGE_OUTPUT_INVALID,
+            "stage output invalid: held or clamped by the safety layer",
+        ),
     ];
 
     /// The names of the alarms set in `bits`, comma-separated ("none" when none).
@@ -102,6 +115,61 @@ enum Input {
     },
     /// Ramp finished: zero thrust until the state returns.
     Stopped,
+}
+
+/// Stage outputs the safety layer did not pass, since start-up.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StageFaults {
+    /// The motion controller's τ was not finite (the previous command was held).
+    pub invalid_demand: u64,
+    /// The allocator's command was not finite (the previous command was held).
+    pub invalid_command: u64,
+    /// The allocator's command was beyond a thruster's limits (clamped to them).
+    pub clamped_command: u64,
+}
+
+/// Everything one cycle consumes, newest first-come: each field is what arrived since the last
+/// cycle (None: nothing new). Applied in this order: setpoint, thruster feedback, wind, then
+/// the cycle runs on `state` (the newest state so far) at host time `now_ns`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CycleInputs<'a> {
+    pub state: Option<&'a VesselState>,
+    pub setpoint: Option<&'a Setpoint>,
+    pub feedback: Option<&'a ThrusterFeedback>,
+    pub wind: Option<WindMeasurement>,
+    /// Host monotonic time (ns) the inputs' ages are judged by.
+    pub now_ns: u64,
+}
+
+impl<'a> CycleInputs<'a> {
+    /// Inputs with a state only (nothing else new).
+    pub fn state(state: Option<&'a VesselState>, now_ns: u64) -> Self {
+        Self {
+            state,
+            now_ns,
+            ..Default::default()
+        }
+    }
+}
+
+/// A wind measurement: mean speed (m/s) and the direction it blows towards in {n} (rad),
+/// taken at host time `host_time_ns`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindMeasurement {
+    pub speed_m_s: f64,
+    pub towards_rad: f64,
+    pub host_time_ns: u64,
+}
+
+impl WindMeasurement {
+    /// The wind in an environment-truth message (the sim's anemometer).
+    pub fn from_truth(e: &shared_types::EnvironmentTruth) -> Self {
+        Self {
+            speed_m_s: e.wind_speed_m_s,
+            towards_rad: e.wind_direction_rad,
+            host_time_ns: e.header.host_time_ns,
+        }
+    }
 }
 
 /// What one cycle produces.
@@ -164,6 +232,12 @@ pub struct DpController {
     /// towards in {n} rad, host time), for the wind feed-forward.
     wind_model: Option<plant_sim::environment::wind::WindModel>,
     wind: Option<(f64, f64, u64)>,
+    /// The stage implementations this controller can select, and one instance of every
+    /// plug-in (built before the loop, so switching allocates nothing).
+    registry: &'static Registry,
+    motion_plugins: Vec<Box<dyn MotionControlStage>>,
+    allocation_plugins: Vec<Box<dyn AllocationStage>>,
+    stage_faults: StageFaults,
 }
 
 /// Flags a state must have to be used.
@@ -175,6 +249,7 @@ impl DpController {
     /// controller starts in standby.
     /// `model` is the vessel's low-frequency model for the estimators and for checking the
     /// reference filter's limits against the thrust capacity.
+    /// The stages are those of the installed registry ([`crate::stage::registry`]).
     pub fn new(
         thrusters: Vec<ThrusterGeometry>,
         params: ControllerParams,
@@ -182,7 +257,34 @@ impl DpController {
         hold_position_on_start: bool,
         model: ObserverModel,
     ) -> Result<Self, AllocationSetupError> {
-        let table = ParamTable::new(&thrusters, model.inertia);
+        Self::with_registry(
+            thrusters,
+            params,
+            h_s,
+            hold_position_on_start,
+            model,
+            crate::stage::registry(),
+        )
+    }
+
+    /// [`Self::new`] with the stages of `registry` (`params` must have been made with it).
+    pub fn with_registry(
+        thrusters: Vec<ThrusterGeometry>,
+        params: ControllerParams,
+        h_s: f64,
+        hold_position_on_start: bool,
+        model: ObserverModel,
+        registry: &'static Registry,
+    ) -> Result<Self, AllocationSetupError> {
+        let table = ParamTable::with_registry(&thrusters, model.inertia, registry);
+        let crate::stage::StageInstances {
+            motion: mut motion_plugins,
+            allocators: mut allocation_plugins,
+        } = registry.instantiate(&StageSetup {
+            thrusters: &thrusters,
+            model,
+            step_s: h_s,
+        });
         let capacity = Allocator::new(thrusters.clone())?.capacity(&params.allocation);
         let mut capacity_without = [[0.0; 3]; shared_types::MAX_THRUSTERS];
         for (i, c) in capacity_without
@@ -195,6 +297,12 @@ impl DpController {
         }
         let allocator = Allocator::new(thrusters)?;
         let command = *allocator.actuation();
+        for m in &mut motion_plugins {
+            m.activate();
+        }
+        for a in &mut allocation_plugins {
+            a.activate(&command);
+        }
         let estimator = StateEstimator::new(model, &params.observer);
         Ok(Self {
             h_s,
@@ -236,7 +344,53 @@ impl DpController {
             state_changes: Default::default(),
             wind_model: None,
             wind: None,
+            registry,
+            motion_plugins,
+            allocation_plugins,
+            stage_faults: StageFaults::default(),
         })
+    }
+
+    /// One controller cycle: takes what arrived since the last one (in [`CycleInputs`]'s
+    /// order), then estimates, regulates, allocates and applies the safety layer. Every user of
+    /// the controller — the process, campaigns, capability, windows and replay — runs this.
+    pub fn run_cycle(&mut self, inputs: &CycleInputs<'_>) -> CycleOutput {
+        if let Some(sp) = inputs.setpoint {
+            self.apply_setpoint(sp);
+        }
+        if let Some(fb) = inputs.feedback {
+            self.apply_feedback(fb);
+        }
+        if let Some(w) = inputs.wind {
+            self.apply_wind(w.speed_m_s, w.towards_rad, w.host_time_ns);
+        }
+        self.step(inputs.state, inputs.now_ns)
+    }
+
+    /// Stage outputs the safety layer did not pass, since start-up.
+    pub fn stage_faults(&self) -> StageFaults {
+        self.stage_faults
+    }
+
+    /// The stage implementations this controller selects from.
+    pub fn registry(&self) -> &'static Registry {
+        self.registry
+    }
+
+    /// Every motion controller starts afresh (mode change, long loss, standby).
+    fn reset_motion_control(&mut self) {
+        self.pid.reset();
+        for m in &mut self.motion_plugins {
+            m.activate();
+        }
+    }
+
+    /// The position reference is back after a short loss.
+    fn resume_motion_control(&mut self) {
+        self.pid.restart_derivative();
+        for m in &mut self.motion_plugins {
+            m.resume();
+        }
     }
 
     /// Estimator restarts forced by a jump of the measurement or a non-finite estimate.
@@ -271,7 +425,7 @@ impl DpController {
 
     /// A wind measurement: mean speed (m/s) and the direction it blows towards in {n} (rad),
     /// taken at host time `host_ns`. Non-finite values are ignored.
-    pub fn apply_wind(&mut self, speed_m_s: f64, towards_rad: f64, host_ns: u64) {
+    fn apply_wind(&mut self, speed_m_s: f64, towards_rad: f64, host_ns: u64) {
         if speed_m_s.is_finite() && speed_m_s >= 0.0 && towards_rad.is_finite() {
             self.wind = Some((speed_m_s, towards_rad, host_ns));
         }
@@ -296,7 +450,7 @@ impl DpController {
 
     /// The newest thruster feedback (what the thrusters really deliver). While it is fresh
     /// and `observer.force_input` is `feedback`, it is the estimator's force input.
-    pub fn apply_feedback(&mut self, fb: &ThrusterFeedback) {
+    fn apply_feedback(&mut self, fb: &ThrusterFeedback) {
         let n = (fb.thruster_count as usize).min(self.delivered.count);
         // A failed thruster is deselected at once (DP practice: a thruster in fault is taken
         // out of the allocation automatically; only the operator puts it back).
@@ -413,7 +567,25 @@ impl DpController {
     // The reason is a fixed-size string on purpose: refusals happen inside the loop.
     #[allow(clippy::result_large_err)]
     pub fn set_param(&mut self, name: &str, value: ParamInput<'_>) -> Result<u64, Reason> {
+        let (motion, allocator) = (self.params.motion_controller, self.params.allocator);
         self.table.set(&mut self.params, name, value)?;
+        if self.params.motion_controller != motion {
+            // A newly selected motion controller starts from scratch.
+            match self.params.motion_controller {
+                Choice::Builtin(MotionControllerKind::Pid) => self.pid.reset(),
+                Choice::Plugin(i) => self.motion_plugins[i].activate(),
+            }
+        }
+        if self.params.allocator != allocator {
+            match (allocator, self.params.allocator) {
+                (_, Choice::Plugin(i)) => self.allocation_plugins[i].activate(&self.command),
+                // The built-in allocator continues from what the plug-in commanded.
+                (Choice::Plugin(_), Choice::Builtin(_)) => {
+                    self.allocator.set_actuation(self.command)
+                }
+                (Choice::Builtin(_), Choice::Builtin(_)) => {}
+            }
+        }
         self.revision += 1;
         Ok(self.revision)
     }
@@ -463,7 +635,7 @@ impl DpController {
     /// Takes an operator setpoint. A non-finite one, an unknown mode, a heading beyond ±720°
     /// or a position farther than `setpoint.max_distance_m` from the vessel is refused (counted,
     /// alarmed, the reason in telemetry) and the previous setpoint stays.
-    pub fn apply_setpoint(&mut self, sp: &Setpoint) -> bool {
+    fn apply_setpoint(&mut self, sp: &Setpoint) -> bool {
         use shared_types::setpoint_refusal as why;
         let mode = SetpointMode::from_raw(sp.mode);
         let finite = sp.x_m.is_finite() && sp.y_m.is_finite() && sp.psi_rad.is_finite();
@@ -488,7 +660,7 @@ impl DpController {
         };
         if mode != self.mode {
             // Mode change: the reference restarts from where the vessel is, without old integral.
-            self.pid.reset();
+            self.reset_motion_control();
             self.restart_reference = true;
         }
         self.mode = mode;
@@ -499,7 +671,7 @@ impl DpController {
 
     /// One cycle. `state` is the newest state received so far (if any), `now_ns` the host
     /// monotonic time, for its age.
-    pub fn step(&mut self, state: Option<&VesselState>, now_ns: u64) -> CycleOutput {
+    fn step(&mut self, state: Option<&VesselState>, now_ns: u64) -> CycleOutput {
         self.cycle += 1;
         self.stage_ns = [0; 3];
         if let Some(t) = state
@@ -537,7 +709,7 @@ impl DpController {
                 );
                 if long_loss {
                     self.restart_reference = true;
-                    self.pid.reset();
+                    self.reset_motion_control();
                     self.allocator.set_actuation(self.command);
                     self.estimator.reset(&eta, &self.params.observer);
                     if self.input == Input::NeverHad
@@ -547,7 +719,7 @@ impl DpController {
                         self.setpoint = eta;
                     }
                 } else if self.input != Input::Fresh {
-                    self.pid.restart_derivative();
+                    self.resume_motion_control();
                     self.allocator.set_actuation(self.command);
                 }
                 self.input = Input::Fresh;
@@ -652,7 +824,7 @@ impl DpController {
         match self.mode {
             SetpointMode::Standby => {
                 self.reference.reset(measured);
-                self.pid.reset();
+                self.reset_motion_control();
                 self.command.thrust_n = [0.0; shared_types::MAX_THRUSTERS];
                 self.allocator.set_actuation(self.command);
                 None
@@ -667,48 +839,139 @@ impl DpController {
                     ReferenceFilterKind::Off => self.reference.reset(self.setpoint),
                 }
                 let saturated = self.saturated_dofs();
-                let mut tau = if self.params.estimator == EstimatorKind::None {
-                    let error = body_error(measured, self.reference.position);
-                    self.pid.step(h, error, None, &self.params.pid, saturated)
-                } else {
-                    let e = &self.estimate;
-                    let psi = e.eta[2];
-                    let error = body_error(e.eta, self.reference.position);
-                    let v = self.reference.velocity;
-                    let (ur, vr) = ned_to_body_planar(psi, v[0], v[1]);
-                    let rate = [e.nu[0] - ur, e.nu[1] - vr, e.nu[2] - v[2]];
-                    let mut tau = self
-                        .pid
-                        .step(h, error, Some(rate), &self.params.pid, saturated);
-                    let (bx, by) = ned_to_body_planar(psi, e.bias[0], e.bias[1]);
-                    let ff = self.params.control.bias_feedforward;
-                    tau[0] -= ff * bx;
-                    tau[1] -= ff * by;
-                    tau[2] -= ff * e.bias[2];
-                    tau
+                let mut tau = match self.params.motion_controller {
+                    Choice::Builtin(MotionControllerKind::Pid) => {
+                        self.pid_demand(measured, saturated)
+                    }
+                    Choice::Plugin(i) => {
+                        let entry = &self.registry.motion_controllers()[i];
+                        let input = MotionInput {
+                            cycle: self.cycle,
+                            vessel_time_s: self.vessel_time_s,
+                            step_s: h,
+                            pose: measured,
+                            estimate: (self.params.estimator != EstimatorKind::None)
+                                .then_some(&self.estimate),
+                            reference_position: self.reference.position,
+                            reference_velocity: self.reference.velocity,
+                            reference_acceleration: self.reference.acceleration,
+                            saturated,
+                            model: self.estimator.model(),
+                        };
+                        self.motion_plugins[i]
+                            .update(&input, entry.values(&self.params.stage_values))
+                    }
                 };
+                if !tau.iter().all(|t| t.is_finite()) {
+                    // Never sent on: the allocation holds the previous command.
+                    self.stage_faults.invalid_demand += 1;
+                    self.latch(alarm::STAGE_OUTPUT_INVALID, self.vessel_time_s);
+                }
                 let wind = self.wind_feedforward(now_ns);
                 for k in 0..3 {
                     tau[k] += wind[k];
                 }
                 let t_allocation = self.stage_clock();
                 self.stage_ns[1] += t_allocation - t_control;
-                let o = if self.deselected == 0 {
-                    self.allocator
-                        .allocate(self.params.allocator, tau, h, &self.params.allocation)
-                } else {
-                    let settings = self.params.allocation.with_deselected(self.deselected);
-                    self.allocator
-                        .allocate(self.params.allocator, tau, h, &settings)
-                };
+                let o = self.allocate(tau);
                 self.stage_ns[2] += self.stage_clock() - t_allocation;
                 tau = if tau.iter().all(|t| t.is_finite()) {
                     tau
                 } else {
                     o.achieved
                 };
-                self.command = *self.allocator.actuation();
                 Some((tau, o))
+            }
+        }
+    }
+
+    /// The built-in PID's demand: on the measurement without an estimator (the seed paper's
+    /// loop), else on the estimate with the bias fed forward.
+    fn pid_demand(&mut self, measured: [f64; 3], saturated: [bool; 3]) -> [f64; 3] {
+        let h = self.h_s;
+        if self.params.estimator == EstimatorKind::None {
+            let error = body_error(measured, self.reference.position);
+            self.pid.step(h, error, None, &self.params.pid, saturated)
+        } else {
+            let e = &self.estimate;
+            let psi = e.eta[2];
+            let error = body_error(e.eta, self.reference.position);
+            let v = self.reference.velocity;
+            let (ur, vr) = ned_to_body_planar(psi, v[0], v[1]);
+            let rate = [e.nu[0] - ur, e.nu[1] - vr, e.nu[2] - v[2]];
+            let mut tau = self
+                .pid
+                .step(h, error, Some(rate), &self.params.pid, saturated);
+            let (bx, by) = ned_to_body_planar(psi, e.bias[0], e.bias[1]);
+            let ff = self.params.control.bias_feedforward;
+            tau[0] -= ff * bx;
+            tau[1] -= ff * by;
+            tau[2] -= ff * e.bias[2];
+            tau
+        }
+    }
+
+    /// Allocates `tau` with the selected allocator, then passes its command through the safety
+    /// layer ([`safety::enforce`]); the result is the new command.
+    fn allocate(&mut self, tau: [f64; 3]) -> AllocationOutcome {
+        let h = self.h_s;
+        let settings = if self.deselected == 0 {
+            std::borrow::Cow::Borrowed(&self.params.allocation)
+        } else {
+            std::borrow::Cow::Owned(self.params.allocation.with_deselected(self.deselected))
+        };
+        let previous = self.command;
+        let bounds = StepBounds::new(self.allocator.thrusters(), &settings, &previous, h);
+        let (proposed, builtin) = match self.params.allocator {
+            Choice::Builtin(kind) => {
+                let o = self.allocator.allocate(kind, tau, h, &settings);
+                (*self.allocator.actuation(), Some(o))
+            }
+            Choice::Plugin(_) if !tau.iter().all(|t| t.is_finite()) => (previous, None),
+            Choice::Plugin(i) => {
+                let entry = &self.registry.allocators()[i];
+                let input = AllocationInput {
+                    cycle: self.cycle,
+                    step_s: h,
+                    demand: tau,
+                    thrusters: self.allocator.thrusters(),
+                    previous: &previous,
+                    bounds: &bounds,
+                    settings: &settings,
+                    deselected: self.deselected,
+                };
+                let a = self.allocation_plugins[i]
+                    .update(&input, entry.values(&self.params.stage_values));
+                (a, None)
+            }
+        };
+        let (command, verdict) =
+            safety::enforce(self.allocator.thrusters(), &bounds, &previous, &proposed);
+        match verdict {
+            Verdict::Passed => {}
+            Verdict::Clamped => self.stage_faults.clamped_command += 1,
+            Verdict::Invalid => self.stage_faults.invalid_command += 1,
+        }
+        if verdict != Verdict::Passed {
+            self.latch(alarm::STAGE_OUTPUT_INVALID, self.vessel_time_s);
+        }
+        if verdict != Verdict::Passed || builtin.is_none() {
+            // The built-in allocator continues from what was really commanded.
+            self.allocator.set_actuation(command);
+        }
+        self.command = command;
+        match builtin {
+            Some(o) if verdict == Verdict::Passed => o,
+            _ => {
+                let achieved = command.force(self.allocator.thrusters());
+                let error = [0, 1, 2].map(|k| tau[k] - achieved[k]);
+                AllocationOutcome {
+                    status: AllocationStatus::Stage,
+                    iterations: 0,
+                    error,
+                    achieved,
+                    slack: error,
+                }
             }
         }
     }
@@ -763,8 +1026,8 @@ impl DpController {
             alarm_latched_at_s: self.alarm_latched_at_s,
             parameter_revision: self.revision,
             reference_filter: self.params.reference_filter as u32,
-            motion_controller: self.params.motion_controller as u32,
-            allocator: self.params.allocator as u32,
+            motion_controller: self.params.motion_controller.code(),
+            allocator: self.params.allocator.code(),
             setpoint: self.setpoint,
             mode: self.mode as u32,
             state_age_s: state

@@ -5,3 +5,4 @@ pub mod params;
 pub mod pid;
 pub mod process;
 pub mod reference;
+pub mod stage;

@@ -16,6 +16,7 @@ use crate::allocation::{AllocationSettings, AllocatorKind, ThrusterGeometry};
 use crate::observer::{EstimatorKind, ObserverSettings};
 use crate::pid::PidGains;
 use crate::reference::ReferenceDof;
+use crate::stage::{Choice, MotionControllerKind, Registry, StageKind};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
@@ -24,12 +25,6 @@ pub enum ReferenceFilterKind {
     ThirdOrder = 0,
     /// No filter: the setpoint is the reference (a step).
     Off = 1,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u32)]
-pub enum MotionControllerKind {
-    Pid = 0,
 }
 
 /// Handling of a state that stopped arriving (design §4).
@@ -71,8 +66,11 @@ pub struct ControllerParams {
     /// Setpoints farther than this from the vessel are refused (m).
     pub setpoint_max_distance_m: f64,
     pub reference_filter: ReferenceFilterKind,
-    pub motion_controller: MotionControllerKind,
-    pub allocator: AllocatorKind,
+    pub motion_controller: Choice<MotionControllerKind>,
+    pub allocator: Choice<AllocatorKind>,
+    /// The registered plug-in stages' parameters, in the registry's value order
+    /// ([`crate::stage::PluginEntry::values`] picks a stage's own).
+    pub stage_values: Vec<f64>,
 }
 
 impl ControllerParams {
@@ -138,6 +136,8 @@ pub enum ParamId {
     ReferenceFilter,
     MotionController,
     Allocator,
+    /// A plug-in stage's parameter: index into [`ControllerParams::stage_values`].
+    Stage(usize),
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -178,8 +178,6 @@ pub struct ParamSpec {
 
 const DOF: [&str; 3] = ["x", "y", "psi"];
 const REFERENCE_FILTERS: &[&str] = &["third-order", "off"];
-const MOTION_CONTROLLERS: &[&str] = &["pid"];
-const ALLOCATORS: &[&str] = &["qp", "power-cone", "pseudo-inverse"];
 const ESTIMATORS: &[&str] = &["none", "passive", "kalman"];
 const ON_OFF: &[&str] = &["off", "on"];
 const FORCE_INPUTS: &[&str] = &["commanded", "feedback"];
@@ -233,6 +231,7 @@ pub fn readable(v: f64) -> String {
 
 pub struct ParamTable {
     specs: Vec<ParamSpec>,
+    registry: &'static Registry,
 }
 
 /// A number parameter: `[min, max]` in `unit`, starting at `default`.
@@ -270,7 +269,19 @@ impl ParamTable {
     /// The table for a vessel with these thrusters and low-frequency inertia `inertia` =
     /// diag(M_RB + A(0)) (kg, kg, kg·m²): gain ranges follow from it — a loop faster than
     /// [`MAX_LOOP_RAD_S`] or damped beyond ζ = [`MAX_ZETA`] is not DP, it is a typing error.
+    /// The stages are those of the installed registry ([`crate::stage::registry`]).
     pub fn new(thrusters: &[ThrusterGeometry], inertia: [f64; 3]) -> Self {
+        Self::with_registry(thrusters, inertia, crate::stage::registry())
+    }
+
+    /// [`Self::new`] with the stages of `registry`: its names are the choices of
+    /// `algorithm.motion_controller` and `algorithm.allocator`, and each plug-in's declared
+    /// parameters are `<stage>.<name>`.
+    pub fn with_registry(
+        thrusters: &[ThrusterGeometry],
+        inertia: [f64; 3],
+        registry: &'static Registry,
+    ) -> Self {
         let mut s = Vec::new();
         let rated: f64 = thrusters.iter().map(|t| t.max_thrust_n).sum();
         let lever = thrusters
@@ -616,23 +627,32 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
         s.push(choice(
             ParamId::MotionController,
             "algorithm.motion_controller",
-            MOTION_CONTROLLERS,
+            registry.motion_controller_names(),
             0,
             "motion controller",
         ));
         s.push(choice(
             ParamId::Allocator,
             "algorithm.allocator",
-            ALLOCATORS,
+            registry.allocator_names(),
             0,
             "thrust allocator",
         ));
-        Self { specs: s }
+        for (i, (_, _, stage, p)) in registry.params().enumerate() {
+            s.push(number(
+                ParamId::Stage(i),
+                format!("{stage}.{}", p.name),
+                p.unit,
+                range(p.min, p.max, p.default),
+                format!("{stage}: {}", p.description),
+            ));
+        }
+        Self { specs: s, registry }
     }
 
     /// Every parameter at its declared default.
     pub fn defaults(&self) -> ControllerParams {
-        let mut p = blank();
+        let mut p = blank(self.registry.value_count());
         for spec in &self.specs {
             match spec.default {
                 ParamValue::Number(v) => write_number(&mut p, spec.id, v),
@@ -703,9 +723,12 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
                 return ParamValue::Choice(REFERENCE_FILTERS[p.reference_filter as usize])
             }
             MotionController => {
-                return ParamValue::Choice(MOTION_CONTROLLERS[p.motion_controller as usize])
+                return ParamValue::Choice(
+                    self.registry.motion_controller_name(p.motion_controller),
+                )
             }
-            Allocator => return ParamValue::Choice(p.allocator.name()),
+            Allocator => return ParamValue::Choice(self.registry.allocator_name(p.allocator)),
+            Stage(i) => p.stage_values[i],
         })
     }
 
@@ -818,10 +841,27 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
     }
 
     /// A parameter file holding every value of `p`, loadable with [`Self::load_file`].
+    /// A plug-in's parameters are written when it is selected or one differs from its default
+    /// (the others are in force nowhere; leaving them out keeps a file independent of which
+    /// plug-ins a build registered).
     pub fn file_text(&self, p: &ControllerParams) -> String {
+        let owners: Vec<_> = self.registry.params().collect();
         let values: Vec<_> = self
             .specs()
             .iter()
+            .filter(|s| match s.id {
+                ParamId::Stage(i) => {
+                    let (kind, plugin, _, _) = owners[i];
+                    let selected = match kind {
+                        StageKind::MotionController => {
+                            p.motion_controller == Choice::Plugin(plugin)
+                        }
+                        StageKind::Allocator => p.allocator == Choice::Plugin(plugin),
+                    };
+                    selected || self.get(p, s.id) != s.default
+                }
+                _ => true,
+            })
             .map(|s| (s.name.clone(), Self::file_value(&self.get(p, s.id))))
             .collect();
         Self::to_file_text(&values)
@@ -847,8 +887,18 @@ fn write_choice(p: &mut ControllerParams, id: ParamId, pos: usize) {
                 ReferenceFilterKind::Off
             }
         }
-        MotionController => p.motion_controller = MotionControllerKind::Pid,
-        Allocator => p.allocator = AllocatorKind::ALL[pos],
+        MotionController => {
+            p.motion_controller = match MotionControllerKind::ALL.get(pos) {
+                Some(k) => Choice::Builtin(*k),
+                None => Choice::Plugin(pos - MotionControllerKind::ALL.len()),
+            }
+        }
+        Allocator => {
+            p.allocator = match AllocatorKind::ALL.get(pos) {
+                Some(k) => Choice::Builtin(*k),
+                None => Choice::Plugin(pos - AllocatorKind::ALL.len()),
+            }
+        }
         Estimator => p.estimator = EstimatorKind::ALL[pos],
         AdaptiveWaveOmega => p.observer.adaptive_wave_omega = pos == 1,
         ForceInput => p.control.feedback_force_input = pos == 1,
@@ -896,6 +946,7 @@ fn write_number(p: &mut ControllerParams, id: ParamId, v: f64) {
         BiasFeedforward => p.control.bias_feedforward = v,
         WindFeedforward => p.control.wind_feedforward = v,
         SetpointMaxDistance => p.setpoint_max_distance_m = v,
+        Stage(i) => p.stage_values[i] = v,
         Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController
         | Allocator => {
             unreachable!("choices are handled above")
@@ -905,7 +956,7 @@ fn write_number(p: &mut ControllerParams, id: ParamId, v: f64) {
 
 /// Every field zero or its first kind: what [`ParamTable::defaults`] writes the declared
 /// defaults over (every field is a parameter, so none stays blank).
-fn blank() -> ControllerParams {
+fn blank(stage_values: usize) -> ControllerParams {
     let dof = ReferenceDof {
         zeta: 0.0,
         omega_rad_s: 0.0,
@@ -962,8 +1013,9 @@ fn blank() -> ControllerParams {
         estimator: EstimatorKind::ALL[0],
         setpoint_max_distance_m: 0.0,
         reference_filter: ReferenceFilterKind::ThirdOrder,
-        motion_controller: MotionControllerKind::Pid,
-        allocator: AllocatorKind::ALL[0],
+        motion_controller: Choice::Builtin(MotionControllerKind::Pid),
+        allocator: Choice::Builtin(AllocatorKind::ALL[0]),
+        stage_values: vec![0.0; stage_values],
     }
 }
 
@@ -1149,7 +1201,7 @@ mod tests {
             ParamInput::Text("pseudo-inverse"),
         )
         .unwrap();
-        assert_eq!(p.allocator, AllocatorKind::PseudoInverse);
+        assert_eq!(p.allocator, Choice::Builtin(AllocatorKind::PseudoInverse));
     }
 
     #[test]

@@ -32,7 +32,7 @@ use shared_types::{
 };
 
 use crate::allocation::ThrusterGeometry;
-use crate::dp::DpController;
+use crate::dp::{CycleInputs, DpController, WindMeasurement};
 use crate::observer::ObserverModel;
 use crate::params::{ControllerParams, ParamInput, ParamValue};
 
@@ -175,19 +175,12 @@ impl ControllerModule {
         }
         let t_receive = monotonic_ns();
         let setpoint = self.setpoints.latest()?;
-        if let Some(sp) = &setpoint {
-            self.dp.apply_setpoint(sp);
-        }
-        if let Some(fb) = self.feedback.latest()? {
-            self.dp.apply_feedback(&fb);
+        let feedback = self.feedback.latest()?;
+        if let Some(fb) = &feedback {
             inputs.feedback_seq = fb.header.seq;
         }
-        if let Some(w) = self.wind.latest()? {
-            self.dp.apply_wind(
-                w.wind_speed_m_s,
-                w.wind_direction_rad,
-                w.header.host_time_ns,
-            );
+        let wind = self.wind.latest()?;
+        if let Some(w) = &wind {
             inputs.wind_seq = w.header.seq;
         }
         if let Some(s) = self.states.latest()? {
@@ -196,7 +189,13 @@ impl ControllerModule {
         inputs.state_seq = self.latest_state.map(|s| s.header.seq).unwrap_or(0);
         inputs.now_ns = monotonic_ns();
         let received = inputs.now_ns - t_receive;
-        let mut out = self.dp.step(self.latest_state.as_ref(), inputs.now_ns);
+        let mut out = self.dp.run_cycle(&CycleInputs {
+            state: self.latest_state.as_ref(),
+            setpoint: setpoint.as_ref(),
+            feedback: feedback.as_ref(),
+            wind: wind.as_ref().map(WindMeasurement::from_truth),
+            now_ns: inputs.now_ns,
+        });
         inputs.header.vessel_time_s = out.command.header.vessel_time_s;
         let t_publish = monotonic_ns();
         if let Some(mut sp) = setpoint {
@@ -294,12 +293,16 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
     let mut module = ControllerModule::setup(dp, &node, args.lock_step)?;
     let health = LOOP_HEALTH.publisher(&node)?;
     println!(
-        "[{}] step h = {} s (vessel time), {} thrusters, estimator {}, allocator {}{}",
+        "[{}] step h = {} s (vessel time), {} thrusters, estimator {}, motion controller {}, allocator {}{}",
         options.name,
         module.dp.step_s(),
         module.dp.allocator().thrusters().len(),
         module.dp.params().estimator.name(),
-        module.dp.params().allocator.name(),
+        module
+            .dp
+            .registry()
+            .motion_controller_name(module.dp.params().motion_controller),
+        module.dp.registry().allocator_name(module.dp.params().allocator),
         if args.lock_step {
             ", lock-step"
         } else if options.trigger == Trigger::State {
@@ -317,9 +320,11 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
     };
     let result = finished.report().context("controller cycle");
     let c = &module.dp.allocator().counters;
+    let f = module.dp.stage_faults();
     println!(
-        "[{}] allocation: {} solved, {} accepted inexact, {} held, {} fallback, {} pseudo-inverse, {} bad demands; {} setpoints refused; alarms {:#x}",
+        "[{}] allocation: {} solved, {} accepted inexact, {} held, {} fallback, {} pseudo-inverse, {} bad demands; safety layer: {} invalid demands, {} invalid commands, {} clamped; {} setpoints refused; alarms {:#x}",
         options.name, c.solved, c.accepted_inexact, c.held, c.fallback, c.pseudo_inverse, c.bad_demand,
+        f.invalid_demand, f.invalid_command, f.clamped_command,
         module.dp.rejected_setpoints(), module.dp.alarms()
     );
     result

@@ -7,6 +7,8 @@
 //! ‖(X, Y)‖ and |e_N| ≤ 10 % of |N|, each demand floored (10 kN, 500 kN·m) so a near-zero
 //! demand does not turn rounding into a failure.
 
+use controller::dp::CycleInputs;
+
 mod common;
 
 use std::path::Path;
@@ -110,7 +112,7 @@ fn run(direction_deg: f64, allocator: &str, duration_s: f64) -> Run {
     for k in 0..steps {
         let t = k as f64 * H;
         let now_ns = (t * 1e9) as u64 + 1;
-        let out = dp.step(Some(&plant.state(t, now_ns)), now_ns);
+        let out = dp.run_cycle(&CycleInputs::state(Some(&plant.state(t, now_ns)), now_ns));
         let c = &out.command;
         let n = c.thruster_count as usize;
         assert!(c.thrust_n[..n]

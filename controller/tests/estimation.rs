@@ -3,10 +3,12 @@
 //! Ki change does not kick the command; a jump of the position reference restarts the
 //! estimator instead of slewing the vessel.
 
+use controller::dp::{CycleInputs, DpController, WindMeasurement};
+
 mod common;
 
 use controller::allocation::ThrusterGeometry;
-use controller::dp::{alarm, DpController};
+use controller::dp::alarm;
 use controller::params::ParamInput;
 use shared_types::{command_flags, validity, InputState, VesselState};
 
@@ -37,7 +39,7 @@ fn dead_reckoning_then_hold_then_ramp() {
     let mut k = 1u64;
     // Hold at x = 0 while the vessel sits 1 m off: a steady demand.
     for _ in 0..600 {
-        let out = dp.step(Some(&state(1.0, k * NS)), k * NS);
+        let out = dp.run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS));
         assert_eq!(out.telemetry.input_state, InputState::Measured as u32);
         k += 1;
     }
@@ -47,7 +49,7 @@ fn dead_reckoning_then_hold_then_ramp() {
     for i in 0..400 {
         k += 1;
         // The same old state keeps arriving: stale after 0.5 s.
-        let out = dp.step(Some(&last), k * NS);
+        let out = dp.run_cycle(&CycleInputs::state(Some(&last), k * NS));
         seen.push((
             i,
             out.command.flags,
@@ -88,18 +90,18 @@ fn a_short_dropout_keeps_the_integral_and_a_live_ki_change_does_not_kick() {
     let mut k = 1u64;
     let mut last = None;
     for _ in 0..3000 {
-        last = Some(dp.step(Some(&state(1.0, k * NS)), k * NS));
+        last = Some(dp.run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS)));
         k += 1;
     }
     let before = last.unwrap().telemetry.tau_demanded;
     // 3 s without states (within dead reckoning), then states again.
     let old = state(1.0, k * NS);
     for _ in 0..30 {
-        dp.step(Some(&old), k * NS);
+        dp.run_cycle(&CycleInputs::state(Some(&old), k * NS));
         k += 1;
     }
     let back = dp
-        .step(Some(&state(1.0, k * NS)), k * NS)
+        .run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS))
         .telemetry
         .tau_demanded;
     k += 1;
@@ -111,13 +113,13 @@ fn a_short_dropout_keeps_the_integral_and_a_live_ki_change_does_not_kick() {
     );
     // Ki × 10 while running: the next command moves by one cycle's integration at most.
     let t0 = dp
-        .step(Some(&state(1.0, k * NS)), k * NS)
+        .run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS))
         .telemetry
         .tau_demanded;
     k += 1;
     dp.set_param("pid.ki_x", ParamInput::Number(5e4)).unwrap();
     let t1 = dp
-        .step(Some(&state(1.0, k * NS)), k * NS)
+        .run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS))
         .telemetry
         .tau_demanded;
     let step = (t1[0] - t0[0]).abs();
@@ -132,11 +134,11 @@ fn a_jump_of_the_position_reference_restarts_the_estimator() {
     let mut dp = controller();
     let mut k = 1u64;
     for _ in 0..300 {
-        dp.step(Some(&state(0.0, k * NS)), k * NS);
+        dp.run_cycle(&CycleInputs::state(Some(&state(0.0, k * NS)), k * NS));
         k += 1;
     }
     // 40 m jump (a reference switched to another origin, or a glitch that passed the gateway).
-    let out = dp.step(Some(&state(40.0, k * NS)), k * NS);
+    let out = dp.run_cycle(&CycleInputs::state(Some(&state(40.0, k * NS)), k * NS));
     assert!(
         (out.estimate.eta[0] - 40.0).abs() < 1e-9,
         "{:?}",
@@ -151,7 +153,7 @@ fn a_frozen_state_source_is_not_used_and_raises_an_alarm() {
     let mut dp = controller();
     let mut k = 1u64;
     for _ in 0..100 {
-        dp.step(Some(&state(1.0, k * NS)), k * NS);
+        dp.run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS));
         k += 1;
     }
     // New samples (fresh host time) whose vessel time no longer moves.
@@ -159,7 +161,11 @@ fn a_frozen_state_source_is_not_used_and_raises_an_alarm() {
     let mut flags = Vec::new();
     for _ in 0..50 {
         frozen.header.host_time_ns = k * NS;
-        flags.push(dp.step(Some(&frozen), k * NS).telemetry.input_state);
+        flags.push(
+            dp.run_cycle(&CycleInputs::state(Some(&frozen), k * NS))
+                .telemetry
+                .input_state,
+        );
         k += 1;
     }
     assert!(dp.alarms() & alarm::STATE_FROZEN != 0);
@@ -181,7 +187,7 @@ fn setpoints_too_far_away_or_with_absurd_headings_are_refused_with_the_reason() 
     let mut dp = controller();
     let mut k = 1u64;
     for _ in 0..20 {
-        dp.step(Some(&state(1.0, k * NS)), k * NS);
+        dp.run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS));
         k += 1;
     }
     let sp = |x: f64, psi_deg: f64| Setpoint {
@@ -191,13 +197,25 @@ fn setpoints_too_far_away_or_with_absurd_headings_are_refused_with_the_reason() 
         mode: SetpointMode::PositionHold as u32,
         ..Default::default()
     };
-    assert!(dp.apply_setpoint(&sp(50.0, 10.0)), "50 m away is fine");
+    // Offers a setpoint with the next cycle's state; whether it was taken.
+    let offer = |dp: &mut DpController, k: &mut u64, setpoint: &Setpoint| {
+        let s = state(1.0, *k * NS);
+        let refused = dp.rejected_setpoints();
+        dp.run_cycle(&CycleInputs {
+            setpoint: Some(setpoint),
+            ..CycleInputs::state(Some(&s), *k * NS)
+        });
+        *k += 1;
+        dp.rejected_setpoints() == refused
+    };
+    assert!(offer(&mut dp, &mut k, &sp(50.0, 10.0)), "50 m away is fine");
     assert!(
-        !dp.apply_setpoint(&sp(2000.0, 10.0)),
+        !offer(&mut dp, &mut k, &sp(2000.0, 10.0)),
         "2 km away is not (default 300 m)"
     );
-    let t = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry;
-    k += 1;
+    let t = dp
+        .run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS))
+        .telemetry;
     assert_eq!(
         (t.rejected_setpoints, t.last_setpoint_refusal),
         (1, setpoint_refusal::TOO_FAR)
@@ -206,14 +224,22 @@ fn setpoints_too_far_away_or_with_absurd_headings_are_refused_with_the_reason() 
     // 90 "degrees" typed into a radian field: 5157°.
     let mut bad = sp(10.0, 0.0);
     bad.psi_rad = 90.0;
-    assert!(!dp.apply_setpoint(&bad));
-    let t = dp.step(Some(&state(1.0, k * NS)), k * NS).telemetry;
-    assert_eq!(t.last_setpoint_refusal, setpoint_refusal::ABSURD_HEADING);
+    assert!(!offer(&mut dp, &mut k, &bad));
+    assert_eq!(dp.rejected_setpoints(), 2);
     assert!(dp.alarms() & alarm::BAD_SETPOINT != 0);
     // The limit is a parameter.
     dp.set_param("setpoint.max_distance_m", ParamInput::Number(5000.0))
         .unwrap();
-    assert!(dp.apply_setpoint(&sp(2000.0, 10.0)));
+    assert!(offer(&mut dp, &mut k, &sp(2000.0, 10.0)));
+    let t = dp
+        .run_cycle(&CycleInputs::state(Some(&state(1.0, k * NS)), k * NS))
+        .telemetry;
+    assert_eq!(
+        t.last_setpoint_refusal,
+        setpoint_refusal::ABSURD_HEADING,
+        "the last refusal's reason stays"
+    );
+    assert_eq!(t.setpoint[0], 2000.0);
 }
 
 #[test]
@@ -231,14 +257,20 @@ fn wind_feedforward_cancels_the_measured_winds_load_while_it_is_fresh() {
         let mut tau = [0.0; 3];
         for k in 100u64..103 {
             // 20 m/s blowing towards east: on a hull at heading 0, a load to starboard.
-            dp.apply_wind(
-                20.0,
-                std::f64::consts::FRAC_PI_2,
-                (k * NS).saturating_sub(wind_age_ns),
-            );
+            let wind = WindMeasurement {
+                speed_m_s: 20.0,
+                towards_rad: std::f64::consts::FRAC_PI_2,
+                host_time_ns: (k * NS).saturating_sub(wind_age_ns),
+            };
             let mut s = state(0.0, k * NS);
             s.eta[5] = 0.0;
-            tau = dp.step(Some(&s), k * NS).telemetry.tau_demanded;
+            tau = dp
+                .run_cycle(&CycleInputs {
+                    wind: Some(wind),
+                    ..CycleInputs::state(Some(&s), k * NS)
+                })
+                .telemetry
+                .tau_demanded;
         }
         tau
     };

@@ -3,6 +3,8 @@
 //! least 90 % of the samples (a one-step QP alone drops far below that: see
 //! shared/reference/thrust-allocation.md).
 
+use controller::dp::CycleInputs;
+
 mod common;
 
 use std::path::Path;
@@ -67,7 +69,7 @@ fn sectors_are_respected_and_the_criterion_still_holds() {
         };
         let now = (t * 1e9) as u64 + 1;
         s.header.host_time_ns = now;
-        let out = dp.step(Some(&s), now);
+        let out = dp.run_cycle(&CycleInputs::state(Some(&s), now));
         let c = out.command;
         for (i, th) in g.iter().enumerate() {
             if th.has_forbidden_sector && c.thrust_n[i].abs() > 1.0 {

@@ -2,6 +2,8 @@
 //! non-finite or out-of-bounds command; a stale state is held, then thrust ramps to zero with a
 //! latched alarm; good states bring control back.
 
+use controller::dp::CycleInputs;
+
 mod common;
 
 use std::path::Path;
@@ -104,17 +106,18 @@ fn garbage_states_and_setpoints_never_give_a_bad_command() {
             1 => now + 10 * NS_PER_CYCLE,
             _ => now,
         };
-        if k % 97 == 0 {
-            let sp = Setpoint {
-                x_m: rng.value(),
-                y_m: rng.value(),
-                psi_rad: rng.value(),
-                mode: (rng.next() % 3) as u32,
-                ..Default::default()
-            };
-            dp.apply_setpoint(&sp);
-        }
-        let out = dp.step(Some(&state(eta, flags, stamp)), now);
+        let sp = (k % 97 == 0).then(|| Setpoint {
+            x_m: rng.value(),
+            y_m: rng.value(),
+            psi_rad: rng.value(),
+            mode: (rng.next() % 3) as u32,
+            ..Default::default()
+        });
+        let s = state(eta, flags, stamp);
+        let out = dp.run_cycle(&CycleInputs {
+            setpoint: sp.as_ref(),
+            ..CycleInputs::state(Some(&s), now)
+        });
         assert_command_ok(&out.command, &v);
         let t = &out.telemetry;
         assert!(t.tau_achieved.iter().all(|x| x.is_finite()));
@@ -128,21 +131,27 @@ fn garbage_states_and_setpoints_never_give_a_bad_command() {
 fn stale_state_holds_then_ramps_to_zero_with_a_latched_alarm() {
     let (mut dp, v) = setup();
     // Hold position 30 m away from where the vessel is, so thrust is large.
-    dp.apply_setpoint(&Setpoint {
+    let far = Setpoint {
         x_m: 30.0,
         y_m: 20.0,
         psi_rad: 0.0,
         mode: SetpointMode::PositionHold as u32,
         ..Default::default()
-    });
+    };
     let mut now = 0;
-    for _ in 0..300 {
+    for k in 0..300 {
         now += NS_PER_CYCLE;
         let s = state([0.0; 6], validity::ALL, now);
-        dp.step(Some(&s), now);
+        dp.run_cycle(&CycleInputs {
+            setpoint: (k == 0).then_some(&far),
+            ..CycleInputs::state(Some(&s), now)
+        });
     }
     let last_good = dp
-        .step(Some(&state([0.0; 6], validity::ALL, now + 1)), now + 1)
+        .run_cycle(&CycleInputs::state(
+            Some(&state([0.0; 6], validity::ALL, now + 1)),
+            now + 1,
+        ))
         .command;
     let total = |c: &ThrustCommand| c.thrust_n[..4].iter().map(|u| u.abs()).sum::<f64>();
     assert!(
@@ -161,7 +170,7 @@ fn stale_state_holds_then_ramps_to_zero_with_a_latched_alarm() {
     let mut held_command: Option<ThrustCommand> = None;
     for k in 0..(hold_cycles + (p.ramp_down_s / H) as usize + 50) {
         now += NS_PER_CYCLE;
-        let c = dp.step(Some(&stale), now).command;
+        let c = dp.run_cycle(&CycleInputs::state(Some(&stale), now)).command;
         assert_command_ok(&c, &v);
         // The first few cycles are still fresh (age below stale.after_s); then the last command
         // computed from a fresh state is held unchanged.
@@ -194,7 +203,10 @@ fn stale_state_holds_then_ramps_to_zero_with_a_latched_alarm() {
     for _ in 0..100 {
         now += NS_PER_CYCLE;
         let c = dp
-            .step(Some(&state([0.0; 6], validity::ALL, now)), now)
+            .run_cycle(&CycleInputs::state(
+                Some(&state([0.0; 6], validity::ALL, now)),
+                now,
+            ))
             .command;
         assert_eq!(
             c.flags & (command_flags::HOLDING | command_flags::RAMPING_DOWN),
@@ -207,7 +219,10 @@ fn stale_state_holds_then_ramps_to_zero_with_a_latched_alarm() {
     // Telemetry says when it latched: the vessel time of the newest state then (the stale one).
     now += NS_PER_CYCLE;
     let t = dp
-        .step(Some(&state([0.0; 6], validity::ALL, now)), now)
+        .run_cycle(&CycleInputs::state(
+            Some(&state([0.0; 6], validity::ALL, now)),
+            now,
+        ))
         .telemetry;
     let bit = alarm::POSITION_REFERENCE_LOST.trailing_zeros() as usize;
     assert_eq!(t.alarm_latched_at_s[bit], stale.header.vessel_time_s);
@@ -217,7 +232,10 @@ fn stale_state_holds_then_ramps_to_zero_with_a_latched_alarm() {
     assert_eq!(dp.alarms(), 0);
     now += NS_PER_CYCLE;
     let t = dp
-        .step(Some(&state([0.0; 6], validity::ALL, now)), now)
+        .run_cycle(&CycleInputs::state(
+            Some(&state([0.0; 6], validity::ALL, now)),
+            now,
+        ))
         .telemetry;
     assert!(t.alarm_latched_at_s.iter().all(|v| v.is_nan()), "{t:?}");
 }
@@ -226,7 +244,9 @@ fn stale_state_holds_then_ramps_to_zero_with_a_latched_alarm() {
 fn no_state_yet_means_zero_thrust() {
     let (mut dp, v) = setup();
     for k in 1..20 {
-        let c = dp.step(None, k * NS_PER_CYCLE).command;
+        let c = dp
+            .run_cycle(&CycleInputs::state(None, k * NS_PER_CYCLE))
+            .command;
         assert_command_ok(&c, &v);
         assert!(c.thrust_n.iter().all(|u| *u == 0.0));
     }

@@ -2,6 +2,8 @@
 //! it and asks it for nothing (down at its thrust rate), the others take its share; it comes
 //! back only when its fault has cleared and the operator resets the alarms.
 
+use controller::dp::CycleInputs;
+
 mod common;
 
 use std::path::Path;
@@ -25,6 +27,8 @@ struct Run {
     dp: DpController,
     vessel: VesselConfig,
     cycle: u64,
+    /// The last cycle's feedback, consumed by the next.
+    feedback: Option<ThrusterFeedback>,
 }
 
 impl Run {
@@ -34,7 +38,7 @@ impl Run {
         )
         .unwrap();
         let g = ThrusterGeometry::from_vessel(&vessel).unwrap();
-        let mut dp = DpController::new(
+        let dp = DpController::new(
             g.clone(),
             ControllerParams::defaults(&g),
             H,
@@ -42,14 +46,11 @@ impl Run {
             common::observer_model(&vessel),
         )
         .unwrap();
-        dp.apply_setpoint(&Setpoint {
-            mode: SetpointMode::PositionHold as u32,
-            ..Default::default()
-        });
         Self {
             dp,
             vessel,
             cycle: 0,
+            feedback: None,
         }
     }
 
@@ -65,7 +66,16 @@ impl Run {
         };
         s.header.host_time_ns = now;
         s.header.vessel_time_s = self.cycle as f64 * H;
-        let out = self.dp.step(Some(&s), now);
+        // Hold the origin from the first cycle; the feedback of a cycle is the next one's input.
+        let hold = Setpoint {
+            mode: SetpointMode::PositionHold as u32,
+            ..Default::default()
+        };
+        let out = self.dp.run_cycle(&CycleInputs {
+            setpoint: (self.cycle == 1).then_some(&hold),
+            feedback: self.feedback.as_ref(),
+            ..CycleInputs::state(Some(&s), now)
+        });
         let c = out.command;
         let mut fb = ThrusterFeedback {
             thruster_count: c.thruster_count,
@@ -83,7 +93,7 @@ impl Run {
             }
         }
         fb.header.host_time_ns = now;
-        self.dp.apply_feedback(&fb);
+        self.feedback = Some(fb);
         out
     }
 
@@ -116,9 +126,13 @@ fn a_failed_thruster_is_deselected_and_the_others_take_its_share() {
     assert!(t1_max > 5e3, "T1 works while healthy: {t1_max} N");
     assert_eq!(run.dp.alarms() & alarm::THRUSTER_DESELECTED, 0);
 
-    // T1 fails: deselected on the next cycle, its thrust down at its rate, never a jump.
+    // T1 fails (the feedback after this cycle says so): deselected on the next cycle, its
+    // thrust down at its rate, never a jump.
     let rate = run.vessel.thrusters[T1].thrust_rate_n_per_s * H;
+    let before = run.cycle(1 << T1);
+    assert_eq!(run.dp.deselected_thrusters(), 0);
     let mut previous = run.cycle(1 << T1).command.thrust_n[T1];
+    assert!((previous - before.command.thrust_n[T1]).abs() <= rate + 1.0);
     assert_eq!(run.dp.deselected_thrusters(), 1 << T1);
     assert_ne!(run.dp.alarms() & alarm::THRUSTER_DESELECTED, 0);
     let mut last = None;
@@ -154,6 +168,7 @@ fn a_failed_thruster_is_deselected_and_the_others_take_its_share() {
     assert_eq!(run.dp.deselected_thrusters(), 1 << T1);
     assert_ne!(run.dp.alarms() & alarm::THRUSTER_DESELECTED, 0);
     // Its fault clears: still out until the operator resets.
+    run.cycle(0);
     for _ in 0..10 {
         let out = run.cycle(0);
         assert!(out.command.thrust_n[T1].abs() < 1.0);
@@ -175,6 +190,7 @@ fn a_failed_thruster_is_deselected_and_the_others_take_its_share() {
 fn the_capacity_with_a_thruster_deselected_is_the_single_failure_capacity() {
     let mut run = Run::new();
     let intact = run.dp.capacity();
+    run.cycle(1 << T2);
     run.cycle(1 << T2);
     let without = run.dp.capacity();
     // Surge without T2: T3 and T4 at full thrust ahead, 275 + 480 kN (the vessel file), where

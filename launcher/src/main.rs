@@ -458,6 +458,11 @@ static ALLOCATOR: fixed_rate::alloc_counter::CountingAllocator =
     fixed_rate::alloc_counter::CountingAllocator;
 
 fn main() -> ExitCode {
+    // Every controller this process builds selects from these stages (built-in + plug-ins).
+    if let Err(e) = plugins::registry().and_then(controller::stage::install) {
+        eprintln!("holdfast: error: stage plug-ins: {e}");
+        return ExitCode::FAILURE;
+    }
     match Cli::parse().command {
         Cmd::Campaign { file, out, vessel, plant_config, controller_params, threads, folder } => exit_with(
             "holdfast campaign",

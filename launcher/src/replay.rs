@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use controller::allocation::ThrusterGeometry;
-use controller::dp::DpController;
+use controller::dp::{CycleInputs, DpController, WindMeasurement};
 use controller::params::{ControllerParams, ParamInput, ParamTable};
 use recorder::Recording;
 use shared_types::config::VesselConfig;
@@ -198,21 +198,14 @@ pub fn replay(file: &Path, overrides: &[(String, String)]) -> anyhow::Result<Rep
                 inp.parameter_changes
             );
         }
-        if let Some(sp) = find(&setpoints, inp.setpoint_seq, "setpoint", inp.cycle)? {
-            dp.apply_setpoint(sp);
-        }
-        if let Some(fb) = find(&feedback, inp.feedback_seq, "thruster feedback", inp.cycle)? {
-            dp.apply_feedback(fb);
-        }
-        if let Some(w) = find(&environment, inp.wind_seq, "environment", inp.cycle)? {
-            dp.apply_wind(
-                w.wind_speed_m_s,
-                w.wind_direction_rad,
-                w.header.host_time_ns,
-            );
-        }
-        let state = find(&states, inp.state_seq, "state", inp.cycle)?;
-        let out = dp.step(state, inp.now_ns);
+        let out = dp.run_cycle(&CycleInputs {
+            state: find(&states, inp.state_seq, "state", inp.cycle)?,
+            setpoint: find(&setpoints, inp.setpoint_seq, "setpoint", inp.cycle)?,
+            feedback: find(&feedback, inp.feedback_seq, "thruster feedback", inp.cycle)?,
+            wind: find(&environment, inp.wind_seq, "environment", inp.cycle)?
+                .map(WindMeasurement::from_truth),
+            now_ns: inp.now_ns,
+        });
         let Some(recorded) = commands.get(&inp.cycle) else {
             bail!("cycle {}: no recorded command", inp.cycle);
         };

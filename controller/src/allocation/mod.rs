@@ -74,6 +74,9 @@ pub enum AllocationStatus {
     PseudoInverse = 4,
     /// The demand was not finite: the previous command was held.
     BadDemand = 5,
+    /// A plug-in allocator answered, or the safety layer changed the allocator's command
+    /// ([`crate::stage::safety`]).
+    Stage = 6,
 }
 
 /// Allocation counters since start-up, by outcome.
