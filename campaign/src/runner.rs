@@ -11,9 +11,9 @@ use controller::dp::DpController;
 use controller::observer::ObserverModel;
 use controller::params::{ControllerParams, ParamInput, ParamTable};
 use plant_sim::config::PlantConfig;
-use plant_sim::hydro::HydroDatabase;
 use plant_sim::plant::Plant;
 use shared_types::config::VesselConfig;
+use vessel_model::HydroDatabase;
 
 use crate::scenario::{Scenario, Variant};
 use recorder::{Recordable, Recorder, RecordingMeta, TimeBase};

@@ -6,9 +6,9 @@
 
 use std::f64::consts::PI;
 
-use plant_sim::environment::wind::WindModel;
 use serde::Serialize;
 use shared_types::config::VesselConfig;
+use vessel_model::WindModel;
 
 use crate::beaufort::SeaState;
 use crate::error::CapabilityError;

@@ -10,10 +10,10 @@ use std::sync::Mutex;
 use controller::allocation::Actuation;
 use plant_sim::config::PlantConfig;
 use plant_sim::environment::EnvironmentConfig;
-use plant_sim::hydro::HydroDatabase;
 use plant_sim::mean_loads::MeanLoadModel;
 use serde::Serialize;
 use shared_types::config::VesselConfig;
+use vessel_model::HydroDatabase;
 
 use crate::balance::{balance, ThrustLimits};
 use crate::beaufort::{SeaState, HIGHEST_NUMBER};
@@ -509,7 +509,7 @@ pub fn consequences(
             .map(|c| c.speed_m_s)
             .unwrap_or(0.0),
     };
-    let inertia = plant_sim::cummins::low_frequency_inertia(inp.vessel, inp.db);
+    let inertia = vessel_model::low_frequency_inertia(inp.vessel, inp.db);
     let cases = Case::all(inp.vessel);
     let dirs = directions(inp.step_deg);
     let nd = dirs.len();

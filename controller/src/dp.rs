@@ -162,7 +162,7 @@ pub struct DpController {
     state_changes: shared_types::time::ChangeWatch,
     /// The vessel's wind model, and the newest measured wind (speed m/s, direction it blows
     /// towards in {n} rad, host time), for the wind feed-forward.
-    wind_model: Option<plant_sim::environment::wind::WindModel>,
+    wind_model: Option<vessel_model::WindModel>,
     wind: Option<(f64, f64, u64)>,
 }
 
@@ -265,7 +265,7 @@ impl DpController {
     }
 
     /// The vessel's wind load model (for `control.wind_feedforward`).
-    pub fn set_wind_model(&mut self, model: plant_sim::environment::wind::WindModel) {
+    pub fn set_wind_model(&mut self, model: vessel_model::WindModel) {
         self.wind_model = Some(model);
     }
 

@@ -30,6 +30,7 @@ use shared_types::{
     ControllerTelemetry, ParamRequest, ParamResponse, ParameterChange, Setpoint, StateEstimate,
     ThrustCommand, ThrusterFeedback, VesselState,
 };
+use vessel_model::VesselModel;
 
 use crate::allocation::ThrusterGeometry;
 use crate::dp::DpController;
@@ -231,8 +232,8 @@ pub fn build_controller(args: &ControllerArgs) -> anyhow::Result<DpController> {
     let vessel = VesselConfig::load(&args.vessel)?;
     let geometry = ThrusterGeometry::from_vessel(&vessel)
         .with_context(|| format!("{}", args.vessel.display()))?;
-    let plant = plant_sim::config::PlantConfig::load(&args.plant_config)?;
-    let model = model_from_plant(&vessel, &plant, &args.plant_config)?;
+    let plant = VesselModel::load(&vessel, &args.plant_config)?;
+    let model = ObserverModel::from_vessel_model(&vessel, &plant)?;
     let mut params = ControllerParams::defaults(&geometry);
     let table = crate::params::ParamTable::new(&geometry, model.inertia);
     if let Some(file) = &args.params {
@@ -248,19 +249,8 @@ pub fn observer_model(
     vessel: &VesselConfig,
     plant: &std::path::Path,
 ) -> anyhow::Result<ObserverModel> {
-    let config = plant_sim::config::PlantConfig::load(plant)?;
-    model_from_plant(vessel, &config, plant)
-}
-
-/// The estimator's model from a loaded plant file (`file` for messages).
-fn model_from_plant(
-    vessel: &VesselConfig,
-    config: &plant_sim::config::PlantConfig,
-    file: &std::path::Path,
-) -> anyhow::Result<ObserverModel> {
-    let db = plant_sim::hydro::HydroDatabase::load(&config.hydrodynamics, config.base())
-        .with_context(|| format!("{}: hydrodynamic database", file.display()))?;
-    Ok(ObserverModel::from_database(vessel, &db)?)
+    let model = VesselModel::load(vessel, plant)?;
+    Ok(ObserverModel::from_vessel_model(vessel, &model)?)
 }
 
 impl Task for ControllerModule {

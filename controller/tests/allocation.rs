@@ -17,7 +17,7 @@ fn tanker() -> Vec<ThrusterGeometry> {
     ThrusterGeometry::from_vessel(&v).unwrap()
 }
 
-use plant_sim::environment::rng::SplitMix64 as Rng;
+use shared_types::rng::SplitMix64 as Rng;
 
 /// Checks every magnitude, rate, angle and slew bound between two successive actuations.
 fn assert_within_bounds(t: &[ThrusterGeometry], prev: &Actuation, next: &Actuation) {

@@ -218,7 +218,8 @@ fn setpoints_too_far_away_or_with_absurd_headings_are_refused_with_the_reason() 
 
 #[test]
 fn wind_feedforward_cancels_the_measured_winds_load_while_it_is_fresh() {
-    let plant = plant_sim::config::PlantConfig::load(
+    let plant = vessel_model::VesselModel::load(
+        &common::vessel_config(),
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../config/plant/shuttle_tanker.toml"),
     )

@@ -62,7 +62,7 @@ fn assert_command_ok(c: &ThrustCommand, v: &VesselConfig) {
 }
 
 /// Hostile numbers: NaN, infinities, huge and ordinary values.
-struct Rng(plant_sim::environment::rng::SplitMix64);
+struct Rng(shared_types::rng::SplitMix64);
 impl Rng {
     fn next(&mut self) -> u64 {
         self.0.next_u64()
@@ -82,7 +82,7 @@ impl Rng {
 #[test]
 fn garbage_states_and_setpoints_never_give_a_bad_command() {
     let (mut dp, v) = setup();
-    let mut rng = Rng(plant_sim::environment::rng::SplitMix64::new(0xDEADBEEF));
+    let mut rng = Rng(shared_types::rng::SplitMix64::new(0xDEADBEEF));
     for k in 1..5000u64 {
         let now = k * NS_PER_CYCLE;
         let eta = [

@@ -15,12 +15,13 @@ use nalgebra::{Complex, Matrix6, Vector6};
 use serde::Serialize;
 use shared_types::config::VesselConfig;
 use shared_types::frames::ned_to_body_planar;
+use vessel_model::hydro::heading_weights;
+use vessel_model::{rigid_body_mass, HydroDatabase};
 
 use crate::config::PlantConfig;
-use crate::cummins::{natural_frequency, rigid_body_mass, CumminsModel};
+use crate::cummins::{natural_frequency, CumminsModel};
 use crate::environment::waves::WaveField;
 use crate::environment::{EnvironmentConfig, WaveConditions};
-use crate::hydro::{heading_weights, HydroDatabase};
 use crate::plant::Plant;
 
 /// One check: the model's value against an independent reference.

@@ -5,11 +5,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use shared_types::config::{load_toml, ConfigError};
+use vessel_model::{check_within, HydroSource, WindModel};
 
 use crate::cummins::{DampingConfig, RadiationConfig};
 use crate::environment::current::CurrentModel;
-use crate::environment::wind::WindModel;
-use crate::hydro::HydroSource;
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -27,30 +26,8 @@ impl PlantConfig {
     pub fn load(file: &Path) -> Result<Self, ConfigError> {
         let mut c: Self = load_toml(file)?;
         c.source = file.to_path_buf();
-        let check = |key: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(ConfigError::new(
-                    file,
-                    key,
-                    format!("must be within [{lo}, {hi}], got {v}"),
-                ))
-            }
-        };
-        check(
-            "hydrodynamics.rho_kg_m3",
-            c.hydrodynamics.rho_kg_m3,
-            900.0,
-            1100.0,
-        )?;
-        check("hydrodynamics.g_m_s2", c.hydrodynamics.g_m_s2, 9.7, 9.9)?;
-        check(
-            "hydrodynamics.length_scale_m",
-            c.hydrodynamics.length_scale_m,
-            1e-3,
-            1e3,
-        )?;
+        let check = |key: &str, v: f64, lo: f64, hi: f64| check_within(file, key, v, lo, hi);
+        c.hydrodynamics.validate(file)?;
         check("radiation.cutoff_s", c.radiation.cutoff_s, 5.0, 300.0)?;
         check(
             "radiation.taper_fraction",
@@ -72,9 +49,7 @@ impl PlantConfig {
                 1e6,
             )?;
         }
-        check("wind.frontal_area_m2", c.wind.frontal_area_m2, 1e-3, 1e6)?;
-        check("wind.lateral_area_m2", c.wind.lateral_area_m2, 1e-3, 1e6)?;
-        check("wind.length_overall_m", c.wind.length_overall_m, 1e-3, 1e4)?;
+        c.wind.validate(file)?;
         check("current.length_m", c.current.length_m, 1e-3, 1e4)?;
         check("current.draught_m", c.current.draught_m, 1e-3, 1e3)?;
         check(
@@ -122,5 +97,23 @@ mod tests {
             e.key.ends_with("low_frequency_time_constants_s") && e.reason.contains("exactly 3"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_controllers_vessel_model_is_the_plants_inertia_and_wind_bit_for_bit() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let vessel = shared_types::config::VesselConfig::load(
+            &root.join("config/vessels/shuttle_tanker.toml"),
+        )
+        .unwrap();
+        let plant = root.join("config/plant/shuttle_tanker.toml");
+        let c = PlantConfig::load(&plant).unwrap();
+        let db = vessel_model::HydroDatabase::load(&c.hydrodynamics, c.base()).unwrap();
+        let m = vessel_model::VesselModel::load(&vessel, &plant).unwrap();
+        assert_eq!(
+            m.inertia.map(f64::to_bits),
+            vessel_model::low_frequency_inertia(&vessel, &db).map(f64::to_bits)
+        );
+        assert_eq!(m.wind, c.wind);
     }
 }

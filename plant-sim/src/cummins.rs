@@ -2,10 +2,10 @@
 //!
 //!   [M_RB + A(∞)] ν̇ + ∫₀^Tc K(τ) ν(t−τ) dτ + (D_visc + D_lf) ν + C η = τ,   η̇ = J(η) ν
 //!
-//! with K from B(ω) ([`crate::hydro::irf`]), hydrostatic restoring C on heave, roll and pitch,
-//! viscous roll damping (a fraction of critical at the roll natural frequency) and a linear
-//! low-frequency damping in surge, sway and yaw. J turns horizontal body velocities into {n}
-//! with the full heading; heave, roll and pitch are small (seakeeping linearisation).
+//! with K from B(ω) ([`vessel_model::hydro::irf`]), hydrostatic restoring C on heave, roll and
+//! pitch, viscous roll damping (a fraction of critical at the roll natural frequency) and a
+//! linear low-frequency damping in surge, sway and yaw. J turns horizontal body velocities into
+//! {n} with the full heading; heave, roll and pitch are small (seakeeping linearisation).
 //! Integration: classical RK4 with the memory force of past velocities frozen over the step
 //! and the current velocity's share (½ΔtK(0)) treated as an instantaneous damping.
 
@@ -13,9 +13,8 @@ use nalgebra::{Matrix6, Vector6};
 use serde::Deserialize;
 use shared_types::config::VesselConfig;
 use shared_types::frames::wrap_to_pi;
-
-use crate::hydro::irf::{Memory, RetardationKernel};
-use crate::hydro::HydroDatabase;
+use vessel_model::hydro::irf::{Memory, RetardationKernel};
+use vessel_model::{low_frequency_inertia, rigid_body_mass, HydroDatabase};
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -40,38 +39,6 @@ pub struct RadiationConfig {
 
 fn half() -> f64 {
     0.5
-}
-
-/// Rigid-body mass matrix about the reference point for CoG `r_g` in {b} (Fossen).
-pub fn rigid_body_mass(vessel: &VesselConfig) -> Matrix6<f64> {
-    let m = vessel.mass.mass_kg;
-    let [xg, yg, zg] = vessel.mass.cog_m;
-    let [r44, r55, r66] = vessel.mass.radii_of_gyration_m;
-    let s = nalgebra::Matrix3::new(0.0, -zg, yg, zg, 0.0, -xg, -yg, xg, 0.0);
-    let ig = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(
-        m * r44 * r44,
-        m * r55 * r55,
-        m * r66 * r66,
-    ));
-    let io = ig - s * s * m;
-    let mut mrb = Matrix6::zeros();
-    mrb.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(nalgebra::Matrix3::identity() * m));
-    mrb.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-s * m));
-    mrb.fixed_view_mut::<3, 3>(3, 0).copy_from(&(s * m));
-    mrb.fixed_view_mut::<3, 3>(3, 3).copy_from(&io);
-    mrb
-}
-
-/// Low-frequency inertia of the horizontal DOFs: diag(M_RB + A(0)) for surge, sway and yaw
-/// (kg, kg, kg·m²), A(0) from the database's ω = 0 entry (else its lowest frequency). This is
-/// what a DP estimator or controller needs as "M" for slow motion.
-pub fn low_frequency_inertia(vessel: &VesselConfig, db: &HydroDatabase) -> [f64; 3] {
-    let mrb = rigid_body_mass(vessel);
-    let a0 = db
-        .added_mass_zero
-        .unwrap_or_else(|| db.added_mass_at(db.omegas[0]));
-    [0usize, 1, 5].map(|k| mrb[(k, k)] + a0[(k, k)])
 }
 
 /// The natural frequency of DOF `k` alone from C_kk = ω²(M_kk + A_kk(ω)), by fixed-point

@@ -6,7 +6,6 @@ pub mod check;
 pub mod config;
 pub mod cummins;
 pub mod environment;
-pub mod hydro;
 pub mod lowfreq;
 pub mod mean_loads;
 pub mod plant;

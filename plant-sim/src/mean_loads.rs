@@ -4,13 +4,12 @@
 
 use shared_types::config::VesselConfig;
 use shared_types::frames::ned_to_body_planar;
+use vessel_model::{low_frequency_inertia, HydroDatabase, WindModel};
 
 use crate::config::PlantConfig;
 use crate::environment::current::CurrentModel;
 use crate::environment::waves::WaveField;
-use crate::environment::wind::WindModel;
 use crate::environment::EnvironmentConfig;
-use crate::hydro::HydroDatabase;
 
 /// Mean loads [X (N), Y (N), N (N·m)] in {b}, per source.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -52,7 +51,7 @@ pub(crate) fn lf_damping(
     config: &PlantConfig,
     db: &HydroDatabase,
 ) -> [f64; 2] {
-    let lf = crate::cummins::low_frequency_inertia(vessel, db);
+    let lf = low_frequency_inertia(vessel, db);
     let t = &config.damping.low_frequency_time_constants_s;
     [lf[0] / t[0], lf[1] / t[1]]
 }

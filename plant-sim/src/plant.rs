@@ -8,17 +8,16 @@ use shared_types::frames::ned_to_body_planar;
 use shared_types::{
     validity, EnvironmentTruth, StateSource, ThrustCommand, ThrusterFeedback, VesselState,
 };
+use vessel_model::{HydroDatabase, HydroFileError, WindModel};
 
 use crate::config::PlantConfig;
 use crate::cummins::CumminsModel;
 use crate::environment::current::CurrentModel;
 use crate::environment::gust::Gust;
 use crate::environment::waves::WaveField;
-use crate::environment::wind::WindModel;
 use crate::environment::{
     CurrentConditions, EnvironmentConfig, FaultKind, GustKind, WindConditions,
 };
-use crate::hydro::HydroDatabase;
 use crate::thrusters::{Fault, ThrusterBank};
 
 /// Time constant (s) of the low-pass that gives the position at which the first-order wave
@@ -86,7 +85,7 @@ pub enum PlantError {
     #[error(transparent)]
     Config(#[from] shared_types::config::ConfigError),
     #[error(transparent)]
-    Data(#[from] crate::hydro::HydroFileError),
+    Data(#[from] HydroFileError),
     #[error("plant step {0} s must be within (0, 1] s")]
     Step(f64),
     #[error("vessel model: {0}")]

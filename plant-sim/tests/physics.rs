@@ -9,9 +9,9 @@ use plant_sim::config::PlantConfig;
 use plant_sim::cummins::CumminsModel;
 use plant_sim::environment::waves::WaveField;
 use plant_sim::environment::{EnvironmentConfig, WaveConditions};
-use plant_sim::hydro::HydroDatabase;
 use plant_sim::plant::Plant;
 use shared_types::config::VesselConfig;
+use vessel_model::HydroDatabase;
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)

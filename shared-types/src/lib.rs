@@ -6,6 +6,8 @@
 //! - [`config`]: the vessel and process-set schemas, with validation naming file, key and reason;
 //! - [`froude`]: model ↔ full-scale scaling, used by the gateway and anything emulating the basin;
 //! - [`frames`]: angle wrapping and the NED/body transforms;
+//! - [`rng`]: the seeded generator that makes a seed in a file mean the same sea state (and the
+//!   same test inputs) on every machine;
 //! - [`time`]: the monotonic host clock every message is stamped with.
 
 pub mod config;
@@ -13,6 +15,7 @@ pub mod frames;
 pub mod froude;
 pub mod ipc;
 pub mod messages;
+pub mod rng;
 pub mod test_peers;
 pub mod thrust;
 pub mod time;

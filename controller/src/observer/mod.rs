@@ -102,10 +102,22 @@ impl ObserverModel {
     /// The model of `vessel` with M = M_RB + A(0) from its BEM database.
     pub fn from_database(
         vessel: &shared_types::config::VesselConfig,
-        db: &plant_sim::hydro::HydroDatabase,
+        db: &vessel_model::HydroDatabase,
     ) -> Result<Self, ObserverModelError> {
         Self::new(
-            plant_sim::cummins::low_frequency_inertia(vessel, db),
+            vessel_model::low_frequency_inertia(vessel, db),
+            vessel.mass.mass_kg,
+            vessel.main_dimensions.lpp_m,
+        )
+    }
+
+    /// The model of `vessel` with M = M_RB + A(0) as its [`vessel_model::VesselModel`] holds it.
+    pub fn from_vessel_model(
+        vessel: &shared_types::config::VesselConfig,
+        model: &vessel_model::VesselModel,
+    ) -> Result<Self, ObserverModelError> {
+        Self::new(
+            model.inertia,
             vessel.mass.mass_kg,
             vessel.main_dimensions.lpp_m,
         )

@@ -10,7 +10,7 @@
 //! 1/3600 Hz to 0.5 Hz (no repetition within a run), added to the mean speed along the mean
 //! direction.
 
-use crate::environment::rng::SplitMix64;
+use shared_types::rng::SplitMix64;
 
 const N_EXPONENT: f64 = 0.468;
 /// Frequency band of the gust components (Hz).

@@ -3,9 +3,7 @@
 
 pub mod current;
 pub mod gust;
-pub mod rng;
 pub mod waves;
-pub mod wind;
 
 use serde::Deserialize;
 

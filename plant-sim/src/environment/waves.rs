@@ -12,10 +12,10 @@
 //! and the vessel's position enters the phase.
 
 use nalgebra::Complex;
+use shared_types::rng::SplitMix64;
+use vessel_model::hydro::{heading_weights, HydroDatabase};
 
-use super::rng::SplitMix64;
 use super::WaveConditions;
-use crate::hydro::{heading_weights, HydroDatabase};
 
 pub fn jonswap_shape(w: f64, wp: f64, gamma: f64) -> f64 {
     if w <= 0.0 {

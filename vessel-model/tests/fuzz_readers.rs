@@ -4,10 +4,10 @@
 
 use std::path::PathBuf;
 
-use plant_sim::hydro::wamit::{
+use proptest::prelude::*;
+use vessel_model::hydro::wamit::{
     read_excitation, read_mean_drift, read_radiation, read_restoring, Scales,
 };
-use proptest::prelude::*;
 
 const S: Scales = Scales {
     rho: 1025.0,
