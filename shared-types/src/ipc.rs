@@ -182,7 +182,9 @@ stamped!(
     EnvironmentTruth,
     LoopHealth,
     ControllerCycleInputs,
-    ParameterChange
+    ParameterChange,
+    StageRequest,
+    StageReply
 );
 
 /// A publish-subscribe service name bound to its payload type.
@@ -261,6 +263,18 @@ pub const CONTROLLER_CYCLE_INPUTS: Topic<ControllerCycleInputs> =
 /// Accepted parameter changes, as applied (for replay and the console).
 pub const PARAMETER_CHANGE: Topic<ParameterChange> =
     Topic::new("holdfast/parameter_change", REPLAY_HISTORY, 64);
+
+/// A stage served by another process (`docs/external-stages.md`): the controller publishes
+/// each cycle's request; the one external process of a stage publishes its replies and
+/// heartbeats (a second would be refused).
+pub const MOTION_STAGE_REQUEST: Topic<StageRequest> =
+    Topic::new("holdfast/stage/motion_controller/request", 0, 4).single_source();
+pub const MOTION_STAGE_REPLY: Topic<StageReply> =
+    Topic::new("holdfast/stage/motion_controller/reply", 0, 16).single_source();
+pub const ALLOCATOR_STAGE_REQUEST: Topic<StageRequest> =
+    Topic::new("holdfast/stage/allocator/request", 0, 4).single_source();
+pub const ALLOCATOR_STAGE_REPLY: Topic<StageReply> =
+    Topic::new("holdfast/stage/allocator/reply", 0, 16).single_source();
 
 /// The latency benchmarker's ping-pong pair (payload the size of a state, on purpose).
 pub const BENCH_PING: Topic<VesselState> = Topic::new("holdfast/bench/ping", 0, 4);

@@ -714,3 +714,83 @@ mod tests {
         assert!(h.name().chars().all(|c| c == 'é'));
     }
 }
+
+/// Which stage an external process serves ([`StageRequest::stage`]).
+pub mod external_stage {
+    /// The motion controller: the reply's `tau` is used.
+    pub const MOTION_CONTROLLER: u32 = 0;
+    /// The thrust allocator: the reply's `thrust_n` and `azimuth_rad` are used.
+    pub const ALLOCATOR: u32 = 1;
+}
+
+/// One cycle's inputs for a stage served by another process, published by the controller each
+/// cycle the external stage is selected. Frames and units as in `docs/stages.md`: poses in {n}
+/// (m, m, rad), velocities in {b} (m/s, m/s, rad/s), forces in {b} (N, N, N·m).
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct StageRequest {
+    pub header: MessageHeader,
+    /// The controller cycle; the reply must carry the same number.
+    pub cycle: u64,
+    /// [`external_stage`]: which stage is asked.
+    pub stage: u32,
+    pub thruster_count: u32,
+    /// Vessel time of the state regulated on (s) and the controller step h (vessel s).
+    pub vessel_time_s: f64,
+    pub step_s: f64,
+    /// Wall-clock budget for the reply (s): a reply later than this is not used.
+    pub budget_s: f64,
+    /// Pose to regulate, {n}: the measurement, or the prediction while dead reckoning.
+    pub pose: [f64; 3],
+    /// 1 when `eta_hat`, `nu_hat` and `bias_hat` hold an estimate (an estimator runs).
+    pub estimate_valid: u32,
+    /// Bit k set: the allocation saturated DOF k last cycle.
+    pub saturated: u32,
+    pub eta_hat: [f64; 3],
+    pub nu_hat: [f64; 3],
+    /// Estimated slowly varying load, {n} (N, N, N·m).
+    pub bias_hat: [f64; 3],
+    /// Reference filter output, {n}.
+    pub reference_position: [f64; 3],
+    pub reference_velocity: [f64; 3],
+    pub reference_acceleration: [f64; 3],
+    /// The operator's setpoint, {n} (m, m, rad).
+    pub setpoint: [f64; 3],
+    /// diag(M_RB + A(0)): kg, kg, kg·m².
+    pub inertia: [f64; 3],
+    /// Allocator only: the demanded τ in {b}.
+    pub demand: [f64; 3],
+    /// Thrusters deselected after a failure (bit i = thruster i).
+    pub deselected: u32,
+    pub reserved: u32,
+    /// The command in force (N, rad in each thruster's representation).
+    pub thrust_n: [f64; MAX_THRUSTERS],
+    pub azimuth_rad: [f64; MAX_THRUSTERS],
+    /// This step's allowed change per thruster, relative to the command in force.
+    pub thrust_step_min_n: [f64; MAX_THRUSTERS],
+    pub thrust_step_max_n: [f64; MAX_THRUSTERS],
+    pub azimuth_step_min_rad: [f64; MAX_THRUSTERS],
+    pub azimuth_step_max_rad: [f64; MAX_THRUSTERS],
+    /// Thruster positions in {b} (m) and ratings (N).
+    pub thruster_x_m: [f64; MAX_THRUSTERS],
+    pub thruster_y_m: [f64; MAX_THRUSTERS],
+    pub max_thrust_n: [f64; MAX_THRUSTERS],
+}
+
+/// An external stage's answer to a [`StageRequest`] (or, with `cycle` 0, its heartbeat: a
+/// stage announces itself before it can be selected, and keeps announcing while idle).
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct StageReply {
+    pub header: MessageHeader,
+    /// The request's cycle (0: heartbeat).
+    pub cycle: u64,
+    /// [`external_stage`]: which stage answers.
+    pub stage: u32,
+    pub thruster_count: u32,
+    /// Motion controller: τ in {b} (N, N, N·m).
+    pub tau: [f64; 3],
+    /// Allocator: the next command (N, rad).
+    pub thrust_n: [f64; MAX_THRUSTERS],
+    pub azimuth_rad: [f64; MAX_THRUSTERS],
+}
