@@ -10,6 +10,7 @@ use controller::allocation::ThrusterGeometry;
 use controller::dp::{CycleInputs, DpController, WindMeasurement};
 use controller::observer::ObserverModel;
 use controller::params::{ControllerParams, ParamInput, ParamTable};
+use controller::stage::external::{IpcLink, Waiting};
 use plant_sim::config::PlantConfig;
 use plant_sim::plant::Plant;
 use shared_types::config::VesselConfig;
@@ -104,6 +105,22 @@ impl Models {
     }
 }
 
+/// How long (wall) a lock-step run waits for an external stage's reply before it stops.
+pub const EXTERNAL_LOCK_STEP_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Runs with an external stage, one at a time.
+static EXTERNAL_RUNS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Whether a run selects an external stage: by its parameters, its overrides or a change.
+fn uses_external(params: &ControllerParams, scenario: &Scenario) -> bool {
+    use controller::stage::{Choice, EXTERNAL};
+    let named = |v: &toml::Value| v.as_str() == Some(EXTERNAL);
+    params.motion_controller == Choice::External
+        || params.allocator == Choice::External
+        || scenario.controller.values().any(named)
+        || scenario.parameter_changes.iter().any(|c| named(&c.value))
+}
+
 /// A parameter value as a TOML file writes it (number or name).
 pub fn param_input(value: &toml::Value) -> Result<ParamInput<'_>, String> {
     match value {
@@ -135,6 +152,29 @@ pub fn run_with(
     let (substeps, plant_step_s) = plant_steps(h);
     let mut dp = DpController::new(g, params.clone(), h, true, models.observer)?;
     dp.set_wind_model(models.plant.wind.clone());
+    // A stage served by another process: this run waits for it in vessel time (lock-step).
+    // One such run at a time (a stage process serves one controller), and the node lives as
+    // long as the run.
+    let external = uses_external(params, scenario);
+    let _one_at_a_time = external.then(|| EXTERNAL_RUNS.lock().unwrap_or_else(|e| e.into_inner()));
+    let _node = if external {
+        let prefix = shared_types::ipc::prefix_from_env();
+        let config = shared_types::ipc::config_for_prefix(&prefix)?;
+        let node = shared_types::ipc::create_node("campaign-run", &config)?;
+        for stage in [
+            shared_types::external_stage::MOTION_CONTROLLER,
+            shared_types::external_stage::ALLOCATOR,
+        ] {
+            let link = IpcLink::open(&node, stage, Waiting::LockStep(EXTERNAL_LOCK_STEP_TIMEOUT))
+                .with_context(|| {
+                format!("external stage on iceoryx2 prefix `{prefix}` (HOLDFAST_IPC_PREFIX)")
+            })?;
+            dp.attach_external(stage, Box::new(link));
+        }
+        Some(node)
+    } else {
+        None
+    };
     for (name, value) in &scenario.controller {
         let input = param_input(value)
             .map_err(|e| anyhow::anyhow!("scenario `{}`: controller.{name}: {e}", scenario.name))?;
@@ -229,6 +269,16 @@ pub fn run_with(
             wind: wind.take(),
             now_ns: state.header.host_time_ns,
         });
+        if dp.external_fatal() {
+            let kept = rec.finish_partial()?;
+            anyhow::bail!(
+                "scenario `{}`: the external stage did not reply to controller cycle {} (vessel time {t:.1} s) within {} s: it died or hangs; the run so far is in {}",
+                scenario.name,
+                out.command.controller_cycle,
+                EXTERNAL_LOCK_STEP_TIMEOUT.as_secs(),
+                kept.display()
+            );
+        }
         stamp.apply(7, &mut inputs, t);
         rec.record(&inputs)?;
         inputs = Default::default();

@@ -15,10 +15,12 @@
 //! reckoning or the hold keeps the integrator, the reference and the estimate; after a ramp the
 //! reference and the estimator restart from the measured pose and the integrator from zero.
 
+use std::fmt::Write as _;
+
 use shared_types::frames::{ned_to_body_planar, wrap_to_pi};
 use shared_types::time::age_s;
 use shared_types::{
-    command_flags, validity, ControllerTelemetry, InputState, Setpoint, SetpointMode,
+    command_flags, validity, ControllerTelemetry, InputState, Setpoint, SetpointMode, StageRequest,
     StateEstimate, ThrustCommand, ThrusterFeedback, VesselState,
 };
 
@@ -30,6 +32,7 @@ use crate::observer::{Estimate, EstimatorKind, ObserverModel, StateEstimator};
 use crate::params::{ControllerParams, ParamInput, ParamTable, Reason, ReferenceFilterKind};
 use crate::pid::{body_error, Pid};
 use crate::reference::{ReferenceDof, ReferenceFilter};
+use crate::stage::external::{Exchange, ExternalLink};
 use crate::stage::safety::{self, Verdict};
 use crate::stage::{
     AllocationInput, AllocationStage, Choice, MotionControlStage, MotionControllerKind,
@@ -54,9 +57,13 @@ pub mod alarm {
     /// thruster's limits — and the safety layer held the previous command or clamped it
     /// (counted in [`super::StageFaults`]).
     pub const STAGE_OUTPUT_INVALID: u32 = 1 << 5;
+    /// An external stage replied late, not at all, or with an unusable reply: the built-in
+    /// stage took over (counted in [`super::ExternalFaults`]) until the operator selects the
+    /// external stage again.
+    pub const EXTERNAL_STAGE_FAILED: u32 = 1 << 6;
 
     /// Every alarm with its name, for the operator.
-    pub const NAMES: [(u32, &str); 6] = [
+    pub const NAMES: [(u32, &str); 7] = [
         (POSITION_REFERENCE_LOST, "position reference lost"),
         (
             NON_FINITE_OUTPUT,
@@ -68,6 +75,10 @@ pub mod alarm {
         (
             STAGE_OUTPUT_INVALID,
             "stage output invalid: held or clamped by the safety layer",
+        ),
+        (
+            EXTERNAL_STAGE_FAILED,
+            "external stage failed: the built-in stage took over",
         ),
     ];
 
@@ -126,6 +137,18 @@ pub struct StageFaults {
     pub invalid_command: u64,
     /// The allocator's command was beyond a thruster's limits (clamped to them).
     pub clamped_command: u64,
+}
+
+/// External-stage failures since start-up (each made the built-in stage take over).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ExternalFaults {
+    /// No reply to the cycle within the budget while the stage was alive.
+    pub late: u64,
+    /// A reply of the wrong stage or size, non-finite, beyond a thruster's limits, or absurd
+    /// (a τ beyond 10× the thrust capacity).
+    pub invalid: u64,
+    /// No reply and no heartbeat: the stage is gone.
+    pub lost: u64,
 }
 
 /// Everything one cycle consumes, newest first-come: each field is what arrived since the last
@@ -238,6 +261,24 @@ pub struct DpController {
     motion_plugins: Vec<Box<dyn MotionControlStage>>,
     allocation_plugins: Vec<Box<dyn AllocationStage>>,
     stage_faults: StageFaults,
+    /// Links to the stages other processes serve, and what takes over when one fails.
+    external_motion: Option<Box<dyn ExternalLink>>,
+    external_allocator: Option<Box<dyn ExternalLink>>,
+    fallback_motion: Choice<MotionControllerKind>,
+    fallback_allocator: Choice<crate::allocation::AllocatorKind>,
+    external_faults: ExternalFaults,
+    /// A lock-step exchange timed out: the run must stop (campaigns check it).
+    external_fatal: bool,
+}
+
+/// Why `external` cannot be selected now.
+fn not_alive(stage: &str) -> Reason {
+    let mut r = Reason::new();
+    let _ = write!(
+        r,
+        "no external {stage} is alive (no heartbeat within 1 s): start it before selecting `external`"
+    );
+    r
 }
 
 /// Flags a state must have to be used.
@@ -348,7 +389,160 @@ impl DpController {
             motion_plugins,
             allocation_plugins,
             stage_faults: StageFaults::default(),
+            external_motion: None,
+            external_allocator: None,
+            fallback_motion: Choice::Builtin(MotionControllerKind::Pid),
+            fallback_allocator: Choice::Builtin(crate::allocation::AllocatorKind::TaylorQp),
+            external_faults: ExternalFaults::default(),
+            external_fatal: false,
         })
+    }
+
+    /// Connects the stage `stage` ([`shared_types::external_stage`]) to another process: it
+    /// can then be selected as `external` while alive.
+    pub fn attach_external(&mut self, stage: u32, link: Box<dyn ExternalLink>) {
+        if stage == shared_types::external_stage::ALLOCATOR {
+            self.external_allocator = Some(link);
+        } else {
+            self.external_motion = Some(link);
+        }
+    }
+
+    /// External-stage failures since start-up.
+    pub fn external_faults(&self) -> ExternalFaults {
+        self.external_faults
+    }
+
+    /// A lock-step exchange with an external stage timed out (the run cannot go on).
+    pub fn external_fatal(&self) -> bool {
+        self.external_fatal
+    }
+
+    /// Counts `what`, latches the alarm and hands the stage back to its built-in fallback.
+    fn external_failed(&mut self, stage: u32, what: Exchange) {
+        match what {
+            Exchange::Late => self.external_faults.late += 1,
+            Exchange::Lost => self.external_faults.lost += 1,
+            Exchange::Fatal => {
+                self.external_faults.lost += 1;
+                self.external_fatal = true;
+            }
+            Exchange::Reply(_) | Exchange::Flooded => self.external_faults.invalid += 1,
+        }
+        self.latch(alarm::EXTERNAL_STAGE_FAILED, self.vessel_time_s);
+        if stage == shared_types::external_stage::ALLOCATOR {
+            self.params.allocator = self.fallback_allocator;
+            // The built-in allocator continues from what is commanded.
+            self.allocator.set_actuation(self.command);
+        } else {
+            self.params.motion_controller = self.fallback_motion;
+            self.reset_motion_control();
+        }
+    }
+
+    /// The request for an external stage this cycle.
+    fn external_request(&self, stage: u32, pose: [f64; 3], saturated: [bool; 3]) -> StageRequest {
+        let thrusters = self.allocator.thrusters();
+        let e = &self.estimate;
+        let mut r = StageRequest {
+            cycle: self.cycle,
+            stage,
+            thruster_count: thrusters.len() as u32,
+            vessel_time_s: self.vessel_time_s,
+            step_s: self.h_s,
+            budget_s: self.params.external_budget_ms * 1e-3,
+            pose,
+            estimate_valid: (self.params.estimator != EstimatorKind::None) as u32,
+            saturated: (0..3)
+                .filter(|k| saturated[*k])
+                .fold(0, |m, k| m | (1 << k)),
+            eta_hat: e.eta,
+            nu_hat: e.nu,
+            bias_hat: e.bias,
+            reference_position: self.reference.position,
+            reference_velocity: self.reference.velocity,
+            reference_acceleration: self.reference.acceleration,
+            setpoint: self.setpoint,
+            inertia: self.estimator.model().inertia,
+            deselected: self.deselected,
+            thrust_n: self.command.thrust_n,
+            azimuth_rad: self.command.azimuth_rad,
+            ..Default::default()
+        };
+        r.header.vessel_time_s = self.vessel_time_s;
+        for (i, t) in thrusters.iter().enumerate() {
+            r.thruster_x_m[i] = t.x_m;
+            r.thruster_y_m[i] = t.y_m;
+            r.max_thrust_n[i] = t.max_thrust_n;
+        }
+        r
+    }
+
+    fn external_budget(&self) -> std::time::Duration {
+        std::time::Duration::from_secs_f64(self.params.external_budget_ms * 1e-3)
+    }
+
+    /// The external motion controller's τ for this cycle, or None when it failed (then the
+    /// built-in fallback has taken over).
+    fn external_demand(&mut self, pose: [f64; 3], saturated: [bool; 3]) -> Option<[f64; 3]> {
+        let stage = shared_types::external_stage::MOTION_CONTROLLER;
+        let request = self.external_request(stage, pose, saturated);
+        let budget = self.external_budget();
+        let what = match self.external_motion.as_mut() {
+            Some(link) => link.exchange(&request, budget),
+            None => Exchange::Lost,
+        };
+        match what {
+            Exchange::Reply(r) if r.stage == stage && self.demand_is_sane(&r.tau) => Some(r.tau),
+            other => {
+                self.external_failed(stage, other);
+                None
+            }
+        }
+    }
+
+    /// The external allocator's command for this cycle, when it replied in time with one
+    /// within every limit; else None (the built-in fallback has taken over).
+    fn external_command(
+        &mut self,
+        tau: [f64; 3],
+        bounds: &StepBounds,
+        previous: &Actuation,
+    ) -> Option<Actuation> {
+        let stage = shared_types::external_stage::ALLOCATOR;
+        let mut request = self.external_request(stage, self.estimate.eta, [false; 3]);
+        request.demand = tau;
+        request.thrust_step_min_n = bounds.du_min;
+        request.thrust_step_max_n = bounds.du_max;
+        request.azimuth_step_min_rad = bounds.da_min;
+        request.azimuth_step_max_rad = bounds.da_max;
+        let budget = self.external_budget();
+        let what = match self.external_allocator.as_mut() {
+            Some(link) => link.exchange(&request, budget),
+            None => Exchange::Lost,
+        };
+        let n = previous.count;
+        if let Exchange::Reply(r) = what {
+            if r.stage == stage && r.thruster_count as usize == n {
+                let mut a = *previous;
+                a.thrust_n[..n].copy_from_slice(&r.thrust_n[..n]);
+                a.azimuth_rad[..n].copy_from_slice(&r.azimuth_rad[..n]);
+                let (_, verdict) =
+                    safety::enforce(self.allocator.thrusters(), bounds, previous, &a);
+                if verdict == Verdict::Passed {
+                    return Some(a);
+                }
+            }
+        }
+        self.external_failed(stage, what);
+        None
+    }
+
+    /// A demand a stage other than the built-in ones returned is usable: finite, and within
+    /// 10× the thrust capacity per DOF (beyond that it is garbage, not saturation).
+    fn demand_is_sane(&self, tau: &[f64; 3]) -> bool {
+        let c = self.capacity;
+        (0..3).all(|k| tau[k].is_finite() && tau[k].abs() <= 10.0 * c[k].max(1.0))
     }
 
     /// One controller cycle: takes what arrived since the last one (in [`CycleInputs`]'s
@@ -569,21 +763,38 @@ impl DpController {
     pub fn set_param(&mut self, name: &str, value: ParamInput<'_>) -> Result<u64, Reason> {
         let (motion, allocator) = (self.params.motion_controller, self.params.allocator);
         self.table.set(&mut self.params, name, value)?;
+        // An external stage is selected only while it is alive (PX4's offboard rule); what was
+        // selected before is what takes over if it fails.
+        if self.params.motion_controller == Choice::External && motion != Choice::External {
+            if !self.external_motion.as_mut().is_some_and(|l| l.alive()) {
+                self.params.motion_controller = motion;
+                return Err(not_alive("motion controller"));
+            }
+            self.fallback_motion = motion;
+        }
+        if self.params.allocator == Choice::External && allocator != Choice::External {
+            if !self.external_allocator.as_mut().is_some_and(|l| l.alive()) {
+                self.params.allocator = allocator;
+                return Err(not_alive("allocator"));
+            }
+            self.fallback_allocator = allocator;
+        }
         if self.params.motion_controller != motion {
             // A newly selected motion controller starts from scratch.
             match self.params.motion_controller {
                 Choice::Builtin(MotionControllerKind::Pid) => self.pid.reset(),
                 Choice::Plugin(i) => self.motion_plugins[i].activate(),
+                Choice::External => {}
             }
         }
         if self.params.allocator != allocator {
             match (allocator, self.params.allocator) {
                 (_, Choice::Plugin(i)) => self.allocation_plugins[i].activate(&self.command),
-                // The built-in allocator continues from what the plug-in commanded.
-                (Choice::Plugin(_), Choice::Builtin(_)) => {
+                // The built-in allocator continues from what was commanded.
+                (Choice::Plugin(_) | Choice::External, Choice::Builtin(_)) => {
                     self.allocator.set_actuation(self.command)
                 }
-                (Choice::Builtin(_), Choice::Builtin(_)) => {}
+                (_, Choice::External) | (Choice::Builtin(_), Choice::Builtin(_)) => {}
             }
         }
         self.revision += 1;
@@ -839,8 +1050,15 @@ impl DpController {
                     ReferenceFilterKind::Off => self.reference.reset(self.setpoint),
                 }
                 let saturated = self.saturated_dofs();
+                let external = match self.params.motion_controller {
+                    Choice::External => self.external_demand(measured, saturated),
+                    _ => None,
+                };
                 let mut tau = match self.params.motion_controller {
-                    Choice::Builtin(MotionControllerKind::Pid) => {
+                    _ if external.is_some() => external.unwrap_or_default(),
+                    // The external stage failed this cycle and the fallback took over: this
+                    // arm is not reached; the PID is the last resort.
+                    Choice::Builtin(MotionControllerKind::Pid) | Choice::External => {
                         self.pid_demand(measured, saturated)
                     }
                     Choice::Plugin(i) => {
@@ -858,8 +1076,13 @@ impl DpController {
                             saturated,
                             model: self.estimator.model(),
                         };
-                        self.motion_plugins[i]
-                            .update(&input, entry.values(&self.params.stage_values))
+                        let tau = self.motion_plugins[i]
+                            .update(&input, entry.values(&self.params.stage_values));
+                        if tau.iter().all(|t| t.is_finite()) && !self.demand_is_sane(&tau) {
+                            [f64::NAN; 3]
+                        } else {
+                            tau
+                        }
                     }
                 };
                 if !tau.iter().all(|t| t.is_finite()) {
@@ -915,14 +1138,17 @@ impl DpController {
     /// layer ([`safety::enforce`]); the result is the new command.
     fn allocate(&mut self, tau: [f64; 3]) -> AllocationOutcome {
         let h = self.h_s;
-        let settings = if self.deselected == 0 {
-            std::borrow::Cow::Borrowed(&self.params.allocation)
-        } else {
-            std::borrow::Cow::Owned(self.params.allocation.with_deselected(self.deselected))
-        };
+        let settings = self.params.allocation.with_deselected(self.deselected);
         let previous = self.command;
         let bounds = StepBounds::new(self.allocator.thrusters(), &settings, &previous, h);
+        let finite = tau.iter().all(|t| t.is_finite());
+        let external = match self.params.allocator {
+            Choice::External if finite => self.external_command(tau, &bounds, &previous),
+            _ => None,
+        };
         let (proposed, builtin) = match self.params.allocator {
+            _ if external.is_some() => (external.unwrap_or(previous), None),
+            Choice::External => (previous, None),
             Choice::Builtin(kind) => {
                 let o = self.allocator.allocate(kind, tau, h, &settings);
                 (*self.allocator.actuation(), Some(o))

@@ -65,6 +65,8 @@ pub struct ControllerParams {
     pub estimator: EstimatorKind,
     /// Setpoints farther than this from the vessel are refused (m).
     pub setpoint_max_distance_m: f64,
+    /// Wall-clock time an external stage has to reply each cycle (ms).
+    pub external_budget_ms: f64,
     pub reference_filter: ReferenceFilterKind,
     pub motion_controller: Choice<MotionControllerKind>,
     pub allocator: Choice<AllocatorKind>,
@@ -131,6 +133,7 @@ pub enum ParamId {
     BiasFeedforward,
     WindFeedforward,
     SetpointMaxDistance,
+    ExternalBudget,
     ForceInput,
     Estimator,
     ReferenceFilter,
@@ -596,6 +599,14 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
             range(1.0, 10_000.0, 300.0),
             "setpoints farther than this from the vessel are refused".into(),
         ));
+        s.push(number(
+            ParamId::ExternalBudget,
+            "external.budget_ms".into(),
+            "ms (wall)",
+            range(0.1, 1000.0, 20.0),
+            "how long an external stage has to reply each cycle; later, the built-in stage serves"
+                .into(),
+        ));
         s.push(choice(
             ParamId::AdaptiveWaveOmega,
             "observer.adaptive_wave_omega",
@@ -712,6 +723,7 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
             BiasFeedforward => p.control.bias_feedforward,
             WindFeedforward => p.control.wind_feedforward,
             SetpointMaxDistance => p.setpoint_max_distance_m,
+            ExternalBudget => p.external_budget_ms,
             AdaptiveWaveOmega => {
                 return ParamValue::Choice(ON_OFF[p.observer.adaptive_wave_omega as usize])
             }
@@ -841,9 +853,9 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
     }
 
     /// A parameter file holding every value of `p`, loadable with [`Self::load_file`].
-    /// A plug-in's parameters are written when it is selected or one differs from its default
-    /// (the others are in force nowhere; leaving them out keeps a file independent of which
-    /// plug-ins a build registered).
+    /// A plug-in's parameters, and the external stages', are written when that stage is
+    /// selected or one differs from its default (the others are in force nowhere; leaving them
+    /// out keeps a file independent of which plug-ins a build registered).
     pub fn file_text(&self, p: &ControllerParams) -> String {
         let owners: Vec<_> = self.registry.params().collect();
         let values: Vec<_> = self
@@ -859,6 +871,11 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
                         StageKind::Allocator => p.allocator == Choice::Plugin(plugin),
                     };
                     selected || self.get(p, s.id) != s.default
+                }
+                ParamId::ExternalBudget => {
+                    p.motion_controller == Choice::External
+                        || p.allocator == Choice::External
+                        || self.get(p, s.id) != s.default
                 }
                 _ => true,
             })
@@ -887,22 +904,21 @@ fn write_choice(p: &mut ControllerParams, id: ParamId, pos: usize) {
                 ReferenceFilterKind::Off
             }
         }
-        MotionController => {
-            p.motion_controller = match MotionControllerKind::ALL.get(pos) {
-                Some(k) => Choice::Builtin(*k),
-                None => Choice::Plugin(pos - MotionControllerKind::ALL.len()),
-            }
-        }
-        Allocator => {
-            p.allocator = match AllocatorKind::ALL.get(pos) {
-                Some(k) => Choice::Builtin(*k),
-                None => Choice::Plugin(pos - AllocatorKind::ALL.len()),
-            }
-        }
+        MotionController => p.motion_controller = choice_at(&MotionControllerKind::ALL, pos),
+        Allocator => p.allocator = choice_at(&AllocatorKind::ALL, pos),
         Estimator => p.estimator = EstimatorKind::ALL[pos],
         AdaptiveWaveOmega => p.observer.adaptive_wave_omega = pos == 1,
         ForceInput => p.control.feedback_force_input = pos == 1,
         _ => unreachable!("only choice ids have choices"),
+    }
+}
+
+/// The stage choice at position `pos` of its name list: the built-ins, `external`, plug-ins.
+fn choice_at<B: Copy>(builtin: &[B], pos: usize) -> Choice<B> {
+    match builtin.get(pos) {
+        Some(k) => Choice::Builtin(*k),
+        None if pos == builtin.len() => Choice::External,
+        None => Choice::Plugin(pos - builtin.len() - 1),
     }
 }
 
@@ -946,6 +962,7 @@ fn write_number(p: &mut ControllerParams, id: ParamId, v: f64) {
         BiasFeedforward => p.control.bias_feedforward = v,
         WindFeedforward => p.control.wind_feedforward = v,
         SetpointMaxDistance => p.setpoint_max_distance_m = v,
+        ExternalBudget => p.external_budget_ms = v,
         Stage(i) => p.stage_values[i] = v,
         Estimator | ForceInput | AdaptiveWaveOmega | ReferenceFilter | MotionController
         | Allocator => {
@@ -1012,6 +1029,7 @@ fn blank(stage_values: usize) -> ControllerParams {
         },
         estimator: EstimatorKind::ALL[0],
         setpoint_max_distance_m: 0.0,
+        external_budget_ms: 0.0,
         reference_filter: ReferenceFilterKind::ThirdOrder,
         motion_controller: Choice::Builtin(MotionControllerKind::Pid),
         allocator: Choice::Builtin(AllocatorKind::ALL[0]),

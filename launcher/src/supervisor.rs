@@ -25,6 +25,8 @@ struct Running {
     name: String,
     child: Child,
     status: Option<ExitStatus>,
+    /// An external stage: its exit is reported, the set goes on (the controller falls back).
+    external: bool,
 }
 
 /// How a set run ended.
@@ -194,6 +196,9 @@ fn spawn(
     run: &RunOptions,
 ) -> anyhow::Result<Child> {
     let p = &set.processes[index];
+    if p.program == Program::External {
+        return spawn_external(set, index, run);
+    }
     let mut cmd = Command::new(exe);
     cmd.arg("proc")
         .arg(p.program.as_str())
@@ -245,6 +250,34 @@ fn spawn(
         .with_context(|| format!("starting {} ({})", p.name, exe.display()))
 }
 
+/// Starts an external stage's own program in the set file's folder, on the set's prefix.
+fn spawn_external(set: &ProcessSetConfig, index: usize, run: &RunOptions) -> anyhow::Result<Child> {
+    let p = &set.processes[index];
+    let folder = set.source.parent().unwrap_or(std::path::Path::new("."));
+    let mut cmd = Command::new(&p.command[0]);
+    cmd.args(&p.command[1..])
+        .current_dir(folder)
+        .env(ipc::PREFIX_ENV, &run.prefix)
+        .stdin(Stdio::null());
+    // SAFETY: only async-signal-safe calls between fork and exec.
+    unsafe {
+        cmd.pre_exec(|| {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    cmd.spawn().with_context(|| {
+        format!(
+            "starting external stage {} (`{}` in {})",
+            p.name,
+            p.command.join(" "),
+            folder.display()
+        )
+    })
+}
+
 /// Runs `set` until a stop is requested or a child exits. The caller has installed the stop
 /// handlers (so that a Ctrl-C during start-up is not lost).
 pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outcome> {
@@ -291,6 +324,7 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
                     name: set.processes[i].name.clone(),
                     child,
                     status: None,
+                    external: set.processes[i].program == Program::External,
                 });
             }
             Err(e) => {
@@ -353,8 +387,22 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
             }
         }
         for r in running.iter_mut() {
+            if r.status.is_some() {
+                continue;
+            }
             if let Some(status) = r.child.try_wait()? {
                 r.status = Some(status);
+                if r.external {
+                    // The controller supervises the stage itself: it has fallen back to its
+                    // built-in stage (alarm "external stage failed"); the set keeps station.
+                    eprintln!(
+                        "[holdfast] external stage {} (pid {}) exited: {}; the controller's built-in stage serves",
+                        r.name,
+                        r.child.id(),
+                        describe_status(&status)
+                    );
+                    continue;
+                }
                 let msg = format!(
                     "{} (pid {}) exited unexpectedly: {}",
                     r.name,

@@ -87,7 +87,7 @@ fn the_example_plugins_are_selected_by_name_tuned_live_and_replay_identically() 
     );
     // The telemetry names the selection by its position in the choice list.
     let t = wait_for("the plug-ins serving", &|t| {
-        t.motion_controller == 1 && t.allocator == 3
+        t.motion_controller == 2 && t.allocator == 4
     });
     assert_eq!(t.alarms, 0, "{}", controller::dp::alarm::describe(t.alarms));
     holdfast_ok(&["setpoint", "--ipc-prefix", &prefix, "3", "-2", "1"]);
@@ -225,7 +225,7 @@ fn a_campaign_with_the_plugins_gives_identical_recordings_twice_and_keeps_statio
                 assert!(r
                     .telemetry
                     .iter()
-                    .all(|t| t.motion_controller == 1 && t.allocator == 3));
+                    .all(|t| t.motion_controller == 2 && t.allocator == 4));
                 assert!(r.telemetry.iter().all(|t| t.alarms == 0));
             }
         }

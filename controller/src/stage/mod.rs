@@ -30,6 +30,7 @@
 //!
 //! The contracts are written out for users in `docs/stages.md`.
 
+pub mod external;
 pub mod safety;
 
 use std::sync::OnceLock;
@@ -149,12 +150,17 @@ pub trait AllocationPlugin: AllocationStage + Sized + 'static {
     fn configure(setup: &StageSetup<'_>) -> Self;
 }
 
-/// Which implementation serves a stage: a built-in one, or registered plug-in number i.
+/// Which implementation serves a stage: a built-in one, another process ([`external`]), or
+/// registered plug-in number i.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Choice<B> {
     Builtin(B),
+    External,
     Plugin(usize),
 }
+
+/// The choice name of a stage served by another process.
+pub const EXTERNAL: &str = "external";
 
 impl Choice<MotionControllerKind> {
     /// Its number in telemetry: the position of its name in
@@ -162,7 +168,8 @@ impl Choice<MotionControllerKind> {
     pub fn code(&self) -> u32 {
         match self {
             Choice::Builtin(k) => *k as u32,
-            Choice::Plugin(i) => (MotionControllerKind::ALL.len() + i) as u32,
+            Choice::External => MotionControllerKind::ALL.len() as u32,
+            Choice::Plugin(i) => (MotionControllerKind::ALL.len() + 1 + i) as u32,
         }
     }
 }
@@ -172,7 +179,8 @@ impl Choice<AllocatorKind> {
     pub fn code(&self) -> u32 {
         match self {
             Choice::Builtin(k) => *k as u32,
-            Choice::Plugin(i) => (AllocatorKind::ALL.len() + i) as u32,
+            Choice::External => AllocatorKind::ALL.len() as u32,
+            Choice::Plugin(i) => (AllocatorKind::ALL.len() + 1 + i) as u32,
         }
     }
 }
@@ -271,6 +279,7 @@ const RESERVED: &[&str] = &[
     "kalman",
     "passive",
     "none",
+    EXTERNAL,
 ];
 
 impl Registry {
@@ -279,8 +288,16 @@ impl Registry {
         Self {
             motion: Vec::new(),
             allocators: Vec::new(),
-            motion_names: MotionControllerKind::ALL.iter().map(|k| k.name()).collect(),
-            allocator_names: AllocatorKind::ALL.iter().map(|k| k.name()).collect(),
+            motion_names: MotionControllerKind::ALL
+                .iter()
+                .map(|k| k.name())
+                .chain([EXTERNAL])
+                .collect(),
+            allocator_names: AllocatorKind::ALL
+                .iter()
+                .map(|k| k.name())
+                .chain([EXTERNAL])
+                .collect(),
             value_count: 0,
         }
     }
@@ -352,7 +369,7 @@ impl Registry {
         Ok(())
     }
 
-    /// Names selectable as `algorithm.motion_controller`, built-in first.
+    /// Names selectable as `algorithm.motion_controller`: built-in, `external`, plug-ins.
     pub fn motion_controller_names(&self) -> &[&'static str] {
         &self.motion_names
     }
@@ -405,6 +422,7 @@ impl Registry {
     pub fn motion_controller_name(&self, c: Choice<MotionControllerKind>) -> &'static str {
         match c {
             Choice::Builtin(k) => k.name(),
+            Choice::External => EXTERNAL,
             Choice::Plugin(i) => self.motion[i].name,
         }
     }
@@ -413,6 +431,7 @@ impl Registry {
     pub fn allocator_name(&self, c: Choice<AllocatorKind>) -> &'static str {
         match c {
             Choice::Builtin(k) => k.name(),
+            Choice::External => EXTERNAL,
             Choice::Plugin(i) => self.allocators[i].name,
         }
     }

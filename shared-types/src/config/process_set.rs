@@ -16,6 +16,9 @@ pub enum Program {
     HwGateway,
     /// Records every topic; started only when the set is run with `--record DIR`.
     Recorder,
+    /// A stage served by another program (`command`, any executable with its arguments):
+    /// started with the set, stopped with it; the controller selects it as `external`.
+    External,
 }
 
 impl Program {
@@ -26,6 +29,7 @@ impl Program {
             Program::PlantSim => "plant-sim",
             Program::HwGateway => "hw-gateway",
             Program::Recorder => "recorder",
+            Program::External => "external",
         }
     }
 }
@@ -63,8 +67,14 @@ pub struct ProcessConfig {
     /// Unique within the set; used in logs, node names and the launcher's reports.
     pub name: String,
     pub program: Program,
-    /// Wall-clock loop rate (Hz). In the basin this is √λ / h for a full-scale step h.
+    /// Wall-clock loop rate (Hz). In the basin this is √λ / h for a full-scale step h. Not
+    /// for an external stage (the controller's cycle paces it).
+    #[serde(default)]
     pub rate_hz: f64,
+    /// An external stage's program and arguments, run in the set file's folder with the set's
+    /// iceoryx2 prefix in `HOLDFAST_IPC_PREFIX` (only with `program = "external"`).
+    #[serde(default)]
+    pub command: Vec<String>,
     /// CPU core to pin the process to; none = let the OS choose.
     pub core: Option<usize>,
     /// SCHED_FIFO priority 1..=99; none = SCHED_OTHER.
@@ -177,6 +187,38 @@ impl ProcessSetConfig {
                 return Err(c.err(
                     key("name"),
                     format!("duplicate process name `{}` (also process[{j}])", p.name),
+                ));
+            }
+            if p.program == Program::External {
+                if p.command.is_empty() {
+                    return Err(c.err(
+                        key("command"),
+                        "an external stage needs its program: command = [\"python3\", \"my_stage.py\"]",
+                    ));
+                }
+                let not_for_external = [
+                    ("rate_hz", p.rate_hz != 0.0),
+                    ("core", p.core.is_some()),
+                    ("priority", p.priority.is_some()),
+                    ("args", !p.args.is_empty()),
+                    ("spin_margin_us", p.spin_margin_us != 0),
+                    ("cpu_dma_latency", p.cpu_dma_latency),
+                ];
+                if let Some((k, _)) = not_for_external.iter().find(|(_, set)| *set) {
+                    return Err(c.err(
+                        key(k),
+                        "not for an external stage: Holdfast starts and stops it, the controller's cycle paces it (arguments go in `command`)",
+                    ));
+                }
+                continue;
+            }
+            if !p.command.is_empty() {
+                return Err(c.err(
+                    key("command"),
+                    format!(
+                        "only an external stage has a command; `{}` is started by Holdfast",
+                        p.program.as_str()
+                    ),
                 ));
             }
             c.in_range(key("rate_hz"), p.rate_hz, 1e-3, MAX_RATE_HZ)?;
