@@ -3,6 +3,8 @@
 //! Everything that crosses a process boundary is defined here, once:
 //! - [`messages`]: the fixed-size, `#[repr(C)]`, zero-copy messages;
 //! - [`ipc`]: the service names bound to their payload types, and typed open functions;
+//! - [`layout`]: the messages and services described for other languages, and the Python
+//!   and C bindings generated from them;
 //! - [`config`]: the vessel and process-set schemas, with validation naming file, key and reason;
 //! - [`froude`]: model ↔ full-scale scaling, used by the gateway and anything emulating the basin;
 //! - [`frames`]: angle wrapping and the NED/body transforms;
@@ -14,6 +16,7 @@ pub mod config;
 pub mod frames;
 pub mod froude;
 pub mod ipc;
+pub mod layout;
 pub mod messages;
 pub mod rng;
 pub mod test_peers;
