@@ -1191,7 +1191,7 @@ mod tests {
             .set(&mut p, "algorithm.allocator", ParamInput::Text("magic"))
             .unwrap_err();
         assert!(
-            e.contains("one of qp, power-cone, pseudo-inverse; got `magic`"),
+            e.contains("one of qp, power-cone, pseudo-inverse, external; got `magic`"),
             "{e}"
         );
         let e = t

@@ -69,7 +69,7 @@ pub struct ProcessConfig {
     pub program: Program,
     /// Wall-clock loop rate (Hz). In the basin this is √λ / h for a full-scale step h. Not
     /// for an external stage (the controller's cycle paces it).
-    #[serde(default)]
+    #[serde(default = "no_rate")]
     pub rate_hz: f64,
     /// An external stage's program and arguments, run in the set file's folder with the set's
     /// iceoryx2 prefix in `HOLDFAST_IPC_PREFIX` (only with `program = "external"`).
@@ -100,6 +100,11 @@ pub struct ProcessConfig {
 
 fn yes() -> bool {
     true
+}
+
+/// `rate_hz` not given (only an external stage may leave it out).
+fn no_rate() -> f64 {
+    f64::NAN
 }
 
 /// The controller's step h (vessel s) when its `--step-s` is not given.
@@ -197,7 +202,7 @@ impl ProcessSetConfig {
                     ));
                 }
                 let not_for_external = [
-                    ("rate_hz", p.rate_hz != 0.0),
+                    ("rate_hz", !p.rate_hz.is_nan()),
                     ("core", p.core.is_some()),
                     ("priority", p.priority.is_some()),
                     ("args", !p.args.is_empty()),
@@ -220,6 +225,9 @@ impl ProcessSetConfig {
                         p.program.as_str()
                     ),
                 ));
+            }
+            if p.rate_hz.is_nan() {
+                return Err(c.err(key("rate_hz"), "missing field `rate_hz`"));
             }
             c.in_range(key("rate_hz"), p.rate_hz, 1e-3, MAX_RATE_HZ)?;
             if let Some(prio) = p.priority {
