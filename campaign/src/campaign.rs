@@ -46,7 +46,7 @@ pub fn run_sweep(
     threads: usize,
     shard: Shard,
 ) -> anyhow::Result<f64> {
-    let mut tasks = Vec::new();
+    let mut runs = Vec::new();
     let mut position = 0;
     for (v, params) in variants {
         let dir = out.join("recordings").join(&v.folder);
@@ -57,16 +57,38 @@ pub fn run_sweep(
         for d in directions {
             let file = dir.join(recording_name(*d));
             if shard.takes(position) && !file.exists() {
-                tasks.push((v, params, *d, file));
+                runs.push(SweepRun {
+                    variant: v.name.clone(),
+                    params,
+                    scenario: scenario.towards(*d),
+                    recording: file,
+                });
             }
             position += 1;
         }
     }
+    run_all(models, &runs, threads)
+}
+
+/// One run of a sweep: a variant's parameters, the scenario as this run sees it (turned to its
+/// direction, its sea's seeds), and the recording it makes.
+pub struct SweepRun<'a> {
+    /// The variant's name (in progress and error messages).
+    pub variant: String,
+    pub params: &'a ControllerParams,
+    pub scenario: Scenario,
+    pub recording: PathBuf,
+}
+
+/// Makes `runs` in-process on `threads` threads (each takes the next run not yet taken), printing
+/// progress. Every run is made even when some fail; the error lists those that failed. Returns
+/// the wall time.
+pub fn run_all(models: &Models, runs: &[SweepRun<'_>], threads: usize) -> anyhow::Result<f64> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let errors = Mutex::new(Vec::new());
     let start = Instant::now();
-    let n = tasks.len();
+    let n = runs.len();
     std::thread::scope(|s| {
         for _ in 0..threads.max(1).min(n.max(1)) {
             s.spawn(|| loop {
@@ -74,13 +96,13 @@ pub fn run_sweep(
                 if k >= n {
                     break;
                 }
-                let (v, params, d, file) = &tasks[k];
-                let sc = scenario.towards(*d);
-                if let Err(e) = runner::run_with(models, params, &sc, file) {
+                let run = &runs[k];
+                if let Err(e) = runner::run_with(models, run.params, &run.scenario, &run.recording)
+                {
                     errors
                         .lock()
                         .expect("errors")
-                        .push(format!("{} ({}): {e:#}", sc.name, v.name));
+                        .push(format!("{} ({}): {e:#}", run.scenario.name, run.variant));
                 }
                 let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
                 let bar = "#".repeat(finished * 30 / n) + &"-".repeat(30 - finished * 30 / n);
@@ -292,7 +314,7 @@ pub fn report(
                 .map(|r| r.metrics.mean_power_measure)
                 .sum::<f64>()
                 / n;
-            let change = v.max_of(|m| m.thrust_change_kn_per_s.iter().cloned().fold(0.0, f64::max));
+            let change = v.max_of(RunMetrics::busiest_thrust_change_kn_per_s);
             let boxm = v
                 .manoeuvre
                 .as_ref()

@@ -3,6 +3,7 @@
 //! reports computed from the recordings.
 
 pub mod campaign;
+pub mod compare;
 pub mod metrics;
 
 pub mod runner;

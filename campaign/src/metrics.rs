@@ -121,6 +121,14 @@ pub fn compute(r: &Recording, transient_s: f64, ratings_n: &[f64]) -> RunMetrics
 }
 
 impl RunMetrics {
+    /// Mean |Δu|/h of the busiest thruster (kN/s): the largest of [`Self::thrust_change_kn_per_s`].
+    pub fn busiest_thrust_change_kn_per_s(&self) -> f64 {
+        self.thrust_change_kn_per_s
+            .iter()
+            .cloned()
+            .fold(0.0, f64::max)
+    }
+
     pub fn all_finite(&self) -> bool {
         [
             self.max_position_offset_m,

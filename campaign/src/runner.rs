@@ -3,6 +3,7 @@
 //! controller period per command), every message stamped and recorded as the processes would
 //! publish it.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::Context;
@@ -88,20 +89,52 @@ impl Stamp {
 impl Models {
     /// The parameters of `variant`: the bundled defaults, its file, then its overrides.
     pub fn params_for(&self, variant: &Variant) -> anyhow::Result<ControllerParams> {
-        let g = ThrusterGeometry::from_vessel(&self.vessel)?;
-        let table = ParamTable::new(&g, self.observer.inertia);
-        let mut params = ControllerParams::defaults(&g);
-        table.load_file(&mut params, &variant.controller_params)?;
-        for (name, value) in &variant.controller {
-            let input = param_input(value).map_err(|e| {
-                anyhow::anyhow!("variant `{}`: controller.{name}: {e}", variant.name)
-            })?;
-            table.set(&mut params, name, input).map_err(|why| {
-                anyhow::anyhow!("variant `{}`: controller.{name}: {why}", variant.name)
-            })?;
-        }
+        let mut params = self.params_from_file(&variant.controller_params)?;
+        self.apply_overrides(&mut params, &variant.controller)
+            .map_err(|e| anyhow::anyhow!("variant `{}`: controller.{e}", variant.name))?;
         Ok(params)
     }
+
+    /// The bundled defaults with the parameter file `file` applied.
+    pub fn params_from_file(&self, file: &Path) -> anyhow::Result<ControllerParams> {
+        let g = ThrusterGeometry::from_vessel(&self.vessel)?;
+        let mut params = ControllerParams::defaults(&g);
+        ParamTable::new(&g, self.observer.inertia).load_file(&mut params, file)?;
+        Ok(params)
+    }
+
+    /// Applies parameter overrides by name (values as a TOML file writes them) to `params`, in
+    /// the map's order. The error names the first that does not apply.
+    pub fn apply_overrides(
+        &self,
+        params: &mut ControllerParams,
+        overrides: &BTreeMap<String, toml::Value>,
+    ) -> Result<(), OverrideError> {
+        let g = ThrusterGeometry::from_vessel(&self.vessel).map_err(|e| OverrideError {
+            name: String::new(),
+            why: e.to_string(),
+        })?;
+        let table = ParamTable::new(&g, self.observer.inertia);
+        for (name, value) in overrides {
+            let refused = |why: String| OverrideError {
+                name: name.clone(),
+                why,
+            };
+            let input = param_input(value).map_err(refused)?;
+            table
+                .set(params, name, input)
+                .map_err(|why| refused(why.as_str().to_string()))?;
+        }
+        Ok(())
+    }
+}
+
+/// A parameter override that does not apply: its name and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name}: {why}")]
+pub struct OverrideError {
+    pub name: String,
+    pub why: String,
 }
 
 /// A parameter value as a TOML file writes it (number or name).

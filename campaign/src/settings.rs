@@ -15,6 +15,7 @@ pub struct RunSettings {
     /// From the attached `parameters.toml` (every parameter in force).
     pub estimator: String,
     pub allocator: String,
+    pub motion_controller: String,
     /// The attached `environment.toml` in one line (waves, wind, current, as recorded: the
     /// direction is each run's own).
     pub environment: String,
@@ -74,6 +75,7 @@ impl RunSettings {
             holdfast_version: meta("holdfast_version"),
             estimator: algorithm("estimator"),
             allocator: algorithm("allocator"),
+            motion_controller: algorithm("motion_controller"),
             environment: attachment(r, "environment.toml")
                 .map(|e| describe_environment(&e))
                 .unwrap_or_else(|| "?".into()),
@@ -106,7 +108,7 @@ mod tests {
     #[test]
     fn settings_come_from_the_metadata_and_the_attached_files() {
         let r = recording(
-            "[algorithm]\nallocator = \"qp\"\nestimator = \"kalman\"\n[pid]\nkp_x = 1.0\n",
+            "[algorithm]\nallocator = \"qp\"\nestimator = \"kalman\"\nmotion_controller = \"pid\"\n[pid]\nkp_x = 1.0\n",
             "[waves]\nhs_m = 1.5\ntp_s = 8\n[wind]\nspeed_m_s = 5.0\n[current]\nspeed_m_s = 0.5\n",
         );
         let s = RunSettings::of(&r);
@@ -119,6 +121,7 @@ mod tests {
             (s.estimator.as_str(), s.allocator.as_str()),
             ("kalman", "qp")
         );
+        assert_eq!(s.motion_controller, "pid");
         assert_eq!(
             s.environment,
             "waves Hs 1.5 m, Tp 8 s; wind 5 m/s; current 0.5 m/s"

@@ -116,16 +116,37 @@ enum AlarmCmd {
     Reset,
 }
 
-/// How a campaign treats its output folder, and which share of the runs it makes.
+/// What a campaign or comparison does with the recordings of an earlier run in its output
+/// folder.
 #[derive(clap::Args)]
-struct FolderArgs {
+struct EarlierArgs {
     /// Replace the recordings of an earlier run in the output folder.
     #[arg(long, conflicts_with = "resume")]
     replace: bool,
     /// Keep the complete recordings already in the output folder and make only the missing
-    /// runs (an interrupted campaign continues).
+    /// runs (an interrupted run continues).
     #[arg(long)]
     resume: bool,
+}
+
+impl EarlierArgs {
+    fn earlier(&self) -> holdfast::output_folder::Earlier {
+        use holdfast::output_folder::Earlier;
+        if self.replace {
+            Earlier::Replace
+        } else if self.resume {
+            Earlier::Resume
+        } else {
+            Earlier::Refuse
+        }
+    }
+}
+
+/// How a campaign treats its output folder, and which share of the runs it makes.
+#[derive(clap::Args)]
+struct FolderArgs {
+    #[command(flatten)]
+    earlier: EarlierArgs,
     /// Make only shard K of N of the runs (`--shard 2/8`), into the same output folder as the
     /// other shards (implies --resume); `holdfast report` then merges them.
     #[arg(long, value_name = "K/N", default_value = "1/1")]
@@ -135,12 +156,9 @@ struct FolderArgs {
 impl FolderArgs {
     fn earlier(&self) -> holdfast::output_folder::Earlier {
         use holdfast::output_folder::Earlier;
-        if self.replace {
-            Earlier::Replace
-        } else if self.resume || !self.shard.is_all() {
-            Earlier::Resume
-        } else {
-            Earlier::Refuse
+        match self.earlier.earlier() {
+            Earlier::Refuse if !self.shard.is_all() => Earlier::Resume,
+            e => e,
         }
     }
 }
@@ -243,6 +261,35 @@ enum Cmd {
         threads: Option<usize>,
         #[command(flatten)]
         folder: FolderArgs,
+    },
+    /// Controllers side by side: a campaign's directions run with each `--controller` over the
+    /// same wave-and-gust seeds (the campaign's own variants are not used); then `compare.md`.
+    Compare {
+        /// The campaign file (its scenario, directions and parameter file).
+        file: PathBuf,
+        /// A controller to compare, `[LABEL=]SPEC` (at least two): SPEC is a parameter file
+        /// (`*.toml`, in place of the campaign's), overrides `name=value,...` on top of the
+        /// campaign's parameters (`algorithm.allocator=pseudo-inverse,pid.kp_x=5e5`), or a motion
+        /// controller's name (`pid`). Without LABEL the SPEC is the label.
+        #[arg(long = "controller", value_name = "[LABEL=]SPEC", required = true)]
+        controllers: Vec<String>,
+        /// Wave-and-gust realisations per controller and direction: seed k adds k to the
+        /// environment's wave `seed` and `gust_seed` (seed 0 is the campaign as written).
+        #[arg(long, default_value_t = 1)]
+        seeds: u32,
+        /// Output folder (recordings, compare.md, plots); default: results/compare-<campaign
+        /// file stem>.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
+        vessel: PathBuf,
+        #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
+        plant_config: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        #[command(flatten)]
+        earlier: EarlierArgs,
     },
     /// DP capability after DNV-ST-0111: Level 1, Level 2 (beside Level 1) with the
     /// consequence analysis, or Level 3 in the time domain (shardable, resumable).
@@ -352,6 +399,64 @@ fn compare_recordings(
         c.rms_position_difference_m, c.max_position_difference_m, c.rms_heading_difference_deg
     );
     println!("report: {}", out.join("comparison.md").display());
+    Ok(())
+}
+
+/// Worker threads when `--threads` is not given: one per core.
+fn default_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
+/// `holdfast compare`: every controller choice is checked before the output folder is touched.
+#[allow(clippy::too_many_arguments)]
+fn compare_controllers(
+    file: &std::path::Path,
+    controllers: &[String],
+    seeds: u32,
+    out: Option<PathBuf>,
+    vessel: &std::path::Path,
+    plant_config: &std::path::Path,
+    threads: Option<usize>,
+    earlier: holdfast::output_folder::Earlier,
+) -> anyhow::Result<()> {
+    use campaign::compare::{Compare, ControllerChoice};
+    let choices = controllers
+        .iter()
+        .map(|c| c.parse::<ControllerChoice>())
+        .collect::<Result<Vec<_>, _>>()?;
+    let models = campaign::runner::Models::load(vessel, plant_config, None)?;
+    let plan = Compare::new(file, &models, choices, seeds)?;
+    let out = out.unwrap_or_else(|| campaign::compare::default_out(file));
+    holdfast::output_folder::prepare(&out, earlier)?;
+    let threads = threads.unwrap_or_else(default_threads);
+    let n = plan.controllers.len() * seeds as usize * plan.directions.len();
+    println!(
+        "compare `{}`: {} controllers x {seeds} seeds x {} directions = {n} runs of {} s on {threads} threads",
+        plan.title,
+        plan.controllers.len(),
+        plan.directions.len(),
+        plan.scenario.duration_s
+    );
+    if seeds > 1 && !plan.seeds_matter() {
+        println!("note: nothing in this environment is random (no waves, no gusts): every seed is the same sea");
+    }
+    let (wall, made) = plan.run(&models, &out, threads)?;
+    println!("wall time: {wall:.1} s for {made} runs");
+    let report = plan.report(&out, &models.vessel, Some((wall, made)))?;
+    for c in &report.controllers {
+        let (offset_worst, offset_mean) = c.overall(|m| m.max_position_offset_m);
+        let (heading_worst, heading_mean) = c.overall(|m| m.max_heading_offset_deg);
+        println!(
+            "  {}: max offset worst {offset_worst:.2} m / mean {offset_mean:.2} m, max heading worst {heading_worst:.2}° / mean {heading_mean:.2}°",
+            c.label
+        );
+    }
+    println!(
+        "report: {}",
+        out.join(campaign::compare::REPORT_FILE).display()
+    );
     Ok(())
 }
 
@@ -475,7 +580,7 @@ fn main() -> ExitCode {
                     let params = models.params_for(&v)?;
                     runs.push((v, params));
                 }
-                let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+                let threads = threads.unwrap_or_else(default_threads);
                 let dirs = c.directions();
                 let n = dirs.len() * runs.len();
                 println!("campaign `{}`: {n} runs of {} s ({} variants) on {threads} threads", c.name, scenario.duration_s, runs.len());
@@ -493,6 +598,10 @@ fn main() -> ExitCode {
                 println!("report: {}", out.join("report.md").display());
                 Ok(())
             })(),
+        ),
+        Cmd::Compare { file, controllers, seeds, out, vessel, plant_config, threads, earlier } => exit_with(
+            "holdfast compare",
+            compare_controllers(&file, &controllers, seeds, out, &vessel, &plant_config, threads, earlier.earlier()),
         ),
         Cmd::Run { scenario, out, ipc_prefix, vessel, replace } => exit_with(
             "holdfast run",
