@@ -44,6 +44,22 @@ pub enum BenchCmd {
         #[arg(long, default_value_t = 0.0)]
         pace_ms: f64,
     },
+    /// External-stage round trip (the controller's own exchange) against a Rust server and the
+    /// Python example, beside the raw iceoryx2 round trip of the same run.
+    External {
+        #[arg(long, default_value_t = 2000)]
+        rounds: u64,
+        /// One exchange per this many ms (the controller's period is 100).
+        #[arg(long, default_value_t = 10.0)]
+        pace_ms: f64,
+        /// Python interpreter with the `holdfast` package installed (`pip install ./python`);
+        /// without it the Python server is left out.
+        #[arg(long)]
+        python: Option<String>,
+    },
+    /// The Rust external-stage server of `bench external` (started by it).
+    #[command(hide = true)]
+    StageServer,
     /// Controller cycle compute time per allocator, each estimator's update, and heap
     /// allocations per cycle.
     Controller {
@@ -178,6 +194,19 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             let r = live::measure(&ipc_prefix, seconds, raw_rounds, froude_scale, &set)?;
             emit(&args.json, live::table(&r), &r)
         }
+        BenchCmd::External {
+            rounds,
+            pace_ms,
+            python,
+        } => {
+            if !(pace_ms.is_finite() && (0.1..=10_000.0).contains(&pace_ms)) {
+                anyhow::bail!("--pace-ms must be within [0.1, 10000], got {pace_ms}");
+            }
+            let pace = std::time::Duration::from_secs_f64(pace_ms / 1e3);
+            let r = external_latency::measure(rounds, pace, python.as_deref())?;
+            emit(&args.json, external_latency::table(&r), &r)
+        }
+        BenchCmd::StageServer => external_latency::serve(),
         BenchCmd::IpcEcho {
             transport,
             core,

@@ -4,6 +4,7 @@
 
 pub mod cli;
 pub mod controller_cost;
+pub mod external_latency;
 pub mod ipc_latency;
 pub mod jitter;
 pub mod live;

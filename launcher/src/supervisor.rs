@@ -253,7 +253,10 @@ fn spawn(
 /// Starts an external stage's own program in the set file's folder, on the set's prefix.
 fn spawn_external(set: &ProcessSetConfig, index: usize, run: &RunOptions) -> anyhow::Result<Child> {
     let p = &set.processes[index];
-    let folder = set.source.parent().unwrap_or(std::path::Path::new("."));
+    let folder = match set.source.parent() {
+        Some(f) if !f.as_os_str().is_empty() => f,
+        _ => std::path::Path::new("."),
+    };
     let mut cmd = Command::new(&p.command[0]);
     cmd.args(&p.command[1..])
         .current_dir(folder)
@@ -457,7 +460,10 @@ fn stop_all(running: &mut [Running]) -> bool {
         for r in running.iter_mut().filter(|r| r.status.is_none()) {
             match r.child.try_wait() {
                 Ok(Some(s)) => {
-                    clean &= s.success();
+                    // Any program may serve an external stage: ended by our SIGTERM is a
+                    // clean stop for it (Holdfast's own processes exit 0 on it).
+                    use std::os::unix::process::ExitStatusExt;
+                    clean &= s.success() || (r.external && s.signal() == Some(libc::SIGTERM));
                     r.status = Some(s);
                 }
                 Ok(None) => alive += 1,
