@@ -14,7 +14,7 @@ use serde::Serialize;
 use shared_types::ipc;
 use shared_types::{external_stage, StageReply, StageRequest};
 
-use crate::ipc_latency::{measure_one, Placement, RoundTrips, Transport};
+use crate::ipc_latency::{bench_command, measure_one, Placement, RoundTrips, Transport};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct ExternalResult {
@@ -154,16 +154,7 @@ pub fn measure(
     out.push(result("raw iceoryx2 round trip (event ping-pong)", &raw, 0));
 
     let prefix = format!("hfbench_ext_{}_", std::process::id());
-    let exe = std::env::current_exe()?;
-    let mut cmd = Command::new(&exe);
-    if exe
-        .file_name()
-        .is_some_and(|n| n.to_string_lossy().starts_with("holdfast"))
-    {
-        cmd.arg("bench");
-    }
-    let mut child = cmd
-        .arg("stage-server")
+    let mut child = bench_command("stage-server")?
         .env(ipc::PREFIX_ENV, &prefix)
         .stdout(Stdio::piped())
         .stdin(Stdio::null())

@@ -61,6 +61,11 @@ pub struct IpcResult {
 
 /// How to start this binary's echo peer: `holdfast bench ipc-echo …` or `bench ipc-echo …`.
 fn echo_command() -> anyhow::Result<Command> {
+    bench_command("ipc-echo")
+}
+
+/// This executable's bench subcommand `sub` (`holdfast bench SUB`, or `bench SUB`).
+pub(crate) fn bench_command(sub: &str) -> anyhow::Result<Command> {
     let exe = std::env::current_exe()?;
     let mut cmd = Command::new(&exe);
     if exe
@@ -69,7 +74,7 @@ fn echo_command() -> anyhow::Result<Command> {
     {
         cmd.arg("bench");
     }
-    cmd.arg("ipc-echo");
+    cmd.arg(sub);
     Ok(cmd)
 }
 

@@ -479,22 +479,7 @@ impl Compare {
             self.campaign_file.display(),
             if n_seeds == 1 { "" } else { "s" }
         );
-        let scenario = first
-            .scenario
-            .split(" towards ")
-            .next()
-            .unwrap_or(&first.scenario);
-        let transient_s = self.scenario.transient_s;
-        let transient = if transient_s > 0.0 {
-            format!("the first {transient_s} s (the transient) left out of the metrics")
-        } else {
-            "all of it in the metrics".into()
-        };
-        let _ = writeln!(
-            md,
-            "\nScenario `{scenario}`: {} s of vessel time per run, {transient}; controller step {} s, plant step {} s. Environment: {}, turned to each run's direction. Holdfast {}.",
-            first.duration_s, first.controller_step_s, first.plant_step_s, first.environment, first.holdfast_version
-        );
+        let _ = writeln!(md, "{}", first.scenario_line(self.scenario.transient_s));
         let env = &self.scenario.environment;
         let wave_seed = env
             .waves

@@ -52,6 +52,26 @@ fn describe_environment(env: &toml::Table) -> String {
 }
 
 impl RunSettings {
+    /// The report's scenario line: the scenario (without the run's direction), its duration,
+    /// what the metrics leave out, the steps, the environment and the Holdfast version.
+    pub fn scenario_line(&self, transient_s: f64) -> String {
+        // Each run's scenario is the campaign's turned to its direction ("… towards 45°").
+        let scenario = self
+            .scenario
+            .split(" towards ")
+            .next()
+            .unwrap_or(&self.scenario);
+        let transient = if transient_s > 0.0 {
+            format!("the first {transient_s} s (the transient) left out of the metrics")
+        } else {
+            "all of it in the metrics".into()
+        };
+        format!(
+            "\nScenario `{scenario}`: {} s of vessel time per run, {transient}; controller step {} s, plant step {} s. Environment: {}, turned to each run's direction. Holdfast {}.",
+            self.duration_s, self.controller_step_s, self.plant_step_s, self.environment, self.holdfast_version
+        )
+    }
+
     pub fn of(r: &Recording) -> Self {
         let meta = |k: &str| r.metadata.get(k).cloned().unwrap_or_else(|| "?".into());
         let params = attachment(r, "parameters.toml");

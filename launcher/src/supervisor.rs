@@ -236,18 +236,22 @@ fn spawn(
     cmd.args(&p.args)
         .env(ipc::PREFIX_ENV, &run.prefix)
         .stdin(Stdio::null());
+    dies_with_launcher(&mut cmd);
+    cmd.spawn()
+        .with_context(|| format!("starting {} ({})", p.name, exe.display()))
+}
+
+/// The child gets SIGTERM when the launcher dies, however it dies.
+fn dies_with_launcher(cmd: &mut Command) {
     // SAFETY: only async-signal-safe calls between fork and exec.
     unsafe {
         cmd.pre_exec(|| {
-            // The child gets SIGTERM when the launcher dies, however it dies.
             if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong) != 0 {
                 return Err(std::io::Error::last_os_error());
             }
             Ok(())
         });
     }
-    cmd.spawn()
-        .with_context(|| format!("starting {} ({})", p.name, exe.display()))
 }
 
 /// Starts an external stage's own program in the set file's folder, on the set's prefix.
@@ -262,15 +266,7 @@ fn spawn_external(set: &ProcessSetConfig, index: usize, run: &RunOptions) -> any
         .current_dir(folder)
         .env(ipc::PREFIX_ENV, &run.prefix)
         .stdin(Stdio::null());
-    // SAFETY: only async-signal-safe calls between fork and exec.
-    unsafe {
-        cmd.pre_exec(|| {
-            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong) != 0 {
-                return Err(std::io::Error::last_os_error());
-            }
-            Ok(())
-        });
-    }
+    dies_with_launcher(&mut cmd);
     cmd.spawn().with_context(|| {
         format!(
             "starting external stage {} (`{}` in {})",

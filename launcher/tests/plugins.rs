@@ -5,7 +5,6 @@
 
 mod common;
 
-use std::os::unix::process::CommandExt;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -15,24 +14,8 @@ use shared_types::ipc::{self, CONTROLLER_TELEMETRY};
 #[test]
 fn the_example_plugins_are_selected_by_name_tuned_live_and_replay_identically() {
     let dir = temp_dir("plugins");
-    let set = write_sim_set(&dir, 20.0, 10.0);
-    let mut text = std::fs::read_to_string(&set).unwrap();
-    text += "[[process]]\nname = \"recorder\"\nprogram = \"recorder\"\nrate_hz = 10.0\nlock_memory = false\n";
-    std::fs::write(&set, text).unwrap();
-    let record = dir.join("rec");
     let prefix = unique_prefix("plugins");
-    let mut cmd = Command::new(holdfast());
-    cmd.arg("sim")
-        .arg("--set")
-        .arg(&set)
-        .arg("--ipc-prefix")
-        .arg(&prefix)
-        .arg("--record")
-        .arg(&record)
-        .process_group(0);
-    let mut w = Watched::spawn(cmd);
-    w.wait_for_line("started recorder", Duration::from_secs(10))
-        .unwrap_or_else(|| panic!("{}", w.output()));
+    let (mut w, record) = launch_recorded_sim_set(&dir, &prefix);
     let config = ipc::config_for_prefix(&prefix).unwrap();
     let node = ipc::create_node("plugins-test", &config).unwrap();
     let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node).unwrap();
@@ -129,12 +112,7 @@ fn the_example_plugins_are_selected_by_name_tuned_live_and_replay_identically() 
         "{}",
         w.output()
     );
-    let file = std::fs::read_dir(&record)
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .find(|p| p.extension().is_some_and(|e| e == "mcap"))
-        .expect("a recording");
+    let file = recording_in(&record);
     let r = recorder::Recording::read(&file).unwrap();
     assert!(
         r.parameter_changes.len() >= 3,

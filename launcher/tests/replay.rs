@@ -4,7 +4,6 @@
 
 mod common;
 
-use std::os::unix::process::CommandExt;
 use std::process::Command;
 use std::time::Duration;
 
@@ -13,24 +12,8 @@ use common::*;
 #[test]
 fn a_recorded_sim_run_replays_identically_and_a_changed_gain_diverges() {
     let dir = temp_dir("replay");
-    let set = write_sim_set(&dir, 20.0, 10.0);
-    let mut text = std::fs::read_to_string(&set).unwrap();
-    text += "[[process]]\nname = \"recorder\"\nprogram = \"recorder\"\nrate_hz = 10.0\nlock_memory = false\n";
-    std::fs::write(&set, text).unwrap();
-    let record = dir.join("rec");
     let prefix = unique_prefix("replay");
-    let mut cmd = Command::new(holdfast());
-    cmd.arg("sim")
-        .arg("--set")
-        .arg(&set)
-        .arg("--ipc-prefix")
-        .arg(&prefix)
-        .arg("--record")
-        .arg(&record)
-        .process_group(0);
-    let mut w = Watched::spawn(cmd);
-    w.wait_for_line("started recorder", Duration::from_secs(10))
-        .unwrap_or_else(|| panic!("{}", w.output()));
+    let (mut w, record) = launch_recorded_sim_set(&dir, &prefix);
     std::thread::sleep(Duration::from_millis(1500));
     holdfast_ok(&["setpoint", "--ipc-prefix", &prefix, "4", "-3", "2"]);
     holdfast_ok(&["param", "--ipc-prefix", &prefix, "set", "pid.kp_x", "4e5"]);
@@ -52,12 +35,7 @@ fn a_recorded_sim_run_replays_identically_and_a_changed_gain_diverges() {
         "{}",
         w.output()
     );
-    let file = std::fs::read_dir(&record)
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .find(|p| p.extension().is_some_and(|e| e == "mcap"))
-        .expect("a recording");
+    let file = recording_in(&record);
     let r = recorder::Recording::read(&file).unwrap();
     assert_eq!(
         r.parameter_changes.len(),

@@ -214,6 +214,43 @@ pub fn launch_sim_set(set: &Path, prefix: &str) -> Watched {
     launcher
 }
 
+/// Starts `holdfast sim` on a test set (plant 20 Hz, controller 10 Hz) with a recorder,
+/// recording into `dir/rec`, in its own process group (so a test can press Ctrl-C on it);
+/// waits until the recorder started. Returns the launcher and the recording folder.
+#[allow(dead_code)]
+pub fn launch_recorded_sim_set(dir: &Path, prefix: &str) -> (Watched, PathBuf) {
+    use std::os::unix::process::CommandExt;
+    let set = write_sim_set(dir, 20.0, 10.0);
+    let mut text = std::fs::read_to_string(&set).unwrap();
+    text += "[[process]]\nname = \"recorder\"\nprogram = \"recorder\"\nrate_hz = 10.0\nlock_memory = false\n";
+    std::fs::write(&set, text).unwrap();
+    let record = dir.join("rec");
+    let mut cmd = Command::new(holdfast());
+    cmd.arg("sim")
+        .arg("--set")
+        .arg(&set)
+        .arg("--ipc-prefix")
+        .arg(prefix)
+        .arg("--record")
+        .arg(&record)
+        .process_group(0);
+    let mut w = Watched::spawn(cmd);
+    w.wait_for_line("started recorder", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("{}", w.output()));
+    (w, record)
+}
+
+/// The MCAP recording in `folder`.
+#[allow(dead_code)]
+pub fn recording_in(folder: &Path) -> PathBuf {
+    std::fs::read_dir(folder)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .expect("a recording")
+}
+
 /// Parses "(pid N)" out of a launcher line.
 pub fn pid_in(line: &str) -> i32 {
     let start = line.find("(pid ").expect("pid in line") + 5;
