@@ -226,3 +226,49 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     }
     out
 }
+
+#[test]
+fn compare_runs_the_builtin_pid_against_the_backstepping_plugin_over_two_seeds() {
+    let dir = temp_dir("plugins_cmp");
+    let out = dir.join("cmp");
+    let report = holdfast_ok(&[
+        "compare",
+        repo("campaign/tests/data/tiny_sweep.toml")
+            .to_str()
+            .unwrap(),
+        "--controller",
+        "pid",
+        "--controller",
+        "backstepping",
+        "--seeds",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(report.contains("compare.md"), "{report}");
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    for text in [
+        "| pid | `pid` |",
+        "| backstepping | `backstepping` |",
+        "algorithm.motion_controller = \"backstepping\"",
+        "`backstepping` against `pid`: max offset",
+        "## Per direction (mean over the 2 seeds)",
+        "| max offset mean (m) | max offset worst (m) | max offset spread (m) |",
+    ] {
+        assert!(md.contains(text), "missing `{text}` in\n{md}");
+    }
+    for seed in 0..2 {
+        for d in ["45°", "90°"] {
+            for label in ["pid", "backstepping"] {
+                let row = format!("| {seed} | {d} | {label} | ");
+                assert!(md.contains(&row), "missing per-seed row `{row}` in\n{md}");
+            }
+        }
+    }
+    // The plug-in's runs are its own: their recordings differ from the PID's.
+    let files: Vec<_> = walk(&out)
+        .into_iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
+    assert_eq!(files.len(), 2 * 2 * 2, "{files:?}");
+}
