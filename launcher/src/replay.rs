@@ -152,6 +152,20 @@ pub fn replay(file: &Path, overrides: &[(String, String)]) -> anyhow::Result<Rep
         );
     }
     let mut dp = controller_of(&r, overrides).with_context(|| format!("{}", file.display()))?;
+    // An external stage's replies are not recorded: its cycles cannot be repeated.
+    let external_later = r.parameter_changes.iter().any(|c| {
+        c.op == parameter_change_op::SET && read_fixed_str(&c.text) == controller::stage::EXTERNAL
+    });
+    let p = dp.params();
+    if external_later
+        || p.motion_controller == controller::stage::Choice::External
+        || p.allocator == controller::stage::Choice::External
+    {
+        bail!(
+            "{}: recorded with an external stage (another process answered its cycles); its replies are not in the recording, so a replay cannot repeat them",
+            file.display()
+        );
+    }
     let states = by_seq(&r.states);
     let setpoints = by_seq(&r.setpoints);
     let feedback = by_seq(&r.feedback);

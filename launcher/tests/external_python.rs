@@ -321,6 +321,13 @@ fn external_python_lock_step_campaign_gives_identical_recordings_twice() {
     let _ = pd.kill();
     let _ = pd.wait();
     assert!(runs[0] == runs[1], "the two lock-step campaigns differ");
+    // Its replies are not recorded: a replay says so instead of diverging.
+    let file = mcaps(&dir.join("a")).remove(0);
+    let (ok, out) = holdfast_outcome(&["replay", file.to_str().unwrap()]);
+    assert!(
+        !ok && out.contains("recorded with an external stage"),
+        "{out}"
+    );
 }
 
 #[test]
