@@ -260,6 +260,7 @@ pub struct DpController {
     registry: &'static Registry,
     motion_plugins: Vec<Box<dyn MotionControlStage>>,
     allocation_plugins: Vec<Box<dyn AllocationStage>>,
+    reference_plugins: Vec<Box<dyn crate::stage::ReferenceStage>>,
     stage_faults: StageFaults,
     /// Links to the stages other processes serve, and what takes over when one fails.
     external_motion: Option<Box<dyn ExternalLink>>,
@@ -321,6 +322,7 @@ impl DpController {
         let crate::stage::StageInstances {
             motion: mut motion_plugins,
             allocators: mut allocation_plugins,
+            reference_filters: mut reference_plugins,
         } = registry.instantiate(&StageSetup {
             thrusters: &thrusters,
             model,
@@ -343,6 +345,9 @@ impl DpController {
         }
         for a in &mut allocation_plugins {
             a.activate(&command);
+        }
+        for r in &mut reference_plugins {
+            r.activate([0.0; 3]);
         }
         let estimator = StateEstimator::new(model, &params.observer);
         Ok(Self {
@@ -388,6 +393,7 @@ impl DpController {
             registry,
             motion_plugins,
             allocation_plugins,
+            reference_plugins,
             stage_faults: StageFaults::default(),
             external_motion: None,
             external_allocator: None,
@@ -569,6 +575,42 @@ impl DpController {
     /// The stage implementations this controller selects from.
     pub fn registry(&self) -> &'static Registry {
         self.registry
+    }
+
+    /// The reference starts at rest at `pose`, in every reference filter.
+    fn reset_reference(&mut self, pose: [f64; 3]) {
+        self.reference.reset(pose);
+        for r in &mut self.reference_plugins {
+            r.activate(pose);
+        }
+    }
+
+    /// Reference plug-in `i` serves this cycle; a non-finite output is not taken (the
+    /// reference holds, and the alarm latches).
+    fn plugin_reference(&mut self, i: usize) {
+        let limits = self.reference_limits();
+        let entry = &self.registry.reference_filters()[i];
+        let input = crate::stage::ReferenceInput {
+            cycle: self.cycle,
+            step_s: self.h_s,
+            setpoint: self.setpoint,
+            limits: &limits,
+        };
+        let r = self.reference_plugins[i].update(&input, entry.values(&self.params.stage_values));
+        let finite = r
+            .position
+            .iter()
+            .chain(&r.velocity)
+            .chain(&r.acceleration)
+            .all(|v| v.is_finite());
+        if finite {
+            self.reference.position = r.position;
+            self.reference.velocity = r.velocity;
+            self.reference.acceleration = r.acceleration;
+        } else {
+            self.stage_faults.invalid_demand += 1;
+            self.latch(alarm::STAGE_OUTPUT_INVALID, self.vessel_time_s);
+        }
     }
 
     /// Every motion controller starts afresh (mode change, long loss, standby).
@@ -940,7 +982,7 @@ impl DpController {
                         .update(kind, h, Some(&eta), tau_in, &self.params.observer);
                 self.stage_ns[0] += self.stage_clock() - t;
                 if self.restart_reference {
-                    self.reference.reset(eta);
+                    self.reset_reference(eta);
                     self.restart_reference = false;
                 }
                 outcome = self.regulate(eta, now_ns);
@@ -1034,7 +1076,7 @@ impl DpController {
         let h = self.h_s;
         match self.mode {
             SetpointMode::Standby => {
-                self.reference.reset(measured);
+                self.reset_reference(measured);
                 self.reset_motion_control();
                 self.command.thrust_n = [0.0; shared_types::MAX_THRUSTERS];
                 self.allocator.set_actuation(self.command);
@@ -1043,11 +1085,14 @@ impl DpController {
             SetpointMode::PositionHold => {
                 let t_control = self.stage_clock();
                 match self.params.reference_filter {
-                    ReferenceFilterKind::ThirdOrder => {
+                    Choice::Builtin(ReferenceFilterKind::ThirdOrder) => {
                         let limits = self.reference_limits();
                         self.reference.step(h, self.setpoint, &limits)
                     }
-                    ReferenceFilterKind::Off => self.reference.reset(self.setpoint),
+                    Choice::Plugin(i) => self.plugin_reference(i),
+                    Choice::Builtin(ReferenceFilterKind::Off) | Choice::External => {
+                        self.reference.reset(self.setpoint)
+                    }
                 }
                 let saturated = self.saturated_dofs();
                 let external = match self.params.motion_controller {
@@ -1251,7 +1296,7 @@ impl DpController {
             alarms: self.alarms,
             alarm_latched_at_s: self.alarm_latched_at_s,
             parameter_revision: self.revision,
-            reference_filter: self.params.reference_filter as u32,
+            reference_filter: self.params.reference_filter.code(),
             motion_controller: self.params.motion_controller.code(),
             allocator: self.params.allocator.code(),
             setpoint: self.setpoint,

@@ -27,6 +27,14 @@ pub enum ReferenceFilterKind {
     Off = 1,
 }
 
+impl ReferenceFilterKind {
+    pub const ALL: [ReferenceFilterKind; 2] = [Self::ThirdOrder, Self::Off];
+
+    pub fn name(&self) -> &'static str {
+        REFERENCE_FILTERS[*self as usize]
+    }
+}
+
 /// Handling of a state that stopped arriving (design §4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaleSettings {
@@ -67,7 +75,7 @@ pub struct ControllerParams {
     pub setpoint_max_distance_m: f64,
     /// Wall-clock time an external stage has to reply each cycle (ms).
     pub external_budget_ms: f64,
-    pub reference_filter: ReferenceFilterKind,
+    pub reference_filter: Choice<ReferenceFilterKind>,
     pub motion_controller: Choice<MotionControllerKind>,
     pub allocator: Choice<AllocatorKind>,
     /// The registered plug-in stages' parameters, in the registry's value order
@@ -631,7 +639,7 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
         s.push(choice(
             ParamId::ReferenceFilter,
             "algorithm.reference_filter",
-            REFERENCE_FILTERS,
+            registry.reference_filter_names(),
             0,
             "reference filter",
         ));
@@ -732,7 +740,7 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
                 return ParamValue::Choice(FORCE_INPUTS[p.control.feedback_force_input as usize])
             }
             ReferenceFilter => {
-                return ParamValue::Choice(REFERENCE_FILTERS[p.reference_filter as usize])
+                return ParamValue::Choice(self.registry.reference_filter_name(p.reference_filter))
             }
             MotionController => {
                 return ParamValue::Choice(
@@ -869,6 +877,7 @@ format!("Q_{d}, weight of the squared slack in {d} (higher = priority; the momen
                             p.motion_controller == Choice::Plugin(plugin)
                         }
                         StageKind::Allocator => p.allocator == Choice::Plugin(plugin),
+                        StageKind::ReferenceFilter => p.reference_filter == Choice::Plugin(plugin),
                     };
                     selected || self.get(p, s.id) != s.default
                 }
@@ -898,10 +907,9 @@ fn write_choice(p: &mut ControllerParams, id: ParamId, pos: usize) {
     use ParamId::*;
     match id {
         ReferenceFilter => {
-            p.reference_filter = if pos == 0 {
-                ReferenceFilterKind::ThirdOrder
-            } else {
-                ReferenceFilterKind::Off
+            p.reference_filter = match ReferenceFilterKind::ALL.get(pos) {
+                Some(k) => Choice::Builtin(*k),
+                None => Choice::Plugin(pos - ReferenceFilterKind::ALL.len()),
             }
         }
         MotionController => p.motion_controller = choice_at(&MotionControllerKind::ALL, pos),
@@ -1030,7 +1038,7 @@ fn blank(stage_values: usize) -> ControllerParams {
         estimator: EstimatorKind::ALL[0],
         setpoint_max_distance_m: 0.0,
         external_budget_ms: 0.0,
-        reference_filter: ReferenceFilterKind::ThirdOrder,
+        reference_filter: Choice::Builtin(ReferenceFilterKind::ThirdOrder),
         motion_controller: Choice::Builtin(MotionControllerKind::Pid),
         allocator: Choice::Builtin(AllocatorKind::ALL[0]),
         stage_values: vec![0.0; stage_values],

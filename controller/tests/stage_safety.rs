@@ -10,7 +10,8 @@ use controller::dp::{alarm, CycleInputs, DpController};
 use controller::params::{ParamInput, ParamTable};
 use controller::stage::{
     AllocationInput, AllocationPlugin, AllocationStage, MotionControlPlugin, MotionControlStage,
-    MotionInput, Registry, StageParam, StageSetup,
+    MotionInput, Reference, ReferenceInput, ReferencePlugin, ReferenceStage, Registry, StageParam,
+    StageSetup,
 };
 use shared_types::config::VesselConfig;
 use shared_types::{validity, ThrustCommand, VesselState};
@@ -89,10 +90,38 @@ impl AllocationStage for HostileAllocator {
     }
 }
 
+/// A reference that moves north 0.1 m a cycle from where it was activated (NaN in mode 0).
+struct Ramp {
+    at: [f64; 3],
+}
+
+impl ReferencePlugin for Ramp {
+    const NAME: &'static str = "ramp";
+    const DESCRIPTION: &'static str = "0.1 m north per cycle";
+    const PARAMS: &'static [StageParam] = MODE;
+    fn configure(_: &StageSetup<'_>) -> Self {
+        Self { at: [0.0; 3] }
+    }
+}
+
+impl ReferenceStage for Ramp {
+    fn activate(&mut self, pose: [f64; 3]) {
+        self.at = pose;
+    }
+    fn update(&mut self, _: &ReferenceInput<'_>, p: &[f64]) -> Reference {
+        self.at[0] += 0.1;
+        Reference {
+            position: if p[0] == NAN { [f64::NAN; 3] } else { self.at },
+            ..Default::default()
+        }
+    }
+}
+
 fn registry() -> &'static Registry {
     let mut r = Registry::builtin();
     r.add_motion_controller::<HostileMotion>().unwrap();
     r.add_allocator::<HostileAllocator>().unwrap();
+    r.add_reference_filter::<Ramp>().unwrap();
     Box::leak(Box::new(r))
 }
 
@@ -251,6 +280,42 @@ fn an_allocator_returning_nan_absurd_or_too_fast_commands_is_held_or_clamped_and
         dp.reset_alarms();
         assert!(!run(&mut dp, &v, 100, 100, "qp again"), "{what}");
     }
+}
+
+#[test]
+fn a_plugin_reference_filter_drives_the_reference_and_its_nan_is_never_used() {
+    let (mut dp, v) = controller(registry());
+    run(&mut dp, &v, 0, 30, "third-order");
+    dp.set_param("algorithm.reference_filter", ParamInput::Text("ramp"))
+        .unwrap();
+    let t0 = dp
+        .run_cycle(&CycleInputs::state(Some(&state(30)), 30 * NS))
+        .telemetry;
+    assert_eq!(
+        t0.reference_filter, 2,
+        "the plug-in after third-order and off"
+    );
+    let t1 = dp
+        .run_cycle(&CycleInputs::state(Some(&state(31)), 31 * NS))
+        .telemetry;
+    assert!(
+        (t1.eta_desired[0] - t0.eta_desired[0] - 0.1).abs() < 1e-9,
+        "{t0:?} {t1:?}"
+    );
+    assert!(!run(&mut dp, &v, 32, 20, "ramp"));
+    dp.set_param("ramp.mode", ParamInput::Number(NAN)).unwrap();
+    let before = dp
+        .run_cycle(&CycleInputs::state(Some(&state(52)), 52 * NS))
+        .telemetry;
+    assert!(run(&mut dp, &v, 53, 20, "NaN reference"));
+    let after = dp
+        .run_cycle(&CycleInputs::state(Some(&state(73)), 73 * NS))
+        .telemetry;
+    assert_eq!(
+        after.eta_desired, before.eta_desired,
+        "a NaN reference is not taken"
+    );
+    assert!(after.eta_desired.iter().all(|x| x.is_finite()));
 }
 
 #[test]

@@ -152,7 +152,8 @@ fn a_campaign_with_the_plugins_gives_identical_recordings_twice_and_keeps_statio
              [directions]\nfrom_deg = 0.0\nto_deg = 90.0\nstep_deg = 90.0\n\
              [[variant]]\nname = \"backstepping, biased pseudo-inverse\"\n\
              [variant.controller]\n\"algorithm.motion_controller\" = \"backstepping\"\n\
-             \"algorithm.allocator\" = \"biased-pseudo-inverse\"\n\"backstepping.k_y\" = 0.18\n",
+             \"algorithm.allocator\" = \"biased-pseudo-inverse\"\n\"backstepping.k_y\" = 0.18\n\
+             \"algorithm.reference_filter\" = \"constant-speed\"\n",
             repo("config/controller/shuttle_tanker.toml").display()
         ),
     )
@@ -200,10 +201,9 @@ fn a_campaign_with_the_plugins_gives_identical_recordings_twice_and_keeps_statio
                     .map(|s| s.eta[0].hypot(s.eta[1]))
                     .fold(0.0, f64::max);
                 assert!(worst < 5.0, "{}: max offset {worst} m", f.display());
-                assert!(r
-                    .telemetry
-                    .iter()
-                    .all(|t| t.motion_controller == 2 && t.allocator == 4));
+                assert!(r.telemetry.iter().all(|t| t.motion_controller == 2
+                    && t.allocator == 4
+                    && t.reference_filter == 2));
                 assert!(r.telemetry.iter().all(|t| t.alarms == 0));
             }
         }

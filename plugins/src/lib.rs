@@ -12,5 +12,6 @@ pub fn registry() -> Result<Registry, RegistryError> {
     let mut r = Registry::builtin();
     r.add_motion_controller::<example_stages::Backstepping>()?;
     r.add_allocator::<example_stages::BiasedPseudoInverse>()?;
+    r.add_reference_filter::<example_stages::ConstantSpeed>()?;
     Ok(r)
 }

@@ -5,9 +5,10 @@
 //!   reference filter → estimator → **motion controller** (τ in {b}) → **allocator**
 //!   (τ → thrust and azimuth per thruster) → safety layer ([`safety`]).
 //!
-//! The two stages in bold are replaceable: a Rust type implements [`MotionControlStage`] or
-//! [`AllocationStage`] (with [`MotionControlPlugin`] / [`AllocationPlugin`] for its name and
-//! declared parameters) and is added to a [`Registry`] in one line. It is then selected by name
+//! The reference filter and the two stages in bold are replaceable: a Rust type implements
+//! [`ReferenceStage`], [`MotionControlStage`] or [`AllocationStage`] (with the matching
+//! `…Plugin` trait for its name and declared parameters) and is added to a [`Registry`] in one
+//! line. It is then selected by name
 //! through the ordinary parameters `algorithm.motion_controller` / `algorithm.allocator` — in a
 //! parameter file, a set file's parameter file, a campaign variant, `holdfast param set` or the
 //! console — and its own parameters appear as `<stage name>.<parameter>` in `holdfast param
@@ -130,6 +131,49 @@ pub trait AllocationStage: Send {
     fn update(&mut self, input: &AllocationInput<'_>, params: &[f64]) -> Actuation;
 }
 
+/// The reference filter's inputs for one cycle.
+#[derive(Debug, Clone, Copy)]
+pub struct ReferenceInput<'a> {
+    pub cycle: u64,
+    pub step_s: f64,
+    /// The operator's setpoint, {n} (m, m, rad).
+    pub setpoint: [f64; 3],
+    /// Velocity and acceleration limits per DOF ({n}: m/s, m/s², rad/s, rad/s²), the
+    /// acceleration already capped to what the thrusters can give
+    /// ([`crate::dp::REFERENCE_THRUST_FRACTION`] of the capacity).
+    pub limits: &'a [crate::reference::ReferenceDof; 3],
+}
+
+/// The desired motion a reference filter outputs, {n}.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Reference {
+    /// [m, m, rad]
+    pub position: [f64; 3],
+    /// [m/s, m/s, rad/s]
+    pub velocity: [f64; 3],
+    /// [m/s², m/s², rad/s²]
+    pub acceleration: [f64; 3],
+}
+
+/// A reference filter: setpoint → a smooth desired position, velocity and acceleration.
+pub trait ReferenceStage: Send {
+    /// Start at rest at `pose` ({n}): at selection, start-up, a mode change and after a long
+    /// loss of the position reference.
+    fn activate(&mut self, pose: [f64; 3]);
+    /// The reference for this cycle. `params` are the stage's declared parameters.
+    fn update(&mut self, input: &ReferenceInput<'_>, params: &[f64]) -> Reference;
+}
+
+/// A reference filter that can be registered by name.
+pub trait ReferencePlugin: ReferenceStage + Sized + 'static {
+    /// The name it is selected by (`algorithm.reference_filter`) and its parameters' prefix.
+    const NAME: &'static str;
+    const DESCRIPTION: &'static str;
+    const PARAMS: &'static [StageParam];
+    /// Builds the stage for a vessel (may allocate; runs before the loop).
+    fn configure(setup: &StageSetup<'_>) -> Self;
+}
+
 /// A motion controller that can be registered by name.
 pub trait MotionControlPlugin: MotionControlStage + Sized + 'static {
     /// The name it is selected by (`algorithm.motion_controller`) and its parameters' prefix.
@@ -185,6 +229,19 @@ impl Choice<AllocatorKind> {
     }
 }
 
+impl Choice<crate::params::ReferenceFilterKind> {
+    /// Its number in telemetry: the position of its name in
+    /// [`Registry::reference_filter_names`] (a reference filter is never external).
+    pub fn code(&self) -> u32 {
+        let builtin = crate::params::ReferenceFilterKind::ALL.len();
+        match self {
+            Choice::Builtin(k) => *k as u32,
+            Choice::External => builtin as u32,
+            Choice::Plugin(i) => (builtin + i) as u32,
+        }
+    }
+}
+
 /// The built-in motion controllers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
@@ -204,10 +261,12 @@ impl MotionControllerKind {
 pub enum StageKind {
     MotionController,
     Allocator,
+    ReferenceFilter,
 }
 
 type MakeMotion = fn(&StageSetup<'_>) -> Box<dyn MotionControlStage>;
 type MakeAllocation = fn(&StageSetup<'_>) -> Box<dyn AllocationStage>;
+type MakeReference = fn(&StageSetup<'_>) -> Box<dyn ReferenceStage>;
 
 /// A registered plug-in.
 #[derive(Clone)]
@@ -231,6 +290,7 @@ impl<M> PluginEntry<M> {
 pub struct StageInstances {
     pub motion: Vec<Box<dyn MotionControlStage>>,
     pub allocators: Vec<Box<dyn AllocationStage>>,
+    pub reference_filters: Vec<Box<dyn ReferenceStage>>,
 }
 
 /// Why a plug-in could not be registered (a programming error, reported at start-up).
@@ -257,8 +317,10 @@ pub enum RegistryError {
 pub struct Registry {
     motion: Vec<PluginEntry<MakeMotion>>,
     allocators: Vec<PluginEntry<MakeAllocation>>,
+    reference_filters: Vec<PluginEntry<MakeReference>>,
     motion_names: Vec<&'static str>,
     allocator_names: Vec<&'static str>,
+    reference_names: Vec<&'static str>,
     value_count: usize,
 }
 
@@ -288,6 +350,11 @@ impl Registry {
         Self {
             motion: Vec::new(),
             allocators: Vec::new(),
+            reference_filters: Vec::new(),
+            reference_names: crate::params::ReferenceFilterKind::ALL
+                .iter()
+                .map(|k| k.name())
+                .collect(),
             motion_names: MotionControllerKind::ALL
                 .iter()
                 .map(|k| k.name())
@@ -332,6 +399,21 @@ impl Registry {
         Ok(())
     }
 
+    /// Registers reference filter `P`.
+    pub fn add_reference_filter<P: ReferencePlugin>(&mut self) -> Result<(), RegistryError> {
+        self.check(P::NAME, P::PARAMS)?;
+        self.reference_filters.push(PluginEntry {
+            name: P::NAME,
+            description: P::DESCRIPTION,
+            params: P::PARAMS,
+            first_value: self.value_count,
+            make: |s| Box::new(P::configure(s)),
+        });
+        self.reference_names.push(P::NAME);
+        self.value_count += P::PARAMS.len();
+        Ok(())
+    }
+
     fn check(&self, name: &str, params: &[StageParam]) -> Result<(), RegistryError> {
         let ok_char =
             |c: char| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_';
@@ -341,6 +423,7 @@ impl Registry {
         if RESERVED.contains(&name)
             || self.motion_names.contains(&name)
             || self.allocator_names.contains(&name)
+            || self.reference_names.contains(&name)
         {
             return Err(RegistryError::Taken(name.into()));
         }
@@ -379,6 +462,27 @@ impl Registry {
         &self.allocator_names
     }
 
+    /// Names selectable as `algorithm.reference_filter`, built-in first.
+    pub fn reference_filter_names(&self) -> &[&'static str] {
+        &self.reference_names
+    }
+
+    pub fn reference_filters(&self) -> &[PluginEntry<MakeReference>] {
+        &self.reference_filters
+    }
+
+    /// The name of a reference-filter choice.
+    pub fn reference_filter_name(
+        &self,
+        c: Choice<crate::params::ReferenceFilterKind>,
+    ) -> &'static str {
+        match c {
+            Choice::Builtin(k) => k.name(),
+            Choice::External => EXTERNAL,
+            Choice::Plugin(i) => self.reference_filters[i].name,
+        }
+    }
+
     pub fn motion_controllers(&self) -> &[PluginEntry<MakeMotion>] {
         &self.motion
     }
@@ -407,7 +511,16 @@ impl Registry {
                 .iter()
                 .map(move |p| (StageKind::Allocator, i, e.name, p))
         });
-        m.chain(a)
+        let r = self
+            .reference_filters
+            .iter()
+            .enumerate()
+            .flat_map(|(i, e)| {
+                e.params
+                    .iter()
+                    .map(move |p| (StageKind::ReferenceFilter, i, e.name, p))
+            });
+        m.chain(a).chain(r)
     }
 
     /// One instance of every plug-in motion controller and allocator, for a vessel.
@@ -415,6 +528,11 @@ impl Registry {
         StageInstances {
             motion: self.motion.iter().map(|e| (e.make)(setup)).collect(),
             allocators: self.allocators.iter().map(|e| (e.make)(setup)).collect(),
+            reference_filters: self
+                .reference_filters
+                .iter()
+                .map(|e| (e.make)(setup))
+                .collect(),
         }
     }
 

@@ -1,5 +1,6 @@
-//! Two example stage plug-ins, the pattern for your own (`docs/stages.md`):
+//! Example stage plug-ins, the pattern for your own (`docs/stages.md`):
 //!
+//! - [`ConstantSpeed`]: a reference filter that travels to the setpoint at constant speed;
 //! - [`Backstepping`]: a backstepping motion controller (Fossen, *Handbook of Marine Craft
 //!   Hydrodynamics and Motion Control*, 2011, ch. 13 — the "vectorial backstepping" design);
 //! - [`BiasedPseudoInverse`]: a weighted pseudo-inverse allocator on the thrusters' extended
@@ -11,6 +12,8 @@
 
 mod backstepping;
 mod biased_pseudo_inverse;
+mod constant_speed;
 
 pub use backstepping::Backstepping;
 pub use biased_pseudo_inverse::BiasedPseudoInverse;
+pub use constant_speed::ConstantSpeed;
