@@ -11,7 +11,7 @@ use controller::allocation::ThrusterGeometry;
 use controller::dp::{CycleInputs, DpController, WindMeasurement};
 use controller::observer::ObserverModel;
 use controller::params::{ControllerParams, ParamInput, ParamTable};
-use controller::stage::external::{IpcLink, Waiting};
+use controller::stage::external::{self, Waiting};
 use plant_sim::config::PlantConfig;
 use plant_sim::plant::Plant;
 use shared_types::config::VesselConfig;
@@ -194,16 +194,14 @@ pub fn run_with(
         let prefix = shared_types::ipc::prefix_from_env();
         let config = shared_types::ipc::config_for_prefix(&prefix)?;
         let node = shared_types::ipc::create_node("campaign-run", &config)?;
-        for stage in [
-            shared_types::external_stage::MOTION_CONTROLLER,
-            shared_types::external_stage::ALLOCATOR,
-        ] {
-            let link = IpcLink::open(&node, stage, Waiting::LockStep(EXTERNAL_LOCK_STEP_TIMEOUT))
-                .with_context(|| {
-                format!("external stage on iceoryx2 prefix `{prefix}` (HOLDFAST_IPC_PREFIX)")
-            })?;
-            dp.attach_external(stage, Box::new(link));
-        }
+        external::connect(
+            &mut dp,
+            &node,
+            Waiting::LockStep(EXTERNAL_LOCK_STEP_TIMEOUT),
+        )
+        .with_context(|| {
+            format!("external stage on iceoryx2 prefix `{prefix}` (HOLDFAST_IPC_PREFIX)")
+        })?;
         Some(node)
     } else {
         None

@@ -25,8 +25,8 @@ use shared_types::{
 };
 
 use crate::allocation::{
-    Actuation, AllocationOutcome, AllocationSetupError, AllocationStatus, Allocator, StepBounds,
-    ThrusterGeometry,
+    Actuation, AllocationOutcome, AllocationSettings, AllocationSetupError, AllocationStatus,
+    Allocator, StepBounds, ThrusterGeometry,
 };
 use crate::observer::{Estimate, EstimatorKind, ObserverModel, StateEstimator};
 use crate::params::{ControllerParams, ParamInput, ParamTable, Reason, ReferenceFilterKind};
@@ -131,7 +131,9 @@ enum Input {
 /// Stage outputs the safety layer did not pass, since start-up.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct StageFaults {
-    /// The motion controller's τ was not finite (the previous command was held).
+    /// A reference filter's output was not finite (the reference was held).
+    pub invalid_reference: u64,
+    /// The motion controller's τ was not finite or absurd (the previous command was held).
     pub invalid_demand: u64,
     /// The allocator's command was not finite (the previous command was held).
     pub invalid_command: u64,
@@ -151,8 +153,8 @@ pub struct ExternalFaults {
     pub lost: u64,
 }
 
-/// Everything one cycle consumes, newest first-come: each field is what arrived since the last
-/// cycle (None: nothing new). Applied in this order: setpoint, thruster feedback, wind, then
+/// Everything one cycle consumes: each field but the state is what arrived since the last
+/// cycle (None: nothing new); the state is the newest so far. Applied in this order: setpoint, thruster feedback, wind, then
 /// the cycle runs on `state` (the newest state so far) at host time `now_ns`.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct CycleInputs<'a> {
@@ -608,7 +610,7 @@ impl DpController {
             self.reference.velocity = r.velocity;
             self.reference.acceleration = r.acceleration;
         } else {
-            self.stage_faults.invalid_demand += 1;
+            self.stage_faults.invalid_reference += 1;
             self.latch(alarm::STAGE_OUTPUT_INVALID, self.vessel_time_s);
         }
     }
@@ -1095,41 +1097,7 @@ impl DpController {
                     }
                 }
                 let saturated = self.saturated_dofs();
-                let external = match self.params.motion_controller {
-                    Choice::External => self.external_demand(measured, saturated),
-                    _ => None,
-                };
-                let mut tau = match self.params.motion_controller {
-                    _ if external.is_some() => external.unwrap_or_default(),
-                    // The external stage failed this cycle and the fallback took over: this
-                    // arm is not reached; the PID is the last resort.
-                    Choice::Builtin(MotionControllerKind::Pid) | Choice::External => {
-                        self.pid_demand(measured, saturated)
-                    }
-                    Choice::Plugin(i) => {
-                        let entry = &self.registry.motion_controllers()[i];
-                        let input = MotionInput {
-                            cycle: self.cycle,
-                            vessel_time_s: self.vessel_time_s,
-                            step_s: h,
-                            pose: measured,
-                            estimate: (self.params.estimator != EstimatorKind::None)
-                                .then_some(&self.estimate),
-                            reference_position: self.reference.position,
-                            reference_velocity: self.reference.velocity,
-                            reference_acceleration: self.reference.acceleration,
-                            saturated,
-                            model: self.estimator.model(),
-                        };
-                        let tau = self.motion_plugins[i]
-                            .update(&input, entry.values(&self.params.stage_values));
-                        if tau.iter().all(|t| t.is_finite()) && !self.demand_is_sane(&tau) {
-                            [f64::NAN; 3]
-                        } else {
-                            tau
-                        }
-                    }
-                };
+                let mut tau = self.motion_demand(measured, saturated);
                 if !tau.iter().all(|t| t.is_finite()) {
                     // Never sent on: the allocation holds the previous command.
                     self.stage_faults.invalid_demand += 1;
@@ -1149,6 +1117,42 @@ impl DpController {
                     o.achieved
                 };
                 Some((tau, o))
+            }
+        }
+    }
+
+    /// The selected motion controller's demand. An external stage that fails hands over to its
+    /// fallback (never external), which serves this same cycle.
+    fn motion_demand(&mut self, pose: [f64; 3], saturated: [bool; 3]) -> [f64; 3] {
+        match self.params.motion_controller {
+            Choice::Builtin(MotionControllerKind::Pid) => self.pid_demand(pose, saturated),
+            Choice::External => match self.external_demand(pose, saturated) {
+                Some(tau) => tau,
+                None => self.motion_demand(pose, saturated),
+            },
+            Choice::Plugin(i) => {
+                let entry = &self.registry.motion_controllers()[i];
+                let input = MotionInput {
+                    cycle: self.cycle,
+                    vessel_time_s: self.vessel_time_s,
+                    step_s: self.h_s,
+                    pose,
+                    estimate: (self.params.estimator != EstimatorKind::None)
+                        .then_some(&self.estimate),
+                    reference_position: self.reference.position,
+                    reference_velocity: self.reference.velocity,
+                    reference_acceleration: self.reference.acceleration,
+                    saturated,
+                    model: self.estimator.model(),
+                };
+                let tau =
+                    self.motion_plugins[i].update(&input, entry.values(&self.params.stage_values));
+                // Absurd is as unusable as non-finite: both are held.
+                if self.demand_is_sane(&tau) {
+                    tau
+                } else {
+                    [f64::NAN; 3]
+                }
             }
         }
     }
@@ -1186,36 +1190,7 @@ impl DpController {
         let settings = self.params.allocation.with_deselected(self.deselected);
         let previous = self.command;
         let bounds = StepBounds::new(self.allocator.thrusters(), &settings, &previous, h);
-        let finite = tau.iter().all(|t| t.is_finite());
-        let external = match self.params.allocator {
-            Choice::External if finite => self.external_command(tau, &bounds, &previous),
-            _ => None,
-        };
-        let (proposed, builtin) = match self.params.allocator {
-            _ if external.is_some() => (external.unwrap_or(previous), None),
-            Choice::External => (previous, None),
-            Choice::Builtin(kind) => {
-                let o = self.allocator.allocate(kind, tau, h, &settings);
-                (*self.allocator.actuation(), Some(o))
-            }
-            Choice::Plugin(_) if !tau.iter().all(|t| t.is_finite()) => (previous, None),
-            Choice::Plugin(i) => {
-                let entry = &self.registry.allocators()[i];
-                let input = AllocationInput {
-                    cycle: self.cycle,
-                    step_s: h,
-                    demand: tau,
-                    thrusters: self.allocator.thrusters(),
-                    previous: &previous,
-                    bounds: &bounds,
-                    settings: &settings,
-                    deselected: self.deselected,
-                };
-                let a = self.allocation_plugins[i]
-                    .update(&input, entry.values(&self.params.stage_values));
-                (a, None)
-            }
-        };
+        let (proposed, builtin) = self.propose(tau, &settings, &bounds, &previous);
         let (command, verdict) =
             safety::enforce(self.allocator.thrusters(), &bounds, &previous, &proposed);
         match verdict {
@@ -1243,6 +1218,46 @@ impl DpController {
                     achieved,
                     slack: error,
                 }
+            }
+        }
+    }
+
+    /// The selected allocator's proposal for `tau` (with the built-in allocator's outcome when it
+    /// answered). A non-finite demand is held; an external stage that fails hands over to its
+    /// fallback (never external), which serves this same cycle.
+    fn propose(
+        &mut self,
+        tau: [f64; 3],
+        settings: &AllocationSettings,
+        bounds: &StepBounds,
+        previous: &Actuation,
+    ) -> (Actuation, Option<AllocationOutcome>) {
+        let finite = tau.iter().all(|t| t.is_finite());
+        match self.params.allocator {
+            Choice::Builtin(kind) => {
+                let o = self.allocator.allocate(kind, tau, self.h_s, settings);
+                (*self.allocator.actuation(), Some(o))
+            }
+            Choice::External | Choice::Plugin(_) if !finite => (*previous, None),
+            Choice::External => match self.external_command(tau, bounds, previous) {
+                Some(a) => (a, None),
+                None => self.propose(tau, settings, bounds, previous),
+            },
+            Choice::Plugin(i) => {
+                let entry = &self.registry.allocators()[i];
+                let input = AllocationInput {
+                    cycle: self.cycle,
+                    step_s: self.h_s,
+                    demand: tau,
+                    thrusters: self.allocator.thrusters(),
+                    previous,
+                    bounds,
+                    settings,
+                    deselected: self.deselected,
+                };
+                let a = self.allocation_plugins[i]
+                    .update(&input, entry.values(&self.params.stage_values));
+                (a, None)
             }
         }
     }

@@ -36,7 +36,7 @@ use crate::allocation::ThrusterGeometry;
 use crate::dp::{CycleInputs, DpController, WindMeasurement};
 use crate::observer::ObserverModel;
 use crate::params::{ControllerParams, ParamInput, ParamValue};
-use crate::stage::external::{IpcLink, Waiting};
+use crate::stage::external::{self, Waiting};
 
 /// Default wall rate (Hz) for the default step: the sim's 1 / h.
 pub const DEFAULT_RATE_HZ: f64 = 10.0;
@@ -282,13 +282,7 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
     let node = ipc::create_node(&options.name, &ipc_config)?;
     // Either stage may be served by another process (`external`), selectable while it is alive.
-    for stage in [
-        shared_types::external_stage::MOTION_CONTROLLER,
-        shared_types::external_stage::ALLOCATOR,
-    ] {
-        let link = IpcLink::open(&node, stage, Waiting::Budget)?;
-        dp.attach_external(stage, Box::new(link));
-    }
+    external::connect(&mut dp, &node, Waiting::Budget)?;
     let mut module = ControllerModule::setup(dp, &node, args.lock_step)?;
     let health = LOOP_HEALTH.publisher(&node)?;
     println!(
@@ -322,9 +316,9 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
     let f = module.dp.stage_faults();
     let x = module.dp.external_faults();
     println!(
-        "[{}] allocation: {} solved, {} accepted inexact, {} held, {} fallback, {} pseudo-inverse, {} bad demands; safety layer: {} invalid demands, {} invalid commands, {} clamped; external stages: {} late, {} invalid, {} lost; {} setpoints refused; alarms {:#x}",
+        "[{}] allocation: {} solved, {} accepted inexact, {} held, {} fallback, {} pseudo-inverse, {} bad demands; safety layer: {} invalid references, {} invalid demands, {} invalid commands, {} clamped; external stages: {} late, {} invalid, {} lost; {} setpoints refused; alarms {:#x}",
         options.name, c.solved, c.accepted_inexact, c.held, c.fallback, c.pseudo_inverse, c.bad_demand,
-        f.invalid_demand, f.invalid_command, f.clamped_command, x.late, x.invalid, x.lost,
+        f.invalid_reference, f.invalid_demand, f.invalid_command, f.clamped_command, x.late, x.invalid, x.lost,
         module.dp.rejected_setpoints(), module.dp.alarms()
     );
     result

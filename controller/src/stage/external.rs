@@ -71,6 +71,19 @@ pub enum Waiting {
     LockStep(Duration),
 }
 
+/// Connects both stages of `dp` that another process may serve (motion controller, allocator)
+/// over `node`: either is then selectable as `external` while alive.
+pub fn connect(
+    dp: &mut crate::dp::DpController,
+    node: &ipc::IpcNode,
+    waiting: Waiting,
+) -> Result<(), IpcError> {
+    for stage in [external_stage::MOTION_CONTROLLER, external_stage::ALLOCATOR] {
+        dp.attach_external(stage, Box::new(IpcLink::open(node, stage, waiting)?));
+    }
+    Ok(())
+}
+
 /// An [`ExternalLink`] over iceoryx2.
 pub struct IpcLink {
     requests: TopicPublisher<StageRequest>,
