@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::collections::HashMap;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -45,6 +46,7 @@ pub fn run_sweep(
     out: &Path,
     threads: usize,
     shard: Shard,
+    digests: Option<&Digests>,
 ) -> anyhow::Result<f64> {
     let mut runs = Vec::new();
     let mut position = 0;
@@ -67,7 +69,7 @@ pub fn run_sweep(
             position += 1;
         }
     }
-    run_all(models, &runs, threads)
+    run_all(models, &runs, threads, digests)
 }
 
 /// One run of a sweep: a variant's parameters, the scenario as this run sees it (turned to its
@@ -81,9 +83,15 @@ pub struct SweepRun<'a> {
 }
 
 /// Makes `runs` in-process on `threads` threads (each takes the next run not yet taken), printing
-/// progress. Every run is made even when some fail; the error lists those that failed. Returns
+/// progress. Every run is made even when some fail; the error lists those that failed. With
+/// `digests`, each run's digest is made from what it recorded while it is in memory. Returns
 /// the wall time.
-pub fn run_all(models: &Models, runs: &[SweepRun<'_>], threads: usize) -> anyhow::Result<f64> {
+pub fn run_all(
+    models: &Models,
+    runs: &[SweepRun<'_>],
+    threads: usize,
+    digests: Option<&Digests>,
+) -> anyhow::Result<f64> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let errors = Mutex::new(Vec::new());
@@ -97,8 +105,15 @@ pub fn run_all(models: &Models, runs: &[SweepRun<'_>], threads: usize) -> anyhow
                     break;
                 }
                 let run = &runs[k];
-                if let Err(e) = runner::run_with(models, run.params, &run.scenario, &run.recording)
-                {
+                let made = match digests {
+                    Some(d) => {
+                        runner::run_kept(models, run.params, &run.scenario, &run.recording)
+                            .and_then(|r| d.add(&run.recording, r))
+                    }
+                    None => runner::run_with(models, run.params, &run.scenario, &run.recording)
+                        .map(|_| ()),
+                };
+                if let Err(e) = made {
                     errors
                         .lock()
                         .expect("errors")
@@ -159,6 +174,85 @@ pub const VARIANT_NAME_FILE: &str = "variant.txt";
 pub fn checksum(file: &Path) -> anyhow::Result<String> {
     let bytes = std::fs::read(file).with_context(|| format!("reading {}", file.display()))?;
     Ok(format!("{:08x}", crc32fast::hash(&bytes)))
+}
+
+/// What a report takes from one recording: its checksum, settings and metrics, and the
+/// recording itself where the report plots its time histories (towards 45°, a manoeuvre).
+pub struct RunDigest {
+    pub checksum: String,
+    pub settings: RunSettings,
+    pub metrics: RunMetrics,
+    pub plotted: Option<Recording>,
+}
+
+/// Run digests by recording file: those of the runs made in this process come from what the
+/// run recorded while it was in memory, the others from reading their file. A report made
+/// either way is the same (the recorder keeps exactly what reading the file gives back).
+pub struct Digests {
+    transient_s: f64,
+    ratings_n: Vec<f64>,
+    keep_plotted: bool,
+    made: Mutex<HashMap<PathBuf, RunDigest>>,
+}
+
+impl Digests {
+    /// Digests with metrics after `transient_s`; with `keep_plotted`, the recordings a campaign
+    /// report plots are kept (others are dropped once digested).
+    pub fn new(vessel: &VesselConfig, transient_s: f64, keep_plotted: bool) -> Self {
+        Self {
+            transient_s,
+            ratings_n: vessel.thrusters.iter().map(|t| t.max_thrust_n).collect(),
+            keep_plotted,
+            made: Mutex::new(HashMap::new()),
+        }
+    }
+
+    fn digest(&self, file: &Path, r: Recording) -> anyhow::Result<RunDigest> {
+        let plotted = self.keep_plotted
+            && (direction_of(file).is_some_and(|d| (d - 45.0).abs() < 1e-9)
+                || r.setpoints.len() >= 2);
+        Ok(RunDigest {
+            checksum: checksum(file)?,
+            settings: RunSettings::of(&r),
+            metrics: metrics::compute(&r, self.transient_s, &self.ratings_n),
+            plotted: plotted.then_some(r),
+        })
+    }
+
+    /// Digests a run just made from what it recorded (`file` is its finished recording).
+    pub fn add(&self, file: &Path, recorded: Recording) -> anyhow::Result<()> {
+        let d = self.digest(file, recorded)?;
+        self.made
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(file.to_path_buf(), d);
+        Ok(())
+    }
+
+    /// Digests made with their runs and not taken yet.
+    pub fn len(&self) -> usize {
+        self.made.lock().unwrap_or_else(|e| e.into_inner()).len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The digest of `file`: the one made with its run, else from reading the file.
+    pub fn take(&self, file: &Path) -> anyhow::Result<RunDigest> {
+        let made = self
+            .made
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .remove(file);
+        match made {
+            Some(d) => Ok(d),
+            None => {
+                let r = Recording::read(file)?;
+                self.digest(file, r)
+            }
+        }
+    }
 }
 
 /// One run's metrics with its direction.
@@ -228,14 +322,20 @@ fn variant_folders(recordings: &Path, title: &str) -> anyhow::Result<Vec<(String
 /// Reads every `out/recordings/[variant/]towards_*.mcap`, computes metrics, writes `report.md`,
 /// `metrics.json` and the SVG plots into `out` (a variant's into `out/<variant>/`). Returns the
 /// metrics per variant.
+///
+/// `digests`: those of the runs just made (with this `transient_s`); without, every recording
+/// is read.
 pub fn report(
     out: &Path,
     vessel_file: &Path,
     transient_s: f64,
     title: &str,
     wall_time_s: Option<f64>,
+    digests: Option<&Digests>,
 ) -> anyhow::Result<Vec<VariantReport>> {
     let vessel = VesselConfig::load(vessel_file)?;
+    let read_all = Digests::new(&vessel, transient_s, true);
+    let digests = digests.unwrap_or(&read_all);
     let recordings = out.join("recordings");
     let folders = variant_folders(&recordings, title)?;
     if folders.is_empty() {
@@ -258,8 +358,8 @@ pub fn report(
             &link,
             &vessel,
             transient_s,
-            name,
-            folder,
+            digests,
+            (name, folder),
             several,
         )?;
         sections.push(md);
@@ -345,8 +445,8 @@ fn variant_section(
     link: &str,
     vessel: &VesselConfig,
     transient_s: f64,
-    name: &str,
-    folder: &str,
+    digests: &Digests,
+    (name, folder): (&str, &str),
     several: bool,
 ) -> anyhow::Result<(String, VariantReport)> {
     let ratings: Vec<f64> = vessel.thrusters.iter().map(|t| t.max_thrust_n).collect();
@@ -364,20 +464,23 @@ fn variant_section(
     let mut at45: Option<Recording> = None;
     let mut manoeuvre = None;
     let mut settings = None;
-    // Each recording is read once: metrics, and the manoeuvre plots while it is loaded.
+    // Each recording is digested once (from memory for the runs just made): metrics, and the
+    // plots of those it keeps.
     for (d, f) in &files {
-        let r = Recording::read(f)?;
-        settings.get_or_insert_with(|| RunSettings::of(&r));
-        if r.setpoints.len() >= 2 {
-            manoeuvre = Some(manoeuvre_section(plot_dir, link, h2, *d, &r)?);
+        let digest = digests.take(f)?;
+        settings.get_or_insert(digest.settings);
+        if let Some(r) = &digest.plotted {
+            if r.setpoints.len() >= 2 {
+                manoeuvre = Some(manoeuvre_section(plot_dir, link, h2, *d, r)?);
+            }
         }
         rows.push(DirectionMetrics {
             direction_deg: *d,
-            checksum: checksum(f)?,
-            metrics: metrics::compute(&r, transient_s, &ratings),
+            checksum: digest.checksum,
+            metrics: digest.metrics,
         });
         if (*d - 45.0).abs() < 1e-9 {
-            at45 = Some(r);
+            at45 = digest.plotted;
         }
     }
     let dirs: Vec<f64> = rows.iter().map(|r| r.direction_deg).collect();

@@ -16,13 +16,12 @@ use std::str::FromStr;
 
 use anyhow::Context;
 use controller::params::ControllerParams;
-use recorder::Recording;
 use shared_types::config::{ConfigError, VesselConfig};
 
 use crate::campaign::{
-    checksum, recording_name, run_all, DirectionMetrics, SweepRun, VARIANT_NAME_FILE,
+    recording_name, run_all, Digests, DirectionMetrics, SweepRun, VARIANT_NAME_FILE,
 };
-use crate::metrics::{self, RunMetrics};
+use crate::metrics::RunMetrics;
 use crate::runner::{Models, OverrideError};
 use crate::scenario::{slug, CampaignFile, Scenario};
 use crate::settings::RunSettings;
@@ -312,6 +311,11 @@ impl Compare {
         })
     }
 
+    /// Digests with this comparison's transient, for [`Self::run`] and [`Self::report`].
+    pub fn digests(&self, vessel: &VesselConfig) -> Digests {
+        Digests::new(vessel, self.scenario.transient_s, false)
+    }
+
     /// The scenario of seed `seed` (0: the campaign's sea as written) turned to `direction_deg`.
     pub fn scenario_for(&self, seed: u32, direction_deg: f64) -> Scenario {
         let mut s = self.scenario.clone();
@@ -375,7 +379,15 @@ impl Compare {
     /// Makes the runs whose recordings are not in `out` yet (complete recordings are kept, so an
     /// interrupted comparison resumes), on `threads` threads through the campaign's sweep
     /// runner. Returns the wall time and the number of runs made.
-    pub fn run(&self, models: &Models, out: &Path, threads: usize) -> anyhow::Result<(f64, usize)> {
+    /// With `digests` (from [`Self::digests`]), each run is digested while in memory, for
+    /// [`Self::report`].
+    pub fn run(
+        &self,
+        models: &Models,
+        out: &Path,
+        threads: usize,
+        digests: Option<&Digests>,
+    ) -> anyhow::Result<(f64, usize)> {
         for (c, contender) in self.controllers.iter().enumerate() {
             for seed in 0..self.seeds {
                 let dir = self.seed_folder(out, c, seed);
@@ -390,7 +402,7 @@ impl Compare {
             .into_iter()
             .filter(|r| !r.recording.exists())
             .collect();
-        let wall = run_all(models, &runs, threads)?;
+        let wall = run_all(models, &runs, threads, digests)?;
         Ok((wall, runs.len()))
     }
 
@@ -402,8 +414,10 @@ impl Compare {
         out: &Path,
         vessel: &VesselConfig,
         made: Option<(f64, usize)>,
+        digests: Option<&Digests>,
     ) -> anyhow::Result<CompareReport> {
-        let ratings: Vec<f64> = vessel.thrusters.iter().map(|t| t.max_thrust_n).collect();
+        let read_all = self.digests(vessel);
+        let digests = digests.unwrap_or(&read_all);
         let mut controllers = Vec::new();
         for (c, contender) in self.controllers.iter().enumerate() {
             let mut seeds = Vec::new();
@@ -412,13 +426,14 @@ impl Compare {
                 let mut rows = Vec::new();
                 for d in &self.directions {
                     let file = self.recording(out, c, seed, *d);
-                    let r = Recording::read(&file)
+                    let digest = digests
+                        .take(&file)
                         .with_context(|| format!("reading {}", file.display()))?;
-                    settings.get_or_insert_with(|| RunSettings::of(&r));
+                    settings.get_or_insert(digest.settings);
                     rows.push(DirectionMetrics {
                         direction_deg: *d,
-                        checksum: checksum(&file)?,
-                        metrics: metrics::compute(&r, self.scenario.transient_s, &ratings),
+                        checksum: digest.checksum,
+                        metrics: digest.metrics,
                     });
                 }
                 seeds.push(rows);
@@ -909,7 +924,7 @@ mod tests {
         let c = ControllerResult {
             label: "a".into(),
             seeds: vec![vec![row(1.0), row(4.0)], vec![row(3.0), row(2.0)]],
-            settings: RunSettings::of(&Recording::default()),
+            settings: RunSettings::of(&recorder::Recording::default()),
         };
         let s = c.over_seeds(0, |m| m.max_position_offset_m);
         assert_eq!(

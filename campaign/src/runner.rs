@@ -5,20 +5,22 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Mutex;
 
 use anyhow::Context;
-use controller::allocation::ThrusterGeometry;
+use controller::allocation::{AllocationSettings, ThrustCapacity, ThrusterGeometry};
 use controller::dp::{CycleInputs, DpController, WindMeasurement};
 use controller::observer::ObserverModel;
 use controller::params::{ControllerParams, ParamInput, ParamTable};
 use controller::stage::external::{self, Waiting};
 use plant_sim::config::PlantConfig;
+use plant_sim::cummins::CumminsModel;
 use plant_sim::plant::Plant;
 use shared_types::config::VesselConfig;
 use vessel_model::HydroDatabase;
 
 use crate::scenario::{Scenario, Variant};
-use recorder::{Recordable, Recorder, RecordingMeta, TimeBase};
+use recorder::{Recordable, Recorder, Recording, RecordingMeta, TimeBase};
 
 /// Everything a run needs that does not change between runs (loaded once per campaign).
 pub struct Models {
@@ -30,6 +32,11 @@ pub struct Models {
     pub hydro: HydroDatabase,
     pub params: ControllerParams,
     pub observer: ObserverModel,
+    /// Thrust capacities found so far, by allocation settings (each is ≈ 4 000 solves: found
+    /// once per variant, not once per run).
+    capacities: Mutex<Vec<(AllocationSettings, ThrustCapacity)>>,
+    /// Cummins models at rest by plant step (the radiation kernel: made once, not per run).
+    vessel_models: Mutex<Vec<(f64, CumminsModel)>>,
 }
 
 impl Models {
@@ -55,7 +62,62 @@ impl Models {
             hydro,
             params,
             observer,
+            capacities: Mutex::new(Vec::new()),
+            vessel_models: Mutex::new(Vec::new()),
         })
+    }
+
+    /// A plant of these models in `environment`, stepping `step_s`; its Cummins model is made
+    /// once per step and cloned.
+    pub fn plant(
+        &self,
+        environment: &plant_sim::environment::EnvironmentConfig,
+        step_s: f64,
+    ) -> anyhow::Result<Plant> {
+        let cached = self
+            .vessel_models
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .iter()
+            .find(|(s, _)| *s == step_s)
+            .map(|(_, m)| m.clone());
+        let model = match cached {
+            Some(m) => m,
+            None => {
+                let (r, d) = (&self.plant.radiation, &self.plant.damping);
+                let m = CumminsModel::new(&self.vessel, &self.hydro, r, d, step_s)
+                    .map_err(plant_sim::plant::PlantError::from)?;
+                let mut cache = self.vessel_models.lock().unwrap_or_else(|e| e.into_inner());
+                if !cache.iter().any(|(s, _)| *s == step_s) {
+                    cache.push((step_s, m.clone()));
+                }
+                m
+            }
+        };
+        Ok(Plant::with_model(
+            &self.vessel,
+            &self.plant,
+            &self.hydro,
+            environment,
+            model,
+        )?)
+    }
+
+    /// The thrust capacity of this vessel with `settings`, found once per settings.
+    pub fn capacity(&self, settings: &AllocationSettings) -> anyhow::Result<ThrustCapacity> {
+        let found = |c: &Vec<(AllocationSettings, ThrustCapacity)>| {
+            c.iter().find(|(s, _)| s == settings).map(|(_, c)| *c)
+        };
+        if let Some(c) = found(&self.capacities.lock().unwrap_or_else(|e| e.into_inner())) {
+            return Ok(c);
+        }
+        // Found outside the lock: another variant's runs need not wait for this one.
+        let c = ThrustCapacity::of(&ThrusterGeometry::from_vessel(&self.vessel)?, settings)?;
+        let mut cache = self.capacities.lock().unwrap_or_else(|e| e.into_inner());
+        if found(&cache).is_none() {
+            cache.push((settings.clone(), c));
+        }
+        Ok(c)
     }
 }
 
@@ -179,11 +241,34 @@ pub fn run_with(
     scenario: &Scenario,
     recording: &Path,
 ) -> anyhow::Result<u64> {
+    Ok(run_recorded(models, params, scenario, recording, false)?.0)
+}
+
+/// [`run_with`], also giving back what it recorded as reading the file would (its report is
+/// then made without reading the file again).
+pub fn run_kept(
+    models: &Models,
+    params: &ControllerParams,
+    scenario: &Scenario,
+    recording: &Path,
+) -> anyhow::Result<Recording> {
+    let (_, kept) = run_recorded(models, params, scenario, recording, true)?;
+    Ok(kept.unwrap_or_default())
+}
+
+fn run_recorded(
+    models: &Models,
+    params: &ControllerParams,
+    scenario: &Scenario,
+    recording: &Path,
+    keep: bool,
+) -> anyhow::Result<(u64, Option<Recording>)> {
     let g = ThrusterGeometry::from_vessel(&models.vessel)?;
     let parameters = ParamTable::new(&g, models.observer.inertia).file_text(params);
     let h = scenario.controller_step_s;
     let (substeps, plant_step_s) = plant_steps(h);
-    let mut dp = DpController::new(g, params.clone(), h, true, models.observer)?;
+    let capacity = models.capacity(&params.allocation)?;
+    let mut dp = DpController::with_capacity(g, params.clone(), h, true, models.observer, capacity)?;
     dp.set_wind_model(models.plant.wind.clone());
     // A stage served by another process: this run waits for it in vessel time (lock-step).
     // One such run at a time (a stage process serves one controller), and the node lives as
@@ -213,13 +298,7 @@ pub fn run_with(
             anyhow::anyhow!("scenario `{}`: controller.{name}: {why}", scenario.name)
         })?;
     }
-    let mut plant = Plant::new(
-        &models.vessel,
-        &models.plant,
-        &models.hydro,
-        &scenario.environment,
-        plant_step_s,
-    )?;
+    let mut plant = models.plant(&scenario.environment, plant_step_s)?;
     if let Some(p) = &scenario.start {
         plant.place([p.x_m, p.y_m, 0.0, 0.0, 0.0, p.psi_deg.to_radians()]);
     }
@@ -240,7 +319,11 @@ pub fn run_with(
         .with_text("environment.toml", toml::to_string(&scenario.environment)?);
     // The recorder writes under `.partial` and renames when finished: a recording under its
     // own name is always whole (an interrupted campaign resumes by skipping those).
-    let mut rec = Recorder::create(recording, &meta)?;
+    let mut rec = if keep {
+        Recorder::create_kept(recording, &meta)?
+    } else {
+        Recorder::create(recording, &meta)?
+    };
     let mut stamp = Stamp { seq: [0; 9] };
     // What the next cycle consumes, recorded as the controller process records it (for replay):
     // feedback and wind applied after a step count as inputs of the next.
@@ -334,7 +417,12 @@ pub fn run_with(
         inputs.wind_seq = env.header.seq;
         wind = Some(WindMeasurement::from_truth(&env));
     }
-    rec.finish()
-        .with_context(|| format!("finishing {}", recording.display()))?;
-    Ok(cycles)
+    let finishing = || format!("finishing {}", recording.display());
+    if keep {
+        let (_, kept) = rec.finish_kept().with_context(finishing)?;
+        Ok((cycles, Some(kept)))
+    } else {
+        rec.finish().with_context(finishing)?;
+        Ok((cycles, None))
+    }
 }

@@ -55,10 +55,10 @@ fn compare_two_controllers_over_two_seeds() {
     assert_eq!(plan.directions, [45.0, 90.0]);
     assert!(plan.seeds_matter());
     let out = dir.join("out");
-    let (wall, made) = plan.run(&models, &out, 2).unwrap();
+    let (wall, made) = plan.run(&models, &out, 2, None).unwrap();
     assert_eq!(made, 2 * 2 * 2);
     let report = plan
-        .report(&out, &models.vessel, Some((wall, made)))
+        .report(&out, &models.vessel, Some((wall, made)), None)
         .unwrap();
 
     // Recordings: controller / seed / direction, none colliding.
@@ -177,7 +177,7 @@ fn compare_two_controllers_over_two_seeds() {
     }
 
     // Resuming makes nothing again.
-    assert_eq!(plan.run(&models, &out, 2).unwrap().1, 0);
+    assert_eq!(plan.run(&models, &out, 2, None).unwrap().1, 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1,10 +1,10 @@
 //! A short campaign (2 directions × 120 s): recordings, metrics and plots exist, metrics are
-//! finite, recordings read back without sequence gaps, and the report regenerates from the
-//! recordings alone.
+//! finite, recordings read back without sequence gaps, and the report written from what the runs
+//! kept in memory is the report regenerated from the recordings alone.
 
 use std::path::{Path, PathBuf};
 
-use campaign::campaign::{recording_name, report, run_sweep};
+use campaign::campaign::{recording_name, report, run_sweep, Digests};
 use campaign::runner::Models;
 use campaign::scenario::{Scenario, Variant};
 use recorder::Recording;
@@ -39,6 +39,7 @@ fn short_campaign_records_measures_plots_and_reports() {
     let _ = std::fs::remove_dir_all(&out);
     let variant = single_variant();
     let runs = vec![(variant.clone(), models.params_for(&variant).unwrap())];
+    let digests = Digests::new(&models.vessel, scenario.transient_s, true);
     let wall = run_sweep(
         &models,
         &runs,
@@ -47,17 +48,21 @@ fn short_campaign_records_measures_plots_and_reports() {
         &out,
         2,
         campaign::shard::Shard::ALL,
+        Some(&digests),
     )
     .unwrap();
     assert!(wall > 0.0);
+    assert_eq!(digests.len(), 2, "both runs digested while in memory");
     let variants = report(
         &out,
         &repo("config/vessels/shuttle_tanker.toml"),
         scenario.transient_s,
         "short",
-        Some(wall),
+        None,
+        Some(&digests),
     )
     .unwrap();
+    assert_eq!(digests.len(), 0, "the report took both from memory");
     assert_eq!(variants.len(), 1);
     let rows = &variants[0].directions;
     assert_eq!(rows.len(), 2);
@@ -107,25 +112,29 @@ fn short_campaign_records_measures_plots_and_reports() {
     assert_eq!(r.total_gaps(), 0, "{:?}", r.sequence_gaps);
     assert!(r.states.iter().all(|s| s.eta.iter().all(|v| v.is_finite())));
 
-    // The report regenerates from the recordings alone, to the same numbers.
-    let before = std::fs::read_to_string(out.join("metrics.json")).unwrap();
-    std::fs::remove_file(out.join("metrics.json")).unwrap();
-    std::fs::remove_file(out.join("report.md")).unwrap();
+    // The report regenerates from the recordings alone, the same in every metric, table and
+    // plot as the one written from the runs' memory.
+    let outputs = ["metrics.json", "report.md", "max_offset.svg", "thrust_45.svg", "allocation_error_45.svg", "azimuth_45.svg", "mean_y.svg"];
+    let before: Vec<String> = outputs
+        .iter()
+        .map(|f| std::fs::read_to_string(out.join(f)).unwrap())
+        .collect();
+    for f in outputs {
+        std::fs::remove_file(out.join(f)).unwrap();
+    }
     report(
         &out,
         &repo("config/vessels/shuttle_tanker.toml"),
         scenario.transient_s,
         "short",
         None,
+        None,
     )
     .unwrap();
-    assert_eq!(
-        std::fs::read_to_string(out.join("metrics.json")).unwrap(),
-        before
-    );
-    assert!(std::fs::read_to_string(out.join("report.md"))
-        .unwrap()
-        .contains("| 90° |"));
+    for (f, was) in outputs.iter().zip(&before) {
+        assert_eq!(&std::fs::read_to_string(out.join(f)).unwrap(), was, "{f}");
+    }
+    assert!(before[1].contains("| 90° |"));
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -155,8 +164,10 @@ fn box_manoeuvre_tracks_the_corners() {
     let out = std::env::temp_dir().join(format!("hf_box_{}", std::process::id()));
     std::fs::create_dir_all(out.join("recordings")).unwrap();
     let file = out.join("recordings").join(recording_name(0.0));
-    campaign::runner::run(&models, &scenario, &file).unwrap();
+    let kept = campaign::runner::run_kept(&models, &models.params, &scenario, &file).unwrap();
     let r = Recording::read(&file).unwrap();
+    // What the run kept in memory is what its file reads back, message for message.
+    assert_eq!(format!("{kept:?}"), format!("{r:?}"));
     // At the end of each dwell the vessel is at its corner and heading.
     for corner in &scenario.setpoints[1..] {
         let t_end = corner.at_s + 590.0;
@@ -193,15 +204,18 @@ fn box_manoeuvre_tracks_the_corners() {
             && b.max_error_while_travelling_m < 10.0,
         "{b:?}"
     );
-    // The report draws the trajectory and puts the box numbers beside the paper's.
-    report(
-        &out,
-        &repo("config/vessels/shuttle_tanker.toml"),
-        0.0,
-        "box",
-        None,
-    )
-    .unwrap();
+    // The report draws the trajectory and puts the box numbers beside the paper's, the same
+    // from the run's memory as from its file.
+    let digests = Digests::new(&models.vessel, 0.0, true);
+    digests.add(&file, kept).unwrap();
+    let vessel = repo("config/vessels/shuttle_tanker.toml");
+    report(&out, &vessel, 0.0, "box", None, Some(&digests)).unwrap();
+    let written = ["report.md", "trajectory_000.0.svg", "manoeuvre_errors_000.0.svg"]
+        .map(|f| std::fs::read_to_string(out.join(f)).unwrap());
+    report(&out, &vessel, 0.0, "box", None, None).unwrap();
+    let reread = ["report.md", "trajectory_000.0.svg", "manoeuvre_errors_000.0.svg"]
+        .map(|f| std::fs::read_to_string(out.join(f)).unwrap());
+    assert_eq!(written, reread);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         md.contains("box: position error at switches") && md.contains("trajectory_000.0.svg"),

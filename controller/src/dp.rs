@@ -26,7 +26,7 @@ use shared_types::{
 
 use crate::allocation::{
     Actuation, AllocationOutcome, AllocationSettings, AllocationSetupError, AllocationStatus,
-    Allocator, StepBounds, ThrusterGeometry,
+    Allocator, StepBounds, ThrustCapacity, ThrusterGeometry,
 };
 use crate::observer::{Estimate, EstimatorKind, ObserverModel, StateEstimator};
 use crate::params::{ControllerParams, ParamInput, ParamTable, Reason, ReferenceFilterKind};
@@ -243,10 +243,9 @@ pub struct DpController {
     delivered: Actuation,
     feedback: Option<(Actuation, u64)>,
     force_input: [f64; 3],
-    /// Thrust capacity per DOF (N, N, N·m) in pure X, Y and N, from the allocator: intact,
-    /// and with each single thruster deselected (computed at start-up, not in the loop).
-    capacity: [f64; 3],
-    capacity_without: [[f64; 3]; shared_types::MAX_THRUSTERS],
+    /// Thrust capacity per DOF, intact and with each single thruster deselected (found at
+    /// start-up, not in the loop).
+    capacity: ThrustCapacity,
     /// Thrusters deselected after a reported failure (bit i = thruster i), and those the
     /// newest feedback reports failed.
     deselected: u32,
@@ -320,6 +319,49 @@ impl DpController {
         model: ObserverModel,
         registry: &'static Registry,
     ) -> Result<Self, AllocationSetupError> {
+        let capacity = ThrustCapacity::of(&thrusters, &params.allocation)?;
+        Self::assemble(
+            thrusters,
+            params,
+            h_s,
+            hold_position_on_start,
+            model,
+            registry,
+            capacity,
+        )
+    }
+
+    /// [`Self::new`] with a thrust capacity found before, which must be
+    /// `ThrustCapacity::of(&thrusters, &params.allocation)`: many controllers of one vessel and
+    /// allocation settings (a campaign's runs) find it once.
+    pub fn with_capacity(
+        thrusters: Vec<ThrusterGeometry>,
+        params: ControllerParams,
+        h_s: f64,
+        hold_position_on_start: bool,
+        model: ObserverModel,
+        capacity: ThrustCapacity,
+    ) -> Result<Self, AllocationSetupError> {
+        Self::assemble(
+            thrusters,
+            params,
+            h_s,
+            hold_position_on_start,
+            model,
+            crate::stage::registry(),
+            capacity,
+        )
+    }
+
+    fn assemble(
+        thrusters: Vec<ThrusterGeometry>,
+        params: ControllerParams,
+        h_s: f64,
+        hold_position_on_start: bool,
+        model: ObserverModel,
+        registry: &'static Registry,
+        capacity: ThrustCapacity,
+    ) -> Result<Self, AllocationSetupError> {
         let table = ParamTable::with_registry(&thrusters, model.inertia, registry);
         let crate::stage::StageInstances {
             motion: mut motion_plugins,
@@ -330,16 +372,6 @@ impl DpController {
             model,
             step_s: h_s,
         });
-        let capacity = Allocator::new(thrusters.clone())?.capacity(&params.allocation);
-        let mut capacity_without = [[0.0; 3]; shared_types::MAX_THRUSTERS];
-        for (i, c) in capacity_without
-            .iter_mut()
-            .enumerate()
-            .take(thrusters.len())
-        {
-            *c = Allocator::new(thrusters.clone())?
-                .capacity(&params.allocation.with_deselected(1 << i));
-        }
         let allocator = Allocator::new(thrusters)?;
         let command = *allocator.actuation();
         for m in &mut motion_plugins {
@@ -386,7 +418,6 @@ impl DpController {
             feedback: None,
             force_input: [0.0; 3],
             capacity,
-            capacity_without,
             deselected: 0,
             faulted: 0,
             state_changes: Default::default(),
@@ -549,7 +580,7 @@ impl DpController {
     /// A demand a stage other than the built-in ones returned is usable: finite, and within
     /// 10× the thrust capacity per DOF (beyond that it is garbage, not saturation).
     fn demand_is_sane(&self, tau: &[f64; 3]) -> bool {
-        let c = self.capacity;
+        let c = self.capacity.intact;
         (0..3).all(|k| tau[k].is_finite() && tau[k].abs() <= 10.0 * c[k].max(1.0))
     }
 
@@ -640,15 +671,7 @@ impl DpController {
     /// with the thrusters now selected (with two or more deselected, the least of their single
     /// failures: a bound from above).
     pub fn capacity(&self) -> [f64; 3] {
-        let mut c = self.capacity;
-        for (i, without) in self.capacity_without.iter().enumerate() {
-            if self.deselected & (1 << i) != 0 {
-                for k in 0..3 {
-                    c[k] = c[k].min(without[k]);
-                }
-            }
-        }
-        c
+        self.capacity.with_deselected(self.deselected)
     }
 
     /// Thrusters deselected after a reported failure (bit i = thruster i).

@@ -442,9 +442,10 @@ fn compare_controllers(
     if seeds > 1 && !plan.seeds_matter() {
         println!("note: nothing in this environment is random (no waves, no gusts): every seed is the same sea");
     }
-    let (wall, made) = plan.run(&models, &out, threads)?;
+    let digests = plan.digests(&models.vessel);
+    let (wall, made) = plan.run(&models, &out, threads, Some(&digests))?;
     println!("wall time: {wall:.1} s for {made} runs");
-    let report = plan.report(&out, &models.vessel, Some((wall, made)))?;
+    let report = plan.report(&out, &models.vessel, Some((wall, made)), Some(&digests))?;
     for c in &report.controllers {
         let (offset_worst, offset_mean) = c.overall(|m| m.max_position_offset_m);
         let (heading_worst, heading_mean) = c.overall(|m| m.max_heading_offset_deg);
@@ -590,13 +591,15 @@ fn main() -> ExitCode {
                 let n = dirs.len() * runs.len();
                 println!("campaign `{}`: {n} runs of {} s ({} variants) on {threads} threads", c.name, scenario.duration_s, runs.len());
                 campaign::campaign::ReportSettings { title: c.name.clone(), transient_s: scenario.transient_s }.save(&out)?;
-                let wall = campaign::campaign::run_sweep(&models, &runs, &scenario, &dirs, &out, threads, folder.shard)?;
+                // Each run is digested for the report while its data is in memory.
+                let digests = campaign::campaign::Digests::new(&models.vessel, scenario.transient_s, true);
+                let wall = campaign::campaign::run_sweep(&models, &runs, &scenario, &dirs, &out, threads, folder.shard, Some(&digests))?;
                 if !folder.shard.is_all() {
                     println!("shard {} done in {wall:.1} s; when every shard is done: holdfast report {}", folder.shard, out.display());
                     return Ok(());
                 }
                 println!("campaign wall time: {wall:.1} s ({:.0}x real time overall)", n as f64 * scenario.duration_s / wall);
-                let variants = campaign::campaign::report(&out, &vessel, scenario.transient_s, &c.name, Some(wall))?;
+                let variants = campaign::campaign::report(&out, &vessel, scenario.transient_s, &c.name, Some(wall), Some(&digests))?;
                 for v in &variants {
                     println!("  {}: worst direction {:.1} % within the allocation criterion", v.name, 100.0 * v.worst_within());
                 }
@@ -615,7 +618,7 @@ fn main() -> ExitCode {
                 .and_then(|_| {
                 let s = campaign::scenario::Scenario::load(&scenario)?;
                 campaign::campaign::ReportSettings { title: s.name.clone(), transient_s: s.transient_s }.save(&out)?;
-                campaign::campaign::report(&out, &vessel, s.transient_s, &s.name, None)?;
+                campaign::campaign::report(&out, &vessel, s.transient_s, &s.name, None, None)?;
                 println!("report: {}", out.join("report.md").display());
                 Ok(())
             }),
@@ -633,7 +636,7 @@ fn main() -> ExitCode {
                 campaign::campaign::ReportSettings::load(&out).and_then(|saved| {
                     let transient_s = transient_s.or(saved.as_ref().map(|s| s.transient_s)).unwrap_or(300.0);
                     let title = title.or(saved.map(|s| s.title)).unwrap_or_else(|| "Holdfast campaign report".into());
-                    campaign::campaign::report(&out, &vessel, transient_s, &title, None)
+                    campaign::campaign::report(&out, &vessel, transient_s, &title, None, None)
                 })
                 .map(|v| println!("report: {} ({} variants)", out.join("report.md").display(), v.len()))
             },

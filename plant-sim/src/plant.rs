@@ -105,6 +105,20 @@ impl Plant {
         if !(dt_s > 0.0 && dt_s <= 1.0) {
             return Err(PlantError::Step(dt_s));
         }
+        let model = CumminsModel::new(vessel, db, &config.radiation, &config.damping, dt_s)?;
+        Self::with_model(vessel, config, db, env, model)
+    }
+
+    /// [`Self::new`] with its Cummins model made before (at rest, the step it was made with):
+    /// the radiation kernel is the costly part of a plant's set-up, and many runs of one vessel
+    /// share it (`model` must be `CumminsModel::new` of the same vessel, plant file and data).
+    pub fn with_model(
+        vessel: &VesselConfig,
+        config: &PlantConfig,
+        db: &HydroDatabase,
+        env: &EnvironmentConfig,
+        model: CumminsModel,
+    ) -> Result<Self, PlantError> {
         let mut loads = EnvironmentTruth::default();
         if let Some(w) = &env.waves {
             (loads.wave_hs_m, loads.wave_tp_s, loads.wave_direction_rad) =
@@ -142,7 +156,7 @@ impl Plant {
                 .filter(|w| w.gust == Some(GustKind::Npd))
                 .map(|w| Gust::npd(w.speed_m_s, w.gust_seed, 400)),
             pending_faults,
-            model: CumminsModel::new(vessel, db, &config.radiation, &config.damping, dt_s)?,
+            model,
             lf_position: [0.0; 2],
             thrusters: ThrusterBank::new(vessel),
             waves: env

@@ -10,6 +10,7 @@ use std::fmt::Write;
 use serde_json::{json, Map, Value};
 
 use crate::error::DecodeError;
+use crate::reader::Recording;
 use shared_types::{
     ControllerCycleInputs, ControllerTelemetry, EnvironmentTruth, LoopHealth, MessageHeader,
     ParameterChange, Setpoint, StateEstimate, ThrustCommand, ThrusterFeedback, VesselState,
@@ -19,6 +20,8 @@ use shared_types::{
 pub(crate) trait Field: Sized {
     fn write_json(&self, out: &mut String);
     fn read_json(v: &Value) -> Result<Self, DecodeError>;
+    /// The value as writing and reading it back gives it (`read_json` of `write_json`).
+    fn read_back(&self) -> Self;
     fn schema(unit: &str) -> Value;
     /// CSV column names (with units) of a field called `name`.
     fn columns(name: &str, unit: &str, out: &mut Vec<String>);
@@ -51,6 +54,13 @@ impl Field for f64 {
             other => Err(DecodeError::wrong_type("a number", other)),
         }
     }
+    fn read_back(&self) -> Self {
+        if self.is_finite() {
+            *self
+        } else {
+            f64::NAN
+        }
+    }
     fn schema(unit: &str) -> Value {
         json!({"type": ["number", "null"], "description": describe_unit(unit)})
     }
@@ -81,6 +91,9 @@ macro_rules! integer_field {
                 v.as_u64()
                     .and_then(|n| <$t>::try_from(n).ok())
                     .ok_or_else(|| DecodeError::wrong_type(format!("an unsigned {}-bit integer", <$t>::BITS), v))
+            }
+            fn read_back(&self) -> Self {
+                *self
             }
             fn schema(unit: &str) -> Value {
                 json!({"type": "integer", "minimum": 0, "description": if unit.is_empty() { String::new() } else { format!("unit: {unit}") }})
@@ -134,6 +147,9 @@ impl<T: Field, const N: usize> Field for [T; N] {
             .try_into()
             .map_err(|_| DecodeError::Length { want: N, got })
     }
+    fn read_back(&self) -> Self {
+        std::array::from_fn(|i| self[i].read_back())
+    }
     fn schema(unit: &str) -> Value {
         json!({
             "type": "array", "minItems": N, "maxItems": N,
@@ -169,6 +185,15 @@ impl<const N: usize> Field for [u8; N] {
         b[..n].copy_from_slice(&s.as_bytes()[..n]);
         Ok(b)
     }
+    fn read_back(&self) -> Self {
+        // Names are rare (parameter changes): the exact round trip through the text.
+        let mut text = String::new();
+        self.write_json(&mut text);
+        serde_json::from_str::<Value>(&text)
+            .ok()
+            .and_then(|v| Self::read_json(&v).ok())
+            .unwrap_or([0; N])
+    }
     fn schema(_unit: &str) -> Value {
         json!({"type": "string", "maxLength": N})
     }
@@ -196,6 +221,10 @@ pub trait Recordable: shared_types::ipc::Stamped + Copy + Default + 'static {
     /// CSV header cells, with units.
     fn csv_columns() -> Vec<String>;
     fn csv_cells(&self, out: &mut Vec<String>);
+    /// This topic's messages in a recording read back.
+    fn messages_in(r: &mut Recording) -> &mut Vec<Self>;
+    /// The message as recording and reading it back gives it.
+    fn as_read_back(&self) -> Self;
 }
 
 macro_rules! object {
@@ -221,6 +250,11 @@ macro_rules! object {
                     m.$f = Field::read_json(x).map_err(|e| e.at(format!("{}.{}", $schema, stringify!($f))))?;
                 )*
                 Ok(m)
+            }
+            fn read_back(&self) -> Self {
+                let mut m = <$t>::default();
+                $( m.$f = self.$f.read_back(); )*
+                m
             }
             fn schema(_unit: &str) -> Value {
                 let mut props = Map::new();
@@ -254,7 +288,7 @@ fn column_of<F: Field>(_: &F, name: &str, unit: &str, out: &mut Vec<String>) {
 }
 
 macro_rules! recordable {
-    ($t:ty, $topic:literal, $schema:literal, { $($f:ident : $unit:literal),* $(,)? }) => {
+    ($t:ty, $kept:ident, $topic:literal, $schema:literal, { $($f:ident : $unit:literal),* $(,)? }) => {
         object!($t, $schema, { $($f: $unit),* });
         impl Recordable for $t {
             const TOPIC: &'static str = $topic;
@@ -278,6 +312,12 @@ macro_rules! recordable {
             fn csv_cells(&self, out: &mut Vec<String>) {
                 self.cells(out)
             }
+            fn messages_in(r: &mut Recording) -> &mut Vec<Self> {
+                &mut r.$kept
+            }
+            fn as_read_back(&self) -> Self {
+                self.read_back()
+            }
         }
     };
 }
@@ -289,14 +329,14 @@ object!(MessageHeader, "holdfast.MessageHeader", {
     source_time_ns: "ns (host monotonic clock) of the measurement it derives from",
 });
 
-recordable!(VesselState, "vessel_state", "holdfast.VesselState", {
+recordable!(VesselState, states, "vessel_state", "holdfast.VesselState", {
     header: "",
     eta: "m, m, m, rad, rad, rad",
     nu: "m/s, m/s, m/s, rad/s, rad/s, rad/s",
     validity: "bit set",
     source: "",
 });
-recordable!(ThrustCommand, "thrust_command", "holdfast.ThrustCommand", {
+recordable!(ThrustCommand, commands, "thrust_command", "holdfast.ThrustCommand", {
     header: "",
     controller_cycle: "",
     thruster_count: "",
@@ -304,7 +344,7 @@ recordable!(ThrustCommand, "thrust_command", "holdfast.ThrustCommand", {
     thrust_n: "N",
     azimuth_rad: "rad",
 });
-recordable!(ThrusterFeedback, "thruster_feedback", "holdfast.ThrusterFeedback", {
+recordable!(ThrusterFeedback, feedback, "thruster_feedback", "holdfast.ThrusterFeedback", {
     header: "",
     thruster_count: "",
     flags: "bit set",
@@ -316,14 +356,14 @@ recordable!(ThrusterFeedback, "thruster_feedback", "holdfast.ThrusterFeedback", 
     command_host_ns: "ns (host monotonic clock)",
     written_ns: "ns (host monotonic clock)",
 });
-recordable!(Setpoint, "setpoint", "holdfast.Setpoint", {
+recordable!(Setpoint, setpoints, "setpoint", "holdfast.Setpoint", {
     header: "",
     x_m: "m",
     y_m: "m",
     psi_rad: "rad",
     mode: "",
 });
-recordable!(ControllerTelemetry, "controller_telemetry", "holdfast.ControllerTelemetry", {
+recordable!(ControllerTelemetry, telemetry, "controller_telemetry", "holdfast.ControllerTelemetry", {
     header: "",
     cycle: "",
     eta_desired: "m, m, rad",
@@ -352,7 +392,7 @@ recordable!(ControllerTelemetry, "controller_telemetry", "holdfast.ControllerTel
     alarm_latched_at_s: "s (vessel time)",
     stage_ns: "ns (wall): receive, estimate, control, allocation, publish, parameters",
 });
-recordable!(StateEstimate, "state_estimate", "holdfast.StateEstimate", {
+recordable!(StateEstimate, estimates, "state_estimate", "holdfast.StateEstimate", {
     header: "",
     cycle: "",
     eta: "m, m, rad",
@@ -365,7 +405,7 @@ recordable!(StateEstimate, "state_estimate", "holdfast.StateEstimate", {
     estimator: "",
     input_state: "",
 });
-recordable!(EnvironmentTruth, "environment_truth", "holdfast.EnvironmentTruth", {
+recordable!(EnvironmentTruth, environment, "environment_truth", "holdfast.EnvironmentTruth", {
     header: "",
     wave_hs_m: "m",
     wave_tp_s: "s",
@@ -379,7 +419,7 @@ recordable!(EnvironmentTruth, "environment_truth", "holdfast.EnvironmentTruth", 
     tau_wind: "N, N, N, N·m, N·m, N·m",
     tau_current: "N, N, N, N·m, N·m, N·m",
 });
-recordable!(LoopHealth, "loop_health", "holdfast.LoopHealth", {
+recordable!(LoopHealth, loop_health, "loop_health", "holdfast.LoopHealth", {
     header: "",
     name: "",
     period_ns: "ns",
@@ -394,7 +434,7 @@ recordable!(LoopHealth, "loop_health", "holdfast.LoopHealth", {
     compute_max_ns: "ns",
     cycle_allocations: "",
 });
-recordable!(ControllerCycleInputs, "controller_cycle_inputs", "holdfast.ControllerCycleInputs", {
+recordable!(ControllerCycleInputs, cycle_inputs, "controller_cycle_inputs", "holdfast.ControllerCycleInputs", {
     header: "",
     cycle: "",
     now_ns: "ns (host monotonic clock)",
@@ -404,7 +444,7 @@ recordable!(ControllerCycleInputs, "controller_cycle_inputs", "holdfast.Controll
     state_seq: "",
     parameter_changes: "",
 });
-recordable!(ParameterChange, "parameter_change", "holdfast.ParameterChange", {
+recordable!(ParameterChange, parameter_changes, "parameter_change", "holdfast.ParameterChange", {
     header: "",
     cycle: "",
     revision: "",

@@ -40,7 +40,7 @@ pub fn decode<T: Recordable>(data: &[u8]) -> Result<T, DecodeError> {
     T::from_json(&v)
 }
 
-fn push<T: Recordable>(v: &mut Vec<T>, schema: &str, data: &[u8]) -> Result<(), DecodeError> {
+fn push<T: Recordable>(r: &mut Recording, schema: &str, data: &[u8]) -> Result<(), DecodeError> {
     if schema != T::SCHEMA {
         return Err(DecodeError::Schema {
             topic: T::TOPIC,
@@ -48,7 +48,8 @@ fn push<T: Recordable>(v: &mut Vec<T>, schema: &str, data: &[u8]) -> Result<(), 
             expected: T::SCHEMA,
         });
     }
-    v.push(decode::<T>(data)?);
+    let m = decode::<T>(data)?;
+    T::messages_in(r).push(m);
     Ok(())
 }
 
@@ -81,16 +82,16 @@ impl Recording {
                 .unwrap_or("");
             let data = &m.data[..];
             let pushed = match m.channel.topic.as_str() {
-                "vessel_state" => push(&mut r.states, schema, data),
-                "thrust_command" => push(&mut r.commands, schema, data),
-                "thruster_feedback" => push(&mut r.feedback, schema, data),
-                "setpoint" => push(&mut r.setpoints, schema, data),
-                "controller_telemetry" => push(&mut r.telemetry, schema, data),
-                "state_estimate" => push(&mut r.estimates, schema, data),
-                "environment_truth" => push(&mut r.environment, schema, data),
-                "loop_health" => push(&mut r.loop_health, schema, data),
-                "controller_cycle_inputs" => push(&mut r.cycle_inputs, schema, data),
-                "parameter_change" => push(&mut r.parameter_changes, schema, data),
+                "vessel_state" => push::<VesselState>(&mut r, schema, data),
+                "thrust_command" => push::<ThrustCommand>(&mut r, schema, data),
+                "thruster_feedback" => push::<ThrusterFeedback>(&mut r, schema, data),
+                "setpoint" => push::<Setpoint>(&mut r, schema, data),
+                "controller_telemetry" => push::<ControllerTelemetry>(&mut r, schema, data),
+                "state_estimate" => push::<StateEstimate>(&mut r, schema, data),
+                "environment_truth" => push::<EnvironmentTruth>(&mut r, schema, data),
+                "loop_health" => push::<LoopHealth>(&mut r, schema, data),
+                "controller_cycle_inputs" => push::<ControllerCycleInputs>(&mut r, schema, data),
+                "parameter_change" => push::<ParameterChange>(&mut r, schema, data),
                 // Viewer-only channels (the pose as a Foxglove transform) repeat other data.
                 _ if schema.starts_with("foxglove.") => Ok(()),
                 other => Err(DecodeError::UnknownTopic {
@@ -111,6 +112,13 @@ impl Recording {
                 _ => {}
             }
         }
+        r.count_gaps();
+        Ok(r)
+    }
+
+    /// Fills [`Self::sequence_gaps`] from the messages' own sequence numbers.
+    pub(crate) fn count_gaps(&mut self) {
+        let r = self;
         r.sequence_gaps
             .insert("vessel_state".into(), gaps(&r.states));
         r.sequence_gaps
@@ -129,7 +137,6 @@ impl Recording {
             r.sequence_gaps
                 .insert("controller_cycle_inputs".into(), gaps(&r.cycle_inputs));
         }
-        Ok(r)
     }
 
     pub fn total_gaps(&self) -> u64 {

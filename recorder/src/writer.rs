@@ -11,6 +11,7 @@ use shared_types::VesselState;
 use crate::error::RecordingError;
 use crate::frame_transform;
 use crate::json::Recordable;
+use crate::reader::Recording;
 
 type Result<T> = std::result::Result<T, RecordingError>;
 
@@ -137,6 +138,9 @@ pub struct Recorder {
     /// Reused text buffer: one message's JSON.
     text: String,
     messages: u64,
+    /// A copy of everything recorded, as [`Recording::read`] would give it back (for a caller
+    /// that uses the run's data at once: a campaign's report).
+    kept: Option<Box<Recording>>,
 }
 
 impl Recorder {
@@ -144,6 +148,20 @@ impl Recorder {
         let partial = partial_path(path);
         let mut r = Self::open(path, &partial, meta.time_base)?;
         r.write_meta(meta)?;
+        Ok(r)
+    }
+
+    /// [`Self::create`], keeping a copy of everything recorded in memory: [`Self::finish_kept`]
+    /// gives it back as the file would read back, without reading or decoding the file.
+    pub fn create_kept(path: &Path, meta: &RecordingMeta) -> Result<Self> {
+        let partial = partial_path(path);
+        let mut r = Self::open(path, &partial, meta.time_base)?;
+        let attachments = r.write_meta(meta)?;
+        r.kept = Some(Box::new(Recording {
+            metadata: meta.entries.clone(),
+            attachments,
+            ..Default::default()
+        }));
         Ok(r)
     }
 
@@ -169,10 +187,12 @@ impl Recorder {
             partial: partial.to_path_buf(),
             text: String::with_capacity(4096),
             messages: 0,
+            kept: None,
         })
     }
 
-    fn write_meta(&mut self, meta: &RecordingMeta) -> Result<()> {
+    /// Writes the metadata record and the attachments; returns the attachments (name, bytes).
+    fn write_meta(&mut self, meta: &RecordingMeta) -> Result<Vec<(String, Vec<u8>)>> {
         self.writer
             .write_metadata(&mcap::records::Metadata {
                 name: "holdfast".into(),
@@ -183,14 +203,18 @@ impl Recorder {
             TimeBase::Wall => shared_types::time::unix_time_ns(),
             TimeBase::Vessel => VESSEL_TIME_ORIGIN_UNIX_NS,
         };
+        let mut attached = Vec::new();
         for file in &meta.files {
             let data = std::fs::read(file).map_err(|e| RecordingError::io("attaching", file, e))?;
-            self.attach(at, &file.display().to_string(), data)?;
+            attached.push((file.display().to_string(), data));
         }
         for (name, text) in &meta.texts {
-            self.attach(at, name, text.as_bytes().to_vec())?;
+            attached.push((name.clone(), text.as_bytes().to_vec()));
         }
-        Ok(())
+        for (name, data) in &attached {
+            self.attach(at, name, data.clone())?;
+        }
+        Ok(attached)
     }
 
     fn attach(&mut self, at: u64, name: &str, data: Vec<u8>) -> Result<()> {
@@ -266,6 +290,9 @@ impl Recorder {
         self.text.clear();
         m.to_json(&mut self.text);
         self.put(channel, T::TOPIC, log_time)?;
+        if let Some(kept) = &mut self.kept {
+            T::messages_in(kept).push(m.as_read_back());
+        }
         if let Some(state) = (m as &dyn std::any::Any).downcast_ref::<VesselState>() {
             self.write_transform(state, log_time)?;
         }
@@ -316,6 +343,14 @@ impl Recorder {
         std::fs::rename(&self.partial, &self.path)
             .map_err(|e| RecordingError::io("renaming to its final name", &self.partial, e))?;
         Ok(self.path.clone())
+    }
+
+    /// [`Self::finish`] of a recorder made by [`Self::create_kept`]: also gives back what was
+    /// recorded (an empty recording for one that kept nothing).
+    pub fn finish_kept(mut self) -> Result<(PathBuf, Recording)> {
+        let mut kept = *self.kept.take().unwrap_or_default();
+        kept.count_gaps();
+        Ok((self.finish()?, kept))
     }
 
     /// Completes the file (readable, with its index) but keeps the `.partial` name: the run did

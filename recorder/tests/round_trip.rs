@@ -230,3 +230,47 @@ fn csv_export_has_named_columns_with_units() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn a_kept_recording_equals_the_file_read_back() {
+    let d = dir("kept");
+    let path = d.join("k.mcap");
+    let attached = d.join("vessel.toml");
+    std::fs::write(&attached, "name = \"v\"\n").unwrap();
+    let meta = meta()
+        .with_file("vessel", &attached)
+        .with_text("parameters.toml", "[pid]\nkp_x = 1.0\n");
+    let mut rec = Recorder::create_kept(&path, &meta).unwrap();
+    // Gaps, non-finite numbers (written null, read NaN), -0, extremes, and a name with bytes
+    // after its end and invalid UTF-8.
+    for seq in [1u64, 2, 4, 7] {
+        let mut s = VesselState {
+            eta: [seq as f64 * 0.1, -1e-7, 1e300, f64::NEG_INFINITY, -0.0, 3.5],
+            nu: [f64::NAN, f64::INFINITY, 2.0, 3.0, 4.0, f64::MIN_POSITIVE],
+            validity: 0b1011,
+            ..Default::default()
+        };
+        s.header.seq = seq;
+        s.header.vessel_time_s = seq as f64 * 0.1;
+        s.header.host_time_ns = u64::MAX - seq;
+        rec.record(&s).unwrap();
+    }
+    let mut t = ControllerTelemetry {
+        state_age_s: f64::INFINITY,
+        ..Default::default()
+    };
+    t.header.seq = 1;
+    rec.record(&t).unwrap();
+    let mut change = shared_types::ParameterChange::default();
+    change.name[..5].copy_from_slice(b"pid.k");
+    change.name[6] = b'x';
+    change.text[..3].copy_from_slice(&[0xff, b'a', 0xfe]);
+    rec.record(&change).unwrap();
+    rec.record(&LoopHealth::default()).unwrap();
+    let (file, kept) = rec.finish_kept().unwrap();
+    assert_eq!(file, path);
+    let read = Recording::read(&path).unwrap();
+    assert_eq!(format!("{kept:?}"), format!("{read:?}"));
+    assert_eq!(kept.sequence_gaps["vessel_state"], 3);
+    assert!(kept.states[0].nu[1].is_nan() && kept.states[0].eta[4].is_sign_negative());
+}

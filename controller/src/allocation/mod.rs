@@ -562,3 +562,41 @@ pub fn moment_scale_m(thrusters: &[ThrusterGeometry]) -> f64 {
         .map(|t| t.x_m.abs().max(t.y_m.abs()))
         .fold(1.0, f64::max)
 }
+
+/// Thrust capacity per DOF (N, N, N·m) in pure X, Y and N, as [`Allocator::capacity`] finds it:
+/// intact, and with each single thruster deselected. About 600 solves per case, so it is found
+/// once at start-up (and once per campaign variant: it depends on the thrusters and the
+/// allocation settings only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThrustCapacity {
+    pub intact: [f64; 3],
+    pub without: [[f64; 3]; MAX_THRUSTERS],
+}
+
+impl ThrustCapacity {
+    pub fn of(
+        thrusters: &[ThrusterGeometry],
+        settings: &AllocationSettings,
+    ) -> Result<Self, AllocationSetupError> {
+        let intact = Allocator::new(thrusters.to_vec())?.capacity(settings);
+        let mut without = [[0.0; 3]; MAX_THRUSTERS];
+        for (i, c) in without.iter_mut().enumerate().take(thrusters.len()) {
+            *c = Allocator::new(thrusters.to_vec())?.capacity(&settings.with_deselected(1 << i));
+        }
+        Ok(Self { intact, without })
+    }
+
+    /// The capacity with the thrusters of `deselected` (bit i = thruster i) out: with two or
+    /// more out, the least of their single failures (a bound from above).
+    pub fn with_deselected(&self, deselected: u32) -> [f64; 3] {
+        let mut c = self.intact;
+        for (i, without) in self.without.iter().enumerate() {
+            if deselected & (1 << i) != 0 {
+                for k in 0..3 {
+                    c[k] = c[k].min(without[k]);
+                }
+            }
+        }
+        c
+    }
+}
