@@ -38,6 +38,7 @@ fn direction_of(file: &Path) -> Option<f64> {
 /// recordings go to `out/recordings/<variant folder>/`. Only the runs of `shard` are made, and
 /// a run whose recording is already there (complete: recordings get their name when finished)
 /// is skipped, so an interrupted campaign resumes. Prints progress. Returns the wall time.
+#[allow(clippy::too_many_arguments)]
 pub fn run_sweep(
     models: &Models,
     variants: &[(Variant, ControllerParams)],
