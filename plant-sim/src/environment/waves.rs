@@ -66,14 +66,15 @@ struct Component {
     wavenumber: f64,
     amplitude: f64,
     phase: f64,
-    /// Excitation per unit amplitude at this ω, per data heading.
-    excitation: Vec<[Complex<f64>; 6]>,
-    /// Mean drift coefficients at this ω, per drift heading.
-    drift: Vec<[f64; 3]>,
 }
 
 pub struct WaveField {
     components: Vec<Component>,
+    /// Excitation per unit amplitude, heading-major (`[h · components + k]`): a step reads the
+    /// two headings about the relative one, each a contiguous run over the components.
+    excitation: Vec<[Complex<f64>; 6]>,
+    /// Mean drift coefficients, heading-major over the drift headings.
+    drift: Vec<[f64; 3]>,
     direction_rad: f64,
     headings: Vec<f64>,
     drift_headings: Vec<f64>,
@@ -101,7 +102,7 @@ impl WaveField {
         let n = c.components.max(1);
         let dw = (w_hi - w_lo) / n as f64;
         let mut rng = SplitMix64::new(c.seed);
-        let components = (0..n)
+        let components: Vec<Component> = (0..n)
             .map(|k| {
                 let omega = w_lo + (k as f64 + rng.uniform()) * dw;
                 Component {
@@ -109,20 +110,43 @@ impl WaveField {
                     wavenumber: omega * omega / db.g,
                     amplitude: (2.0 * spectrum.density(omega) * dw).sqrt(),
                     phase: 2.0 * std::f64::consts::PI * rng.uniform(),
-                    excitation: db.excitation_at(omega),
-                    drift: db.drift_at(omega),
                 }
             })
             .collect();
+        Self::with_components(components, c.direction_deg, c.first_order, c.drift, spectrum, (w_lo, w_hi), db)
+    }
+
+    fn with_components(
+        components: Vec<Component>,
+        direction_deg: f64,
+        first_order: bool,
+        with_drift: bool,
+        spectrum: Jonswap,
+        band: (f64, f64),
+        db: &HydroDatabase,
+    ) -> Self {
+        let per_component: Vec<_> = components
+            .iter()
+            .map(|k| (db.excitation_at(k.omega), db.drift_at(k.omega)))
+            .collect();
+        let (nh, nd) = (db.headings_rad.len(), db.drift_headings_rad.len());
+        let excitation = (0..nh)
+            .flat_map(|h| per_component.iter().map(move |(x, _)| x[h]))
+            .collect();
+        let drift = (0..nd)
+            .flat_map(|h| per_component.iter().map(move |(_, d)| d[h]))
+            .collect();
         Self {
             components,
-            direction_rad: c.direction_deg.to_radians(),
+            excitation,
+            drift,
+            direction_rad: direction_deg.to_radians(),
             headings: db.headings_rad.clone(),
             drift_headings: db.drift_headings_rad.clone(),
-            first_order: c.first_order,
-            with_drift: c.drift,
+            first_order,
+            with_drift,
             spectrum,
-            band: (w_lo, w_hi),
+            band,
         }
     }
 
@@ -133,19 +157,16 @@ impl WaveField {
             wavenumber: omega * omega / db.g,
             amplitude: amplitude_m,
             phase: 0.0,
-            excitation: db.excitation_at(omega),
-            drift: db.drift_at(omega),
         };
-        Self {
-            components: vec![c],
-            direction_rad: direction_deg.to_radians(),
-            headings: db.headings_rad.clone(),
-            drift_headings: db.drift_headings_rad.clone(),
-            first_order: true,
-            with_drift: false,
-            spectrum: Jonswap::new(0.0, 10.0, 1.0),
-            band: (omega, omega),
-        }
+        Self::with_components(
+            vec![c],
+            direction_deg,
+            true,
+            false,
+            Jonswap::new(0.0, 10.0, 1.0),
+            (omega, omega),
+            db,
+        )
     }
 
     pub fn direction_rad(&self) -> f64 {
@@ -177,18 +198,31 @@ impl WaveField {
         let (di, dj, dw) = heading_weights(&self.drift_headings, relative);
         let (s, c) = self.direction_rad.sin_cos();
         let (mut p_pos, mut q_pos, mut p_neg, mut q_neg) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
-        for k in &self.components {
+        let nc = self.components.len();
+        let (xi, xj) = (
+            &self.excitation[i * nc..(i + 1) * nc],
+            &self.excitation[j * nc..(j + 1) * nc],
+        );
+        let (ddi, ddj) = if self.with_drift {
+            (
+                &self.drift[di * nc..(di + 1) * nc],
+                &self.drift[dj * nc..(dj + 1) * nc],
+            )
+        } else {
+            (&[][..], &[][..])
+        };
+        for (n, k) in self.components.iter().enumerate() {
             let phi = k.omega * t - k.wavenumber * (x * c + y * s) + k.phase;
             let (sp, cp) = phi.sin_cos();
             if self.first_order {
                 for m in 0..6 {
-                    let xr = k.excitation[i][m] * (1.0 - w) + k.excitation[j][m] * w;
+                    let xr = xi[n][m] * (1.0 - w) + xj[n][m] * w;
                     out.first_order[m] += k.amplitude * (xr.re * cp - xr.im * sp);
                 }
             }
             if self.with_drift {
                 for m in 0..3 {
-                    let d = k.drift[di][m] * (1.0 - dw) + k.drift[dj][m] * dw;
+                    let d = ddi[n][m] * (1.0 - dw) + ddj[n][m] * dw;
                     let a = k.amplitude * d.abs().sqrt();
                     if d >= 0.0 {
                         p_pos[m] += a * cp;

@@ -108,6 +108,7 @@ impl RetardationKernel {
 }
 
 /// Dot product with four independent sums, so the compiler can keep several lanes busy.
+#[cfg(test)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -121,6 +122,34 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     acc[0] + acc[1] + acc[2] + acc[3] + tail
 }
 
+/// `K` dot products of `a[q]` with one `b`, each summed exactly as [`dot`] sums it (four lanes
+/// over chunks of four, then the tail), so the results are the same bits. Doing several at
+/// once shares the loads of `b` and runs `4 K` independent sums instead of one chain of four:
+/// the single dot product is bound by the latency of its additions.
+fn dots<const K: usize>(a: [&[f64]; K], b: &[f64]) -> [f64; K] {
+    let n = b.len();
+    let full = n / 4 * 4;
+    for x in &a {
+        assert_eq!(x.len(), n, "kernel and history lengths");
+    }
+    let mut acc = [[0.0f64; 4]; K];
+    let mut c = 0;
+    while c < full {
+        let y = &b[c..c + 4];
+        for q in 0..K {
+            let x = &a[q][c..c + 4];
+            for k in 0..4 {
+                acc[q][k] += x[k] * y[k];
+            }
+        }
+        c += 4;
+    }
+    std::array::from_fn(|q| {
+        let tail: f64 = a[q][full..].iter().zip(&b[full..]).map(|(x, y)| x * y).sum();
+        acc[q][0] + acc[q][1] + acc[q][2] + acc[q][3] + tail
+    })
+}
+
 /// The past body-frame velocities and the memory force they cause.
 ///
 /// Each velocity component is kept in a ring written twice (at p and p + n), so the last n
@@ -130,6 +159,9 @@ pub struct Memory {
     kernel: RetardationKernel,
     /// Per pair: Δt·w_k·K_ij(kΔt) for k = n−1 … 1 (oldest first), trapezoid weights w_k.
     pair_kernels: Vec<Vec<f64>>,
+    /// The pairs in blocks of up to four that convolve the same velocity component:
+    /// (component j, pair indices, how many of them are used).
+    blocks: Vec<(usize, [usize; 4], usize)>,
     history: [Vec<f64>; 6],
     /// Index of the most recent sample in the first half of each ring.
     pos: usize,
@@ -150,10 +182,23 @@ impl Memory {
                     .collect()
             })
             .collect();
+        let mut blocks: Vec<(usize, [usize; 4], usize)> = Vec::new();
+        for j in 0..6 {
+            for (p, _) in kernel.pairs.iter().enumerate().filter(|(_, pair)| pair.1 == j) {
+                match blocks.last_mut() {
+                    Some((bj, ps, used)) if *bj == j && *used < 4 => {
+                        ps[*used] = p;
+                        *used += 1;
+                    }
+                    _ => blocks.push((j, [p, 0, 0, 0], 1)),
+                }
+            }
+        }
         let history = std::array::from_fn(|_| vec![0.0; 2 * n]);
         Self {
             kernel,
             pair_kernels,
+            blocks,
             history,
             pos: 0,
             n,
@@ -173,12 +218,32 @@ impl Memory {
     /// μ from past velocities only: Δt [Σ_{k=1}^{N−1} K(kΔt) ν(t − kΔt) + ½ K(NΔt) ν(t − NΔt)],
     /// the newest stored sample being ν(t) itself (its ½K(0) share is [`Self::instantaneous_damping`]).
     pub fn past_force(&self) -> [f64; 6] {
-        let mut mu = [0.0; 6];
         // Samples k = n−1 … 1 steps before the *next* push: slice from pos+1 to pos+n−1.
         let start = self.pos + 1;
-        for (p, &(i, j)) in self.kernel.pairs.iter().enumerate() {
+        let mut per_pair = [0.0; 36];
+        for &(j, ps, used) in &self.blocks {
             let past = &self.history[j][start..start + self.n - 1];
-            mu[i] += dot(&self.pair_kernels[p], past);
+            let k = |q: usize| self.pair_kernels[ps[q]].as_slice();
+            match used {
+                4 => {
+                    let d = dots([k(0), k(1), k(2), k(3)], past);
+                    (0..4).for_each(|q| per_pair[ps[q]] = d[q]);
+                }
+                3 => {
+                    let d = dots([k(0), k(1), k(2)], past);
+                    (0..3).for_each(|q| per_pair[ps[q]] = d[q]);
+                }
+                2 => {
+                    let d = dots([k(0), k(1)], past);
+                    (0..2).for_each(|q| per_pair[ps[q]] = d[q]);
+                }
+                _ => per_pair[ps[0]] = dots([k(0)], past)[0],
+            }
+        }
+        // Summed into μ in the pairs' order, as one dot product after the other would be.
+        let mut mu = [0.0; 6];
+        for (p, &(i, _)) in self.kernel.pairs.iter().enumerate() {
+            mu[i] += per_pair[p];
         }
         mu
     }
@@ -189,6 +254,29 @@ impl Memory {
         for j in 0..6 {
             self.history[j][self.pos] = nu[j];
             self.history[j][self.pos + self.n] = nu[j];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{dot, dots};
+    use shared_types::rng::SplitMix64;
+
+    #[test]
+    fn several_dot_products_at_once_give_the_bits_of_one_after_the_other() {
+        let mut rng = SplitMix64::new(7);
+        for n in [0usize, 1, 3, 4, 5, 17, 1200, 1203] {
+            let mut v = || -> Vec<f64> {
+                (0..n)
+                    .map(|_| (rng.uniform() - 0.5) * 10f64.powi((rng.uniform() * 12.0) as i32 - 6))
+                    .collect()
+            };
+            let (a, b, c, d, h) = (v(), v(), v(), v(), v());
+            let one = [dot(&a, &h), dot(&b, &h), dot(&c, &h), dot(&d, &h)].map(f64::to_bits);
+            assert_eq!(dots([&a[..], &b, &c, &d], &h).map(f64::to_bits), one, "n {n}");
+            assert_eq!(dots([&a[..], &b, &c], &h).map(f64::to_bits), one[..3], "n {n}");
+            assert_eq!(dots([&a[..]], &h)[0].to_bits(), one[0], "n {n}");
         }
     }
 }
