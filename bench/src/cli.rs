@@ -19,23 +19,41 @@ pub struct BenchArgs {
 #[derive(Debug, Subcommand)]
 pub enum BenchCmd {
     /// Loop wake-up lateness of the fixed-rate runtime beside cyclictest.
+    ///
+    /// Interleaved rounds (each round: cyclictest at every interval, then every case, --seconds
+    /// each), so host noise falls on both: per-round ratios to that round's cyclictest, their
+    /// median and spread over the rounds, and the pooled distributions. Goal: the spread (half
+    /// the interquartile range) of the p99 and p99.9 ratios within ±25 % of their median. Takes
+    /// about rounds × seconds × (cases + intervals): 70 s with the defaults.
     Jitter {
         #[arg(long, default_value_t = 1000.0)]
         rate_hz: f64,
         /// The controller's basin wall rate, measured too (√50 / 0.1 s).
         #[arg(long, default_value_t = 70.710678)]
         basin_rate_hz: f64,
-        /// Seconds per case.
-        #[arg(long, default_value_t = 5.0)]
+        /// Interleaved rounds.
+        #[arg(long, default_value_t = 10)]
+        rounds: u32,
+        /// Seconds per round for cyclictest (at each interval) and for each case.
+        #[arg(long, default_value_t = 1.0)]
         seconds: f64,
         /// Every combination of FIFO / pinning / spin / cpu_dma_latency.
         #[arg(long)]
         all: bool,
     },
     /// Round trips between two processes: iceoryx2 (event, busy-poll), UDP, TCP.
+    ///
+    /// Interleaved passes (each pass: every transport in turn, rounds / passes round trips
+    /// each), so host noise falls on all: the pooled distributions, and the per-pass ratios to
+    /// iceoryx2-event with their median and spread over the passes (goal: the spread, half the
+    /// interquartile range, within ±25 % of the median).
     Ipc {
+        /// Round trips per transport, in all (split over the passes).
         #[arg(long, default_value_t = 20_000)]
         rounds: u64,
+        /// Interleaved passes over the transports.
+        #[arg(long, default_value_t = 10)]
+        passes: u64,
         /// Pin the two processes to cores 0 and 1.
         #[arg(long)]
         pin: bool,
@@ -138,14 +156,16 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchCmd::Jitter {
             rate_hz,
             basin_rate_hz,
+            rounds,
             seconds,
             all,
         } => {
-            let r = jitter::measure(rate_hz, basin_rate_hz, seconds, all)?;
+            let r = jitter::measure(rate_hz, basin_rate_hz, rounds, seconds, all)?;
             emit(&args.json, jitter::table(&r), &r)
         }
         BenchCmd::Ipc {
             rounds,
+            passes,
             pin,
             pace_ms,
         } => {
@@ -153,7 +173,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 anyhow::bail!("--pace-ms must be within [0, 10000], got {pace_ms}");
             }
             let pace = (pace_ms > 0.0).then(|| std::time::Duration::from_secs_f64(pace_ms / 1e3));
-            let r = ipc_latency::measure(rounds, pin, pace)?;
+            if passes == 0 || passes > rounds {
+                anyhow::bail!("--passes must be within [1, --rounds ({rounds})], got {passes}");
+            }
+            let r = ipc_latency::measure(rounds, passes, pin, pace)?;
             emit(&args.json, ipc_latency::table(&r), &r)
         }
         BenchCmd::Controller {

@@ -1,6 +1,8 @@
 //! `bench ipc`: round trips between two processes with a message the size of `VesselState`,
 //! over iceoryx2 (event wake-up, and busy-poll), UDP loopback and TCP loopback (TCP_NODELAY),
-//! in one run; p50 / p99 / p99.9 / max and the ratio of each to iceoryx2 with events.
+//! in one run; p50 / p99 / p99.9 / max and the ratio of each to iceoryx2 with events. The
+//! transports take turns in short passes, so the ratio is also taken per pass and given as a
+//! median and spread over the passes.
 //!
 //! The parent spawns this same binary as the echo peer (`ipc-echo`), one per transport.
 
@@ -15,7 +17,7 @@ use shared_types::ipc::{self, BENCH_PING, BENCH_PONG};
 use shared_types::time::monotonic_ns;
 use shared_types::VesselState;
 
-use crate::report::Distribution;
+use crate::report::{ratios, Distribution, OverRounds, STABILITY_GOAL_PCT};
 
 pub const PAYLOAD_BYTES: usize = std::mem::size_of::<VesselState>();
 
@@ -55,8 +57,12 @@ pub struct IpcResult {
     /// One round per this many µs; null: back to back.
     pub pace_us: Option<f64>,
     pub round_trip_us: Distribution,
-    /// Ratio to iceoryx2-event (p50, p99, p99.9, max).
+    /// Ratio of the pooled distribution to iceoryx2-event's (p50, p99, p99.9, max).
     pub ratio_to_iceoryx2_event: [f64; 4],
+    /// Each pass's round trips and ratio to that pass's iceoryx2-event.
+    pub passes: Vec<IpcPass>,
+    /// The per-pass ratios over the passes: median, quartiles, range, spread.
+    pub ratio_over_passes: OverRounds,
 }
 
 /// How to start this binary's echo peer: `holdfast bench ipc-echo …` or `bench ipc-echo …`.
@@ -209,7 +215,11 @@ pub fn echo(t: Transport, placement: Placement) -> anyhow::Result<()> {
             s.set_nodelay(true)?;
             let mut buf = [0u8; PAYLOAD_BYTES];
             loop {
-                s.read_exact(&mut buf)?;
+                match s.read_exact(&mut buf) {
+                    // The parent has closed its side: the measurement is over.
+                    Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => return Ok(()),
+                    r => r?,
+                }
                 s.write_all(&buf)?;
             }
         }
@@ -316,10 +326,20 @@ pub fn measure_one(plan: &RoundTrips) -> anyhow::Result<Histogram<u64>> {
     Ok(h)
 }
 
-/// `bench ipc`: every transport, back to back or one round per `pace`; `pinned` puts this
-/// side on core 0 and the echo on core 1.
+/// One pass of one transport.
+#[derive(Debug, Serialize)]
+pub struct IpcPass {
+    pub round_trip_us: Distribution,
+    /// Ratio to this pass's iceoryx2-event (p50, p99, p99.9, max).
+    pub ratio_to_iceoryx2_event: [f64; 4],
+}
+
+/// `bench ipc`: every transport, back to back or one round per `pace`, in `passes` interleaved
+/// passes (each pass: every transport in turn, its share of `rounds`); `pinned` puts this side
+/// on core 0 and the echo on core 1.
 pub fn measure(
     rounds: u64,
+    passes: u64,
     pinned: bool,
     pace: Option<Duration>,
 ) -> anyhow::Result<Vec<IpcResult>> {
@@ -337,41 +357,65 @@ pub fn measure(
     } else {
         (Placement::default(), Placement::default())
     };
-    let mut out: Vec<IpcResult> = Vec::new();
-    for t in Transport::ALL {
-        let h = measure_one(&RoundTrips {
-            transport: t,
-            rounds,
-            pace,
-            ping,
-            echo,
-        })?;
+    let passes = passes.clamp(1, rounds.max(1));
+    // Per transport: each pass's histogram.
+    let mut hists: Vec<Vec<Histogram<u64>>> = Transport::ALL.iter().map(|_| Vec::new()).collect();
+    for p in 0..passes {
+        // The first `rounds % passes` passes take one more.
+        let n = rounds / passes + u64::from(p < rounds % passes);
+        for (k, t) in Transport::ALL.into_iter().enumerate() {
+            hists[k].push(measure_one(&RoundTrips {
+                transport: t,
+                rounds: n,
+                pace,
+                ping,
+                echo,
+            })?);
+        }
+    }
+    let pass_dists: Vec<Vec<Distribution>> = hists
+        .iter()
+        .map(|hs| hs.iter().map(Distribution::from_ns).collect())
+        .collect();
+    let pooled: Vec<Distribution> = hists
+        .iter()
+        .map(|hs| {
+            let mut h = hs[0].clone();
+            for x in &hs[1..] {
+                h.add(x).expect("same bounds");
+            }
+            Distribution::from_ns(&h)
+        })
+        .collect();
+    let mut out = Vec::new();
+    for (k, t) in Transport::ALL.into_iter().enumerate() {
+        let per_pass: Vec<IpcPass> = pass_dists[k]
+            .iter()
+            .zip(&pass_dists[0])
+            .map(|(d, base)| IpcPass {
+                round_trip_us: *d,
+                ratio_to_iceoryx2_event: ratios(d, base),
+            })
+            .collect();
+        let rows: Vec<[f64; 4]> = per_pass.iter().map(|p| p.ratio_to_iceoryx2_event).collect();
         out.push(IpcResult {
             transport: t,
             payload_bytes: PAYLOAD_BYTES,
-            round_trips: h.len(),
+            round_trips: pooled[k].count,
             pinned,
             pace_us: pace.map(|p| p.as_secs_f64() * 1e6),
-            round_trip_us: Distribution::from_ns(&h),
-            ratio_to_iceoryx2_event: [1.0; 4],
+            round_trip_us: pooled[k],
+            ratio_to_iceoryx2_event: ratios(&pooled[k], &pooled[0]),
+            ratio_over_passes: OverRounds::of(&rows).expect("at least one pass"),
+            passes: per_pass,
         });
-    }
-    let base = out[0].round_trip_us;
-    for r in &mut out {
-        let d = r.round_trip_us;
-        r.ratio_to_iceoryx2_event = [
-            d.p50 / base.p50,
-            d.p99 / base.p99,
-            d.p999 / base.p999,
-            d.max / base.max,
-        ];
     }
     Ok(out)
 }
 
 pub fn table(r: &[IpcResult]) -> String {
     let mut s = format!(
-        "round trip between two processes, {} B payload{}{}, µs (ratio to iceoryx2-event)\n",
+        "round trip between two processes, {} B payload{}{}, {} interleaved passes (each pass: every transport in turn), µs (ratio to iceoryx2-event)\n",
         PAYLOAD_BYTES,
         if r.first().is_some_and(|x| x.pinned) {
             ", pinned to cores 0/1"
@@ -381,10 +425,11 @@ pub fn table(r: &[IpcResult]) -> String {
         match r.first().and_then(|x| x.pace_us) {
             Some(p) => format!(", one round per {p:.0} µs"),
             None => ", back to back".into(),
-        }
+        },
+        r.first().map_or(0, |x| x.passes.len()),
     );
     s += &format!(
-        "{:<16} {:>8} {:>16} {:>16} {:>16} {:>18}\n",
+        "pooled over the passes\n{:<16} {:>8} {:>16} {:>16} {:>16} {:>18}\n",
         "transport", "rounds", "p50", "p99", "p99.9", "max"
     );
     for x in r {
@@ -398,6 +443,35 @@ pub fn table(r: &[IpcResult]) -> String {
             format!("{:.1} ({:.2}×)", d.p99, q[1]),
             format!("{:.1} ({:.2}×)", d.p999, q[2]),
             format!("{:.1} ({:.2}×)", d.max, q[3]),
+        );
+    }
+    s += &format!(
+        "per-pass ratio to that pass's iceoryx2-event: median ±spread (half the interquartile range over the median), min–max\ngoal: a ratio stable from run to run, spread within ±{STABILITY_GOAL_PCT:.0} % of the median (p50, p99)\n"
+    );
+    s += &format!(
+        "{:<16} {:>6} {:>17} {:>17} {:>17} {:>17}\n",
+        "transport", "", "p50", "p99", "p99.9", "max"
+    );
+    for x in r.iter().skip(1) {
+        let o = &x.ratio_over_passes;
+        let goal = if o.stable(&[0, 1]) { "met" } else { "not met" };
+        s += &format!(
+            "{:<16} {:>6} {:>17} {:>17} {:>17} {:>17}  goal ±{STABILITY_GOAL_PCT:.0} % (p50, p99): {goal}\n",
+            x.transport.name(),
+            "median",
+            format!("{:.2}× {}", o.median[0], o.spread_cell(0)),
+            format!("{:.2}× {}", o.median[1], o.spread_cell(1)),
+            format!("{:.2}× {}", o.median[2], o.spread_cell(2)),
+            format!("{:.2}× {}", o.median[3], o.spread_cell(3)),
+        );
+        s += &format!(
+            "{:<16} {:>6} {:>17} {:>17} {:>17} {:>17}\n",
+            x.transport.name(),
+            "range",
+            o.range_cell(0),
+            o.range_cell(1),
+            o.range_cell(2),
+            o.range_cell(3),
         );
     }
     s

@@ -42,14 +42,14 @@ fn check(v: &Value, path: &str) {
 }
 
 fn run(tag: &str, args: &[&str]) -> Value {
+    run_printing(tag, args, bench()).0
+}
+
+/// Runs `cmd` with `args` and `--json`: the file's figures, checked, and what it printed.
+fn run_printing(tag: &str, args: &[&str], mut cmd: Command) -> (Value, String) {
     let file = json_path(tag);
-    let out = bench()
-        .args(args)
-        .arg("--json")
-        .arg(&file)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let out = cmd.args(args).arg("--json").arg(&file).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
         "{tag}: {stdout}{}",
@@ -57,23 +57,108 @@ fn run(tag: &str, args: &[&str]) -> Value {
     );
     assert!(stdout.contains("p50"), "{tag} printed no table: {stdout}");
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let _ = std::fs::remove_file(&file);
     check(&v, tag);
-    v
+    (v, stdout)
 }
 
+/// The first word after `name` on each printed line that starts with it.
+fn row_keys<'a>(stdout: &'a str, name: &str) -> Vec<&'a str> {
+    stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix(name))
+        .filter_map(|rest| rest.split_whitespace().next())
+        .collect()
+}
+
+fn is_quad(v: &Value) -> bool {
+    v.as_array().is_some_and(|a| a.len() == 4)
+}
+
+/// Two interleaved rounds, with cyclictest (when installed; CI installs rt-tests) and without
+/// it (PATH without it): per-round rows and a median / spread line for every case, the JSON's
+/// per-round ratios and their medians and spreads.
 #[test]
 fn jitter() {
-    let v = run("jitter", &["jitter", "--seconds", "0.3"]);
-    assert_eq!(v["results"].as_array().unwrap().len(), 5);
-    // With cyclictest installed (CI installs rt-tests) its reference is in the same file.
-    if which("cyclictest") {
-        assert!(!v["cyclictest"].as_array().unwrap().is_empty(), "{v}");
-        assert!(v["results"][0]["ratio_to_cyclictest"].is_array());
+    let args = ["jitter", "--rounds", "2", "--seconds", "0.2"];
+    let (v, out) = run_printing("jitter", &args, bench());
+    check_jitter(&v, &out, which("cyclictest"));
+    let empty = std::env::temp_dir().join(format!("hf_bench_nopath_{}", std::process::id()));
+    std::fs::create_dir_all(&empty).unwrap();
+    let mut cmd = bench();
+    cmd.env("PATH", &empty);
+    let (v, out) = run_printing("jitter_no_cyclictest", &args, cmd);
+    check_jitter(&v, &out, false);
+}
+
+fn check_jitter(v: &Value, out: &str, with_cyclictest: bool) {
+    assert_eq!(v["rounds"], 2, "{v}");
+    assert_eq!(v["round_seconds"].as_f64(), Some(0.2));
+    assert!(v["goal"].as_str().unwrap().contains("±25 %"), "{v}");
+    assert!(out.contains("goal: "), "{out}");
+    let results = v["results"].as_array().unwrap();
+    assert_eq!(results.len(), 5);
+    for r in results {
+        let case = &r["case"];
+        let name = format!(
+            "holdfast {} @ {:.1} Hz",
+            case["label"].as_str().unwrap(),
+            case["rate_hz"].as_f64().unwrap()
+        );
+        assert_eq!(
+            row_keys(out, &name),
+            ["1", "2", "median", "range"],
+            "{name}: {out}"
+        );
+        let median = out
+            .lines()
+            .find(|l| l.starts_with(&name) && l.contains(" median "))
+            .unwrap();
+        assert!(median.contains('±'), "{median}");
+        let rounds = r["rounds"].as_array().unwrap();
+        assert_eq!(rounds.len(), 2, "{r}");
+        let spread = &r["lateness_over_rounds"];
+        assert!(
+            is_quad(&spread["median"]) && is_quad(&spread["spread_pct"]),
+            "{r}"
+        );
+        if with_cyclictest {
+            assert!(median.contains("goal ±25 %"), "{median}");
+            assert!(
+                rounds.iter().all(|x| is_quad(&x["ratio_to_cyclictest"])),
+                "{r}"
+            );
+            let ratio = &r["ratio_over_rounds"];
+            for k in ["median", "q1", "q3", "min", "max", "spread_pct"] {
+                assert!(is_quad(&ratio[k]), "{k}: {r}");
+            }
+            assert!(r["goal_met"].is_boolean(), "{r}");
+            assert!(is_quad(&r["ratio_to_cyclictest"]), "{r}");
+        } else {
+            assert!(rounds.iter().all(|x| x["ratio_to_cyclictest"].is_null()));
+            assert!(
+                r["ratio_over_rounds"].is_null() && r["goal_met"].is_null(),
+                "{r}"
+            );
+        }
+    }
+    if with_cyclictest {
+        let c = v["cyclictest"].as_array().unwrap();
+        assert_eq!(c.len(), 2, "1 kHz and the basin rate: {v}");
+        for x in c {
+            assert_eq!(x["rounds"].as_array().unwrap().len(), 2, "{x}");
+            let name = format!("cyclictest -i {}", x["interval_us"]);
+            assert_eq!(row_keys(out, &name), ["1", "2"], "{out}");
+        }
+        assert!(v["cyclictest_missing"].is_null());
     } else {
-        assert!(v["cyclictest_missing"]
-            .as_str()
-            .unwrap()
-            .contains("apt-get install rt-tests"));
+        assert!(v["cyclictest"].as_array().unwrap().is_empty());
+        let why = v["cyclictest_missing"].as_str().unwrap();
+        assert!(why.contains("apt-get install rt-tests"), "{why}");
+        assert!(
+            out.contains("no reference: cyclictest not runnable"),
+            "{out}"
+        );
     }
 }
 
@@ -102,11 +187,31 @@ fn ipc() {
         std::mem::size_of::<shared_types::VesselState>()
     );
     assert!(v[0]["pace_us"].is_null());
-    // Paced: one round per 5 ms, every transport.
-    let v = run("ipc_paced", &["ipc", "--rounds", "20", "--pace-ms", "5"]);
+    // Ten interleaved passes by default, each with its ratio; their median and spread.
+    for r in v.as_array().unwrap() {
+        let passes = r["passes"].as_array().unwrap();
+        assert_eq!(passes.len(), 10, "{r}");
+        assert!(passes
+            .iter()
+            .all(|p| is_quad(&p["ratio_to_iceoryx2_event"])));
+        let o = &r["ratio_over_passes"];
+        assert!(is_quad(&o["median"]) && is_quad(&o["spread_pct"]), "{r}");
+    }
+    assert_eq!(v[0]["ratio_over_passes"]["median"][0].as_f64(), Some(1.0));
+    // Paced: one round per 5 ms, every transport, in 4 passes (20 round trips in all).
+    let (v, out) = run_printing(
+        "ipc_paced",
+        &["ipc", "--rounds", "20", "--pace-ms", "5", "--passes", "4"],
+        bench(),
+    );
     for r in v.as_array().unwrap() {
         assert_eq!(r["pace_us"].as_f64(), Some(5000.0), "{r}");
         assert_eq!(r["round_trips"].as_u64(), Some(20), "{r}");
+        assert_eq!(r["passes"].as_array().unwrap().len(), 4, "{r}");
+    }
+    for t in ["iceoryx2-poll", "udp", "tcp"] {
+        // The pooled row, then the per-pass ratios' median ± spread and range.
+        assert_eq!(row_keys(&out, t), ["20", "median", "range"], "{out}");
     }
 }
 
