@@ -241,7 +241,8 @@ pub fn run_with(
     scenario: &Scenario,
     recording: &Path,
 ) -> anyhow::Result<u64> {
-    Ok(run_recorded(models, params, scenario, recording, false)?.0)
+    let (cycles, _) = run_recorded(models, params, scenario, Keeping::File(recording))?;
+    Ok(cycles)
 }
 
 /// [`run_with`], also giving back what it recorded as reading the file would (its report is
@@ -252,16 +253,50 @@ pub fn run_kept(
     scenario: &Scenario,
     recording: &Path,
 ) -> anyhow::Result<Recording> {
-    let (_, kept) = run_recorded(models, params, scenario, recording, true)?;
+    let (_, kept) = run_recorded(models, params, scenario, Keeping::FileAndMemory(recording))?;
     Ok(kept.unwrap_or_default())
+}
+
+/// [`run_with`] without a file: what it would have recorded, in memory (with the metadata and
+/// the attached texts, not the attached files), for analyses that keep only a verdict.
+pub fn run_unrecorded(
+    models: &Models,
+    params: &ControllerParams,
+    scenario: &Scenario,
+) -> anyhow::Result<Recording> {
+    let (_, kept) = run_recorded(models, params, scenario, Keeping::Memory)?;
+    Ok(kept.unwrap_or_default())
+}
+
+/// Where a run's messages go.
+enum Keeping<'a> {
+    File(&'a Path),
+    FileAndMemory(&'a Path),
+    Memory,
+}
+
+enum Sink {
+    File(Recorder),
+    Memory(Box<Recording>),
+}
+
+impl Sink {
+    fn record<T: Recordable>(&mut self, m: &T) -> Result<(), recorder::RecordingError> {
+        match self {
+            Sink::File(r) => r.record(m),
+            Sink::Memory(r) => {
+                r.keep(m);
+                Ok(())
+            }
+        }
+    }
 }
 
 fn run_recorded(
     models: &Models,
     params: &ControllerParams,
     scenario: &Scenario,
-    recording: &Path,
-    keep: bool,
+    keeping: Keeping<'_>,
 ) -> anyhow::Result<(u64, Option<Recording>)> {
     let g = ThrusterGeometry::from_vessel(&models.vessel)?;
     let parameters = ParamTable::new(&g, models.observer.inertia).file_text(params);
@@ -319,10 +354,18 @@ fn run_recorded(
         .with_text("environment.toml", toml::to_string(&scenario.environment)?);
     // The recorder writes under `.partial` and renames when finished: a recording under its
     // own name is always whole (an interrupted campaign resumes by skipping those).
-    let mut rec = if keep {
-        Recorder::create_kept(recording, &meta)?
-    } else {
-        Recorder::create(recording, &meta)?
+    let mut rec = match keeping {
+        Keeping::File(f) => Sink::File(Recorder::create(f, &meta)?),
+        Keeping::FileAndMemory(f) => Sink::File(Recorder::create_kept(f, &meta)?),
+        Keeping::Memory => Sink::Memory(Box::new(Recording {
+            metadata: meta.entries.clone(),
+            attachments: meta
+                .texts
+                .iter()
+                .map(|(name, text)| (name.clone(), text.as_bytes().to_vec()))
+                .collect(),
+            ..Default::default()
+        })),
     };
     let mut stamp = Stamp { seq: [0; 9] };
     // What the next cycle consumes, recorded as the controller process records it (for replay):
@@ -384,13 +427,15 @@ fn run_recorded(
             now_ns: state.header.host_time_ns,
         });
         if dp.external_fatal() {
-            let kept = rec.finish_partial()?;
+            let kept = match rec {
+                Sink::File(r) => format!("; the run so far is in {}", r.finish_partial()?.display()),
+                Sink::Memory(_) => String::new(),
+            };
             anyhow::bail!(
-                "scenario `{}`: the external stage did not reply to controller cycle {} (vessel time {t:.1} s) within {} s: it died or hangs; the run so far is in {}",
+                "scenario `{}`: the external stage did not reply to controller cycle {} (vessel time {t:.1} s) within {} s: it died or hangs{kept}",
                 scenario.name,
                 out.command.controller_cycle,
                 EXTERNAL_LOCK_STEP_TIMEOUT.as_secs(),
-                kept.display()
             );
         }
         stamp.apply(7, &mut inputs, t);
@@ -417,12 +462,21 @@ fn run_recorded(
         inputs.wind_seq = env.header.seq;
         wind = Some(WindMeasurement::from_truth(&env));
     }
-    let finishing = || format!("finishing {}", recording.display());
-    if keep {
-        let (_, kept) = rec.finish_kept().with_context(finishing)?;
-        Ok((cycles, Some(kept)))
-    } else {
-        rec.finish().with_context(finishing)?;
-        Ok((cycles, None))
+    match rec {
+        Sink::File(r) => {
+            let path = r.path().to_path_buf();
+            let finishing = || format!("finishing {}", path.display());
+            if matches!(keeping, Keeping::FileAndMemory(_)) {
+                let (_, kept) = r.finish_kept().with_context(finishing)?;
+                Ok((cycles, Some(kept)))
+            } else {
+                r.finish().with_context(finishing)?;
+                Ok((cycles, None))
+            }
+        }
+        Sink::Memory(mut r) => {
+            r.count_gaps();
+            Ok((cycles, Some(*r)))
+        }
     }
 }

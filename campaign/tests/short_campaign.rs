@@ -111,6 +111,16 @@ fn short_campaign_records_measures_plots_and_reports() {
     assert_eq!(r.setpoints.len(), 1);
     assert_eq!(r.total_gaps(), 0, "{:?}", r.sequence_gaps);
     assert!(r.states.iter().all(|s| s.eta.iter().all(|v| v.is_finite())));
+    // A run without a file (verdict-only analyses) sees every message its file would hold.
+    let memory =
+        campaign::runner::run_unrecorded(&models, &runs[0].1, &scenario.towards(90.0)).unwrap();
+    let messages = |r: &Recording| {
+        format!(
+            "{:?}",
+            (&r.states, &r.commands, &r.telemetry, &r.feedback, &r.estimates, &r.environment, &r.cycle_inputs, &r.setpoints, &r.sequence_gaps, &r.metadata)
+        )
+    };
+    assert_eq!(messages(&memory), messages(&r));
 
     // The report regenerates from the recordings alone, the same in every metric, table and
     // plot as the one written from the runs' memory.

@@ -79,8 +79,8 @@ pub struct CapabilityArgs {
     /// Level 3: remove the recordings of an earlier run first (default: keep and resume).
     #[arg(long)]
     pub replace: bool,
-    /// Level 3: keep only each run's verdict, deleting its recording once judged (a 3-h run
-    /// records about 96 MB; a full analysis is thousands of runs).
+    /// Level 3: keep only each run's verdict: runs are judged from memory and write no
+    /// recording (a 3-h run would record about 96 MB; a full analysis is thousands of runs).
     #[arg(long)]
     pub verdicts_only: bool,
 }

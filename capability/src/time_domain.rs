@@ -14,7 +14,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use campaign::runner::{run_with, Models};
+use campaign::runner::{run_kept, run_unrecorded, Models};
 use campaign::scenario::{Scenario, SetpointStep};
 use campaign::shard::Shard;
 use plant_sim::environment::{FaultKind, ThrusterFault};
@@ -380,7 +380,8 @@ fn verdict_path(recording: &Path) -> PathBuf {
 pub enum Keep {
     /// The recording (≈ 32 MB per simulated hour) and its verdict.
     Recordings,
-    /// Only the verdict (the recording is deleted once judged): for full-size analyses.
+    /// Only the verdict (the run is judged from memory, no recording is written): for
+    /// full-size analyses.
     Verdicts,
 }
 
@@ -401,9 +402,21 @@ pub(crate) fn verdict_of(
         return Ok(None);
     }
     let r = Recording::read(file).with_context(|| format!("reading {}", file.display()))?;
-    let v = judge(&r, criterion, ratings);
-    std::fs::write(&vfile, serde_json::to_string_pretty(&v)?)?;
-    Ok(Some(v))
+    Ok(Some(judged(file, &r, criterion, ratings)?))
+}
+
+/// The verdict of the run of `file` from what it recorded, kept beside `file`.
+fn judged(
+    file: &Path,
+    r: &Recording,
+    criterion: &Criterion,
+    ratings: &[f64],
+) -> anyhow::Result<RunVerdict> {
+    let v = judge(r, criterion, ratings);
+    let vfile = verdict_path(file);
+    std::fs::write(&vfile, serde_json::to_string_pretty(&v)?)
+        .with_context(|| format!("writing {}", vfile.display()))?;
+    Ok(v)
 }
 
 /// Walks (and with `models`, runs) one track; a run already recorded or judged is not run
@@ -438,14 +451,14 @@ fn track(
                 (None, Some(m)) => {
                     std::fs::create_dir_all(file.parent().expect("a folder"))?;
                     let sc = scenario(plan, case, direction_deg, n, seed);
-                    run_with(m, &m.params, &sc, &file).with_context(|| sc.name.clone())?;
-                    made.fetch_add(1, Ordering::SeqCst);
-                    let v = verdict_of(&file, &plan.criterion(), ratings)?.expect("just recorded");
-                    if keep == Keep::Verdicts {
-                        std::fs::remove_file(&file)
-                            .with_context(|| format!("removing {}", file.display()))?;
+                    // Judged from memory; a verdict-only analysis writes no recording at all.
+                    let r = match keep {
+                        Keep::Recordings => run_kept(m, &m.params, &sc, &file),
+                        Keep::Verdicts => run_unrecorded(m, &m.params, &sc),
                     }
-                    v
+                    .with_context(|| sc.name.clone())?;
+                    made.fetch_add(1, Ordering::SeqCst);
+                    judged(&file, &r, &plan.criterion(), ratings)?
                 }
             };
             let pass = v.pass;

@@ -116,8 +116,15 @@ impl Recording {
         Ok(r)
     }
 
-    /// Fills [`Self::sequence_gaps`] from the messages' own sequence numbers.
-    pub(crate) fn count_gaps(&mut self) {
+    /// Adds `m` as recording it and reading it back would give it: a run judged from memory
+    /// sees what it would see in its file.
+    pub fn keep<T: Recordable>(&mut self, m: &T) {
+        T::messages_in(self).push(m.as_read_back());
+    }
+
+    /// Fills [`Self::sequence_gaps`] from the messages' own sequence numbers (reading does it;
+    /// a recording built with [`Self::keep`] does it once complete).
+    pub fn count_gaps(&mut self) {
         let r = self;
         r.sequence_gaps
             .insert("vessel_state".into(), gaps(&r.states));

@@ -291,7 +291,7 @@ impl Recorder {
         m.to_json(&mut self.text);
         self.put(channel, T::TOPIC, log_time)?;
         if let Some(kept) = &mut self.kept {
-            T::messages_in(kept).push(m.as_read_back());
+            kept.keep(m);
         }
         if let Some(state) = (m as &dyn std::any::Any).downcast_ref::<VesselState>() {
             self.write_transform(state, log_time)?;
@@ -313,6 +313,11 @@ impl Recorder {
         self.text.clear();
         frame_transform::write_json(s, log_time, &mut self.text);
         self.put(channel, frame_transform::TOPIC, log_time)
+    }
+
+    /// The file's final name.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     /// Messages written so far (the pose transforms included).
