@@ -276,7 +276,7 @@ enum Keeping<'a> {
 }
 
 enum Sink {
-    File(Recorder),
+    File(Box<Recorder>),
     Memory(Box<Recording>),
 }
 
@@ -355,8 +355,8 @@ fn run_recorded(
     // The recorder writes under `.partial` and renames when finished: a recording under its
     // own name is always whole (an interrupted campaign resumes by skipping those).
     let mut rec = match keeping {
-        Keeping::File(f) => Sink::File(Recorder::create(f, &meta)?),
-        Keeping::FileAndMemory(f) => Sink::File(Recorder::create_kept(f, &meta)?),
+        Keeping::File(f) => Sink::File(Box::new(Recorder::create(f, &meta)?)),
+        Keeping::FileAndMemory(f) => Sink::File(Box::new(Recorder::create_kept(f, &meta)?)),
         Keeping::Memory => Sink::Memory(Box::new(Recording {
             metadata: meta.entries.clone(),
             attachments: meta
