@@ -106,6 +106,38 @@ pub enum BenchCmd {
         #[arg(long, default_value_t = 0.05)]
         dt_s: f64,
     },
+    /// A campaign's cost, report included, beside its goal: the first variant of the campaign
+    /// file (the Env.1 sweep's default) in every direction; also the report from the
+    /// recordings alone, the recordings' size, and the same runs recording nothing (the floor).
+    Campaign {
+        #[arg(long, default_value = "config/campaigns/position_keeping_sweep.toml")]
+        file: PathBuf,
+        #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
+        vessel: PathBuf,
+        #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
+        plant_config: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// A DNV Level 3 analysis' cost in CPU seconds per simulated hour, beside its goal: verdicts
+    /// only, intact, one direction, Beaufort rows up to --rows, one seed.
+    Level3 {
+        #[arg(long, default_value = "config/vessels/shuttle_tanker.toml")]
+        vessel: PathBuf,
+        #[arg(long, default_value = "config/plant/shuttle_tanker.toml")]
+        plant_config: PathBuf,
+        #[arg(long, default_value = "config/controller/shuttle_tanker.toml")]
+        controller_params: PathBuf,
+        /// Where the environment comes from (deg from the bow).
+        #[arg(long, default_value_t = 0.0)]
+        direction_deg: f64,
+        #[arg(long, default_value_t = 3)]
+        rows: u8,
+        /// Simulated time per run (s).
+        #[arg(long, default_value_t = 1800.0)]
+        duration_s: f64,
+    },
     /// What recording costs per message and how many bytes a message takes, per topic.
     Recorder {
         #[arg(long, default_value_t = 20_000)]
@@ -202,6 +234,26 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         } => {
             let r = plant_cost::measure(&vessel, &plant_config, &environment, steps, dt_s)?;
             emit(&args.json, plant_cost::table(&r), &r)
+        }
+        BenchCmd::Campaign {
+            file,
+            vessel,
+            plant_config,
+            threads,
+        } => {
+            let r = campaign_cost::campaign(&file, &vessel, &plant_config, threads.unwrap_or_else(cores))?;
+            emit(&args.json, campaign_cost::campaign_table(&r), &r)
+        }
+        BenchCmd::Level3 {
+            vessel,
+            plant_config,
+            controller_params,
+            direction_deg,
+            rows,
+            duration_s,
+        } => {
+            let r = campaign_cost::level3(&vessel, &plant_config, &controller_params, direction_deg, rows, duration_s)?;
+            emit(&args.json, campaign_cost::level3_table(&r), &r)
         }
         BenchCmd::Recorder { messages } => {
             let r = recorder_cost::measure(messages.max(1))?;

@@ -2,6 +2,7 @@
 //! same run where one exists (cyclictest for loops, UDP/TCP loopback for IPC), and can be
 //! written to JSON.
 
+pub mod campaign_cost;
 pub mod cli;
 pub mod controller_cost;
 pub mod external_latency;

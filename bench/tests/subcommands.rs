@@ -421,3 +421,49 @@ fn live_against_a_basin_dry_run() {
         assert!(v[stage]["count"].as_u64().unwrap() > 20, "{stage}: {v}");
     }
 }
+
+#[test]
+fn campaign_and_level3_costs_are_printed_beside_their_goals() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let dir = std::env::temp_dir().join(format!("hf_bench_campaign_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Env.1 for 60 s (10 s transient) in three directions.
+    let env1 = std::fs::read_to_string(repo.join("config/scenarios/position_keeping_env1.toml"))
+        .unwrap()
+        .replace("duration_s = 1800.0", "duration_s = 60.0")
+        .replace("transient_s = 300.0", "transient_s = 10.0");
+    std::fs::write(dir.join("env1.toml"), env1).unwrap();
+    let file = dir.join("short.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "name = \"short Env.1\"\nscenario = \"env1.toml\"\ncontroller_params = {:?}\nduration_s = 60.0\n[directions]\nfrom_deg = 0.0\nto_deg = 90.0\nstep_deg = 45.0\n",
+            repo.join("config/controller/shuttle_tanker.toml"),
+        ),
+    )
+    .unwrap();
+    let figures = |tag: &str, args: &[&str]| -> (Value, String) {
+        let json = json_path(tag);
+        let out = bench().args(args).arg("--json").arg(&json).output().unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+        assert!(out.status.success(), "{tag}: {stdout}{}", String::from_utf8_lossy(&out.stderr));
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        check(&v, tag);
+        (v, stdout)
+    };
+    let (c, printed) = figures(
+        "campaign",
+        &["campaign", "--file", file.to_str().unwrap(), "--threads", "2"],
+    );
+    assert_eq!(c["runs"], 3, "{c}");
+    for k in ["runs_s", "total_s", "runs_unrecorded_s", "report_from_recordings_s", "recordings_mb_per_simulated_h"] {
+        assert!(c[k].as_f64().unwrap() > 0.0, "{k}: {c}");
+    }
+    assert!(c["total_s"].as_f64() >= c["runs_s"].as_f64(), "{c}");
+    assert!(printed.contains("≤ 15") && printed.contains("≤ 10") && printed.contains("floor"), "{printed}");
+    let (l, printed) = figures("level3", &["level3", "--rows", "1", "--duration-s", "120"]);
+    assert_eq!(l["runs"], 1, "{l}");
+    assert!(l["cpu_s_per_simulated_h"].as_f64().unwrap() > 0.0, "{l}");
+    assert!(printed.contains("≤ 2"), "{printed}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
