@@ -4,7 +4,7 @@
 //! allocations per cycle.
 
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use controller::allocation::{AllocatorKind, ThrusterGeometry};
 use controller::dp::DpController;
@@ -32,7 +32,19 @@ pub struct ControllerCost {
     pub allocations_per_cycle_max: u64,
     pub bytes_per_cycle_mean: f64,
     pub allocation_counting: bool,
+    /// With a pause between cycles: the same allocator's cycles back to back, measured in the
+    /// same run, for the ratio of the live (paused) cost to it.
+    pub back_to_back_us: Option<Distribution>,
+    /// With a pause between cycles, the cycle is rehearsed on a second controller just
+    /// before it, as the controller process does in its spin window (`Task::warm_up`); this is
+    /// the same allocator paused without that rehearsal (QP only).
+    pub unrehearsed_us: Option<Distribution>,
 }
+
+/// Goal for the QP cycle's p99, back to back (µs).
+pub const QP_P99_GOAL_US: f64 = 40.0;
+/// Goal for a live cycle (asleep between cycles) against back to back, p50.
+pub const LIVE_RATIO_GOAL: f64 = 1.5;
 
 /// Each allocator's closed-loop cycle `cycles` times; with `pause`, the thread sleeps that long
 /// between cycles as a live loop does (its caches then go cold between cycles, as live).
@@ -40,7 +52,7 @@ pub fn measure(
     vessel_file: &Path,
     plant_file: &Path,
     cycles: u64,
-    pause: std::time::Duration,
+    pause: Duration,
 ) -> anyhow::Result<Vec<ControllerCost>> {
     let vessel = VesselConfig::load(vessel_file)?;
     let geometry = ThrusterGeometry::from_vessel(&vessel)?;
@@ -51,14 +63,45 @@ pub fn measure(
         results.push(estimator_cost(kind, model, cycles, counting)?);
     }
     for kind in AllocatorKind::ALL {
+        let cost = |pause, rehearse| {
+            allocator_cost(kind, &vessel, &geometry, model, cycles, pause, rehearse, counting)
+        };
+        let paused = !pause.is_zero();
+        let mut r = cost(pause, paused)?;
+        if paused {
+            r.back_to_back_us = Some(cost(Duration::ZERO, false)?.compute_us);
+            if kind == AllocatorKind::TaylorQp {
+                r.unrehearsed_us = Some(cost(pause, false)?.compute_us);
+            }
+        }
+        results.push(r);
+    }
+    Ok(results)
+}
+
+/// One allocator's closed-loop cycle `cycles` times (after a warm-up), asleep `pause` between;
+/// with `rehearse`, each cycle is first rehearsed on a second controller (not timed).
+#[allow(clippy::too_many_arguments)]
+fn allocator_cost(
+    kind: AllocatorKind,
+    vessel: &VesselConfig,
+    geometry: &[ThrusterGeometry],
+    model: controller::observer::ObserverModel,
+    cycles: u64,
+    pause: Duration,
+    rehearse: bool,
+    counting: bool,
+) -> anyhow::Result<ControllerCost> {
+    {
         let h = 0.1;
-        let mut params = ControllerParams::defaults(&geometry);
+        let mut params = ControllerParams::defaults(geometry);
         params.estimator = EstimatorKind::Passive;
-        let mut dp = DpController::new(geometry.clone(), params, h, true, model)?;
+        let mut dp = DpController::new(geometry.to_vec(), params, h, true, model)?;
         dp.set_param("algorithm.allocator", ParamInput::Text(kind.name()))
             .map_err(|e| anyhow::anyhow!("{e}"))?;
-        let mut model = LowFrequencyModel::new(&vessel);
-        let mut bank = ThrusterBank::new(&vessel);
+        let mut rehearsal = DpController::new(geometry.to_vec(), dp.params().clone(), h, true, model)?;
+        let mut model = LowFrequencyModel::new(vessel);
+        let mut bank = ThrusterBank::new(vessel);
         let mut hist = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3)?;
         let (mut iterations, mut allocs, mut bytes, mut max_allocs) = (0u64, 0u64, 0u64, 0u64);
         let warmup = 200;
@@ -71,13 +114,17 @@ pub fn measure(
             state.eta = [model.eta[0], model.eta[1], 0.0, 0.0, 0.0, model.eta[2]];
             state.header.vessel_time_s = t;
             state.header.host_time_ns = shared_types::time::monotonic_ns();
-            let (a0, b0) = alloc_counter::counts();
-            let start = Instant::now();
-            let out = dp.run_cycle(&controller::dp::CycleInputs {
+            let inputs = controller::dp::CycleInputs {
                 state: Some(&state),
                 now_ns: state.header.host_time_ns,
                 ..Default::default()
-            });
+            };
+            if rehearse {
+                let _ = rehearsal.run_cycle(&inputs);
+            }
+            let (a0, b0) = alloc_counter::counts();
+            let start = Instant::now();
+            let out = dp.run_cycle(&inputs);
             let ns = start.elapsed().as_nanos() as u64;
             let (a1, b1) = alloc_counter::counts();
             if k >= warmup {
@@ -101,7 +148,7 @@ pub fn measure(
             }
         }
         let n = cycles.max(1) as f64;
-        results.push(ControllerCost {
+        Ok(ControllerCost {
             allocator: kind.name().to_string(),
             cycles,
             compute_us: Distribution::from_ns(&hist),
@@ -110,9 +157,10 @@ pub fn measure(
             allocations_per_cycle_max: max_allocs,
             bytes_per_cycle_mean: bytes as f64 / n,
             allocation_counting: counting,
-        });
+            back_to_back_us: None,
+            unrehearsed_us: None,
+        })
     }
-    Ok(results)
 }
 
 /// One estimator's update alone, on a pose with wave-frequency motion and a slow drift.
@@ -160,6 +208,8 @@ fn estimator_cost(
         allocations_per_cycle_max: max_allocs,
         bytes_per_cycle_mean: bytes as f64 / n,
         allocation_counting: counting,
+        back_to_back_us: None,
+        unrehearsed_us: None,
     })
 }
 
@@ -183,6 +233,37 @@ pub fn table(results: &[ControllerCost]) -> String {
             r.allocations_per_cycle_mean,
             r.allocations_per_cycle_max
         );
+    }
+    for r in results.iter().filter(|r| r.allocator == AllocatorKind::TaylorQp.name()) {
+        let met = |ok: bool| if ok { "met" } else { "not met" };
+        match &r.back_to_back_us {
+            None => {
+                s += &format!(
+                    "goals: {} p99 {:.1} µs (goal ≤ {QP_P99_GOAL_US} µs: {}); allocations per cycle {} at most (goal 0: {})\n",
+                    r.allocator,
+                    r.compute_us.p99,
+                    met(r.compute_us.p99 <= QP_P99_GOAL_US),
+                    r.allocations_per_cycle_max,
+                    met(r.allocations_per_cycle_max == 0),
+                );
+            }
+            Some(b) => {
+                let ratio = r.compute_us.p50 / b.p50.max(1e-9);
+                let cold = r
+                    .unrehearsed_us
+                    .map(|c| format!(", without the rehearsal {:.1} µs ({:.2}×)", c.p50, c.p50 / b.p50.max(1e-9)))
+                    .unwrap_or_default();
+                s += &format!(
+                    "goals: {} live (asleep between cycles, rehearsed as the controller process does) p50 {:.1} µs against back to back {:.1} µs: {ratio:.2}× (goal ≤ {LIVE_RATIO_GOAL}×: {}){cold}; back to back p99 {:.1} µs (goal ≤ {QP_P99_GOAL_US} µs: {})\n",
+                    r.allocator,
+                    r.compute_us.p50,
+                    b.p50,
+                    met(ratio <= LIVE_RATIO_GOAL),
+                    b.p99,
+                    met(b.p99 <= QP_P99_GOAL_US),
+                );
+            }
+        }
     }
     if results.iter().any(|r| !r.allocation_counting) {
         s += "(allocation counting is off: the counting allocator is not installed in this binary)\n";

@@ -89,6 +89,12 @@ pub struct ControllerModule {
     trigger_vessel_time_s: f64,
     /// One cycle per received state (the plant's lock-step mode).
     lock_step: bool,
+    /// A second controller of the same vessel and parameters (stages selected alike, never
+    /// connected to an external stage) whose cycle runs in the spin window before each state
+    /// ([`Task::warm_up`]): the pipeline's code, branch history and shared tables are then
+    /// warm when the state comes, instead of gone cold over a period asleep. Its outputs are
+    /// dropped; it changes nothing the real controller computes.
+    rehearsal: Option<DpController>,
 }
 
 impl ControllerModule {
@@ -114,7 +120,14 @@ impl ControllerModule {
             latest_state: None,
             trigger_vessel_time_s: f64::NAN,
             lock_step,
+            rehearsal: None,
         })
+    }
+
+    /// Rehearses each cycle on `rehearsal` before its state comes (see the field's doc).
+    pub fn with_rehearsal(mut self, rehearsal: DpController) -> Self {
+        self.rehearsal = Some(rehearsal);
+        self
     }
 
     /// Input-triggered mode: waits at most `timeout` for the state that starts the next cycle,
@@ -159,10 +172,18 @@ impl ControllerModule {
         inputs.header.vessel_time_s = vessel_time_s;
         let t_parameters = monotonic_ns();
         let dp = &mut self.dp;
+        let rehearsal = &mut self.rehearsal;
         let changes = &mut self.parameter_changes;
         let mut change_error = None;
         self.parameters.serve(|req| {
             let r = answer(dp, req);
+            if let Some(x) = rehearsal.as_mut().filter(|_| {
+                req.op == param_op::SET && r.status == param_status::OK
+            }) {
+                // The same stages and values; an `external` it cannot take leaves it on the
+                // stage that would take over.
+                let _ = answer(x, req);
+            }
             if let Some(mut c) = applied_change(dp, req, &r) {
                 inputs.parameter_changes += 1;
                 c.header.vessel_time_s = vessel_time_s;
@@ -273,6 +294,21 @@ impl Task for ControllerModule {
     fn vessel_time_s(&self) -> f64 {
         self.dp.cycle() as f64 * self.dp.step_s()
     }
+
+    fn warm_up(&mut self) {
+        let (Some(rehearsal), Some(last)) = (self.rehearsal.as_mut(), self.latest_state) else {
+            return;
+        };
+        // The state it is waiting for, as far as is known: the last one, a step on, fresh.
+        let mut next = last;
+        next.header.vessel_time_s += rehearsal.step_s();
+        next.header.host_time_ns = monotonic_ns();
+        let _ = rehearsal.run_cycle(&CycleInputs {
+            state: Some(&next),
+            now_ns: next.header.host_time_ns,
+            ..Default::default()
+        });
+    }
 }
 
 pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
@@ -284,6 +320,9 @@ pub fn run(args: &ControllerArgs) -> anyhow::Result<()> {
     // Either stage may be served by another process (`external`), selectable while it is alive.
     external::connect(&mut dp, &node, Waiting::Budget)?;
     let mut module = ControllerModule::setup(dp, &node, args.lock_step)?;
+    if !args.lock_step && options.trigger == Trigger::State && !options.spin_margin.is_zero() {
+        module = module.with_rehearsal(build_controller(args)?);
+    }
     let health = LOOP_HEALTH.publisher(&node)?;
     println!(
         "[{}] step h = {} s (vessel time), {} thrusters, estimator {}, motion controller {}, allocator {}{}",

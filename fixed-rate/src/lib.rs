@@ -25,7 +25,7 @@ mod task;
 
 pub use args::{LoopArgs, LoopArgsError};
 pub use lock_step::LockStepLoop;
-pub use schedule::{FixedRateLoop, LoopError, LoopOptions, Tick};
+pub use schedule::{FixedRateLoop, InputWait, LoopError, LoopOptions, Tick};
 pub use signals::StopToken;
 pub use stats::{LoopStats, LoopSummary, Percentiles};
 pub use task::{run, run_lock_step, Finished, Flow, Task};

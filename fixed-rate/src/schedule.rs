@@ -82,6 +82,17 @@ pub struct Tick {
     pub deadline_misses: u64,
 }
 
+/// What [`FixedRateLoop::wait_for_input_or_warm_up`] came back with.
+#[derive(Debug)]
+pub enum InputWait {
+    /// The cycle's input came (or its backup deadline passed): run the cycle.
+    Tick(Tick),
+    /// The spin window before the input opened: warm up, then wait again.
+    WarmUp,
+    /// A stop was requested.
+    Stopped,
+}
+
 pub struct FixedRateLoop {
     name: String,
     period_ns: u64,
@@ -90,6 +101,8 @@ pub struct FixedRateLoop {
     /// Input-triggered: when the next input is due (the last one's production time plus a
     /// period; 0 before the first). With a spin margin the loop polls around it.
     next_input_due_ns: u64,
+    /// The input due time the caller last warmed up for ([`InputWait::WarmUp`]).
+    warmed_up_for_ns: u64,
     trigger: Trigger,
     current: Option<Tick>,
     pending_skips: u64,
@@ -163,6 +176,7 @@ impl FixedRateLoop {
             spin_margin_ns: options.spin_margin.as_nanos() as u64,
             next_deadline_ns: monotonic_ns() + period_ns,
             next_input_due_ns: 0,
+            warmed_up_for_ns: 0,
             trigger: options.trigger,
             current: None,
             pending_skips: 0,
@@ -249,6 +263,23 @@ impl FixedRateLoop {
         &mut self,
         mut input: impl FnMut(Duration) -> Result<Option<u64>, E>,
     ) -> Result<Option<Tick>, E> {
+        loop {
+            match self.wait_for_input_or_warm_up(&mut input)? {
+                InputWait::Tick(t) => return Ok(Some(t)),
+                InputWait::Stopped => return Ok(None),
+                InputWait::WarmUp => {}
+            }
+        }
+    }
+
+    /// [`Self::wait_for_input`], returning [`InputWait::WarmUp`] once per input when the spin
+    /// window before it opens (only with a spin margin, after a first input): the caller then
+    /// rehearses its cycle, so that its code and data are in cache when the input comes, and
+    /// calls this again. An input that comes before the window starts its cycle at once.
+    pub fn wait_for_input_or_warm_up<E>(
+        &mut self,
+        mut input: impl FnMut(Duration) -> Result<Option<u64>, E>,
+    ) -> Result<InputWait, E> {
         if self.current.is_some() {
             self.finish_cycle();
         }
@@ -257,7 +288,7 @@ impl FixedRateLoop {
         let deadline = self.next_deadline_ns;
         let (woke, lateness, on_input) = loop {
             if self.stop.is_stopped() {
-                return Ok(None);
+                return Ok(InputWait::Stopped);
             }
             let now = monotonic_ns();
             if now >= deadline {
@@ -275,6 +306,10 @@ impl FixedRateLoop {
                 if now < spin_from {
                     left = left.min(Duration::from_nanos(spin_from - now));
                 } else if now < due + self.spin_margin_ns {
+                    if self.warmed_up_for_ns != due {
+                        self.warmed_up_for_ns = due;
+                        return Ok(InputWait::WarmUp);
+                    }
                     left = Duration::ZERO;
                 }
             }
@@ -286,7 +321,9 @@ impl FixedRateLoop {
                 std::hint::spin_loop();
             }
         };
-        Ok(Some(self.open_cycle(deadline, woke, lateness, 0, on_input)))
+        Ok(InputWait::Tick(self.open_cycle(
+            deadline, woke, lateness, 0, on_input,
+        )))
     }
 
     /// Closes the current cycle: records its compute time and schedules the next deadline.
@@ -511,6 +548,53 @@ mod tests {
             ticks.push(t);
         }
         (ticks, polls)
+    }
+
+    #[test]
+    fn a_warm_up_comes_once_per_input_when_its_spin_window_opens() {
+        let (period, margin) = (20_000_000u64, 2_000_000u64);
+        let mut o = LoopOptions::plain("warm", Duration::from_nanos(period));
+        o.trigger = Trigger::State;
+        o.spin_margin = Duration::from_nanos(margin);
+        let mut l = FixedRateLoop::start(&o).unwrap();
+        let first = monotonic_ns() + 5_000_000;
+        let mut next = first;
+        let (mut warm_ups, mut cycles) = (Vec::new(), 0);
+        while cycles < 5 {
+            let got = l
+                .wait_for_input_or_warm_up(|timeout| {
+                    let now = monotonic_ns();
+                    if !timeout.is_zero() && now < next {
+                        let until = (now + timeout.as_nanos() as u64).min(next);
+                        std::thread::sleep(Duration::from_nanos(until - now));
+                    }
+                    if monotonic_ns() >= next {
+                        let produced = next;
+                        next += period;
+                        return Ok::<_, ()>(Some(produced));
+                    }
+                    Ok(None)
+                })
+                .unwrap();
+            match got {
+                InputWait::WarmUp => warm_ups.push((cycles, monotonic_ns(), next)),
+                InputWait::Tick(t) => {
+                    assert!(t.on_input, "{t:?}");
+                    cycles += 1;
+                }
+                InputWait::Stopped => panic!("not stopped"),
+            }
+        }
+        // None before the first input (its time is unknown), then one before each input, in
+        // the window and before the input was produced.
+        assert_eq!(
+            warm_ups.iter().map(|w| w.0).collect::<Vec<_>>(),
+            [1, 2, 3, 4],
+            "{warm_ups:?}"
+        );
+        for (_, at, due) in &warm_ups {
+            assert!(*at + margin >= *due && at < due, "warm-up {} µs before its input", due.saturating_sub(*at) / 1000);
+        }
     }
 
     #[test]

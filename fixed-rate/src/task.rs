@@ -10,7 +10,7 @@ use shared_types::ipc::{IpcError, TopicPublisher};
 use shared_types::LoopHealth;
 
 use crate::health::HealthReporter;
-use crate::{FixedRateLoop, LockStepLoop, LoopError, LoopOptions, LoopSummary, Tick};
+use crate::{FixedRateLoop, InputWait, LockStepLoop, LoopError, LoopOptions, LoopSummary, Tick};
 
 /// What a cycle asks of the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,6 +38,13 @@ pub trait Task {
 
     /// One cycle.
     fn run_cycle(&mut self, tick: &Tick) -> Result<Flow, Self::Error>;
+
+    /// Input-triggered loops with a spin margin: called once per cycle when the spin window
+    /// before the input opens, to rehearse the cycle so that its code and data are in cache
+    /// when the input comes (after a period asleep they are not: a cycle then costs several
+    /// times what it costs back to back). Must not change what the next cycle computes, and
+    /// like a cycle it must not allocate, block or lock.
+    fn warm_up(&mut self) {}
 
     /// The vessel time the module has reached, for its loop health (0 where it has none).
     fn vessel_time_s(&self) -> f64 {
@@ -80,7 +87,13 @@ pub fn run<T: Task>(
     let outcome = (|| loop {
         let tick = match options.trigger {
             Trigger::Clock => rt.wait(),
-            Trigger::State => rt.wait_for_input(|timeout| task.wait_for_input(timeout))?,
+            Trigger::State => loop {
+                match rt.wait_for_input_or_warm_up(|timeout| task.wait_for_input(timeout))? {
+                    InputWait::Tick(t) => break Some(t),
+                    InputWait::Stopped => break None,
+                    InputWait::WarmUp => task.warm_up(),
+                }
+            },
         };
         let Some(tick) = tick else { return Ok(()) };
         let flow = task.run_cycle(&tick)?;
