@@ -74,6 +74,10 @@ pub fn measure(
     })
 }
 
+/// Goals of a plant step with every fidelity feature on: p50 (µs) and vessel s per wall s.
+pub const STEP_P50_GOAL_US: f64 = 10.0;
+pub const REAL_TIME_GOAL: f64 = 5000.0;
+
 pub fn table(p: &PlantCost) -> String {
     let allocs = if p.allocation_counting {
         format!(
@@ -83,8 +87,10 @@ pub fn table(p: &PlantCost) -> String {
     } else {
         "not counted (the counting allocator is not installed in this binary)".into()
     };
+    let met = |ok: bool| if ok { "met" } else { "not met" };
     format!(
-        "plant step ({}, dt {} s), µs\n{:>8} {:>8} {:>8} {:>8} {:>14}\n{:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>13.0}×\nheap allocations in {} steps: {allocs}\n",
-        p.model, p.dt_s, "p50", "p99", "p99.9", "max", "real time", p.step_us.p50, p.step_us.p99, p.step_us.p999, p.step_us.max, p.real_time_factor, p.steps
+        "plant step ({}, dt {} s), µs\n{:>8} {:>8} {:>8} {:>8} {:>14}\n{:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>13.0}×\nheap allocations in {} steps: {allocs}\ngoals: p50 {:.2} µs (goal < {STEP_P50_GOAL_US} µs: {}), real time {:.0}× (goal ≥ {REAL_TIME_GOAL}×: {})\n",
+        p.model, p.dt_s, "p50", "p99", "p99.9", "max", "real time", p.step_us.p50, p.step_us.p99, p.step_us.p999, p.step_us.max, p.real_time_factor, p.steps,
+        p.step_us.p50, met(p.step_us.p50 < STEP_P50_GOAL_US), p.real_time_factor, met(p.real_time_factor >= REAL_TIME_GOAL),
     )
 }
