@@ -127,6 +127,50 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// once shares the loads of `b` and runs `4 K` independent sums instead of one chain of four:
 /// the single dot product is bound by the latency of its additions.
 fn dots<const K: usize>(a: [&[f64]; K], b: &[f64]) -> [f64; K] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe { dots_avx(a, b) };
+    }
+    dots_portable(a, b)
+}
+
+/// [`dots_portable`] with AVX: each product's four sums are one 256-bit register, with the
+/// same operations in the same order (a multiply, then an add: no fused multiply-add), so the
+/// same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn dots_avx<const K: usize>(a: [&[f64]; K], b: &[f64]) -> [f64; K] {
+    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd};
+    let n = b.len();
+    let full = n / 4 * 4;
+    for x in &a {
+        assert_eq!(x.len(), n, "kernel and history lengths");
+    }
+    let mut acc = [_mm256_setzero_pd(); K];
+    let mut c = 0;
+    while c < full {
+        // SAFETY: c + 4 <= full <= n, the length of b and of every a[q] (asserted above).
+        unsafe {
+            let y = _mm256_loadu_pd(b.as_ptr().add(c));
+            for q in 0..K {
+                let x = _mm256_loadu_pd(a[q].as_ptr().add(c));
+                acc[q] = _mm256_add_pd(acc[q], _mm256_mul_pd(x, y));
+            }
+        }
+        c += 4;
+    }
+    std::array::from_fn(|q| {
+        let mut lanes = [0.0f64; 4];
+        // SAFETY: lanes holds four f64.
+        unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), acc[q]) };
+        let tail: f64 = a[q][full..].iter().zip(&b[full..]).map(|(x, y)| x * y).sum();
+        lanes[0] + lanes[1] + lanes[2] + lanes[3] + tail
+    })
+}
+
+#[inline(always)]
+fn dots_portable<const K: usize>(a: [&[f64]; K], b: &[f64]) -> [f64; K] {
     let n = b.len();
     let full = n / 4 * 4;
     for x in &a {
@@ -274,6 +318,8 @@ mod tests {
             };
             let (a, b, c, d, h) = (v(), v(), v(), v(), v());
             let one = [dot(&a, &h), dot(&b, &h), dot(&c, &h), dot(&d, &h)].map(f64::to_bits);
+            let portable = super::dots_portable([&a[..], &b, &c, &d], &h).map(f64::to_bits);
+            assert_eq!(portable, one, "n {n}");
             assert_eq!(dots([&a[..], &b, &c, &d], &h).map(f64::to_bits), one, "n {n}");
             assert_eq!(dots([&a[..], &b, &c], &h).map(f64::to_bits), one[..3], "n {n}");
             assert_eq!(dots([&a[..]], &h)[0].to_bits(), one[0], "n {n}");
