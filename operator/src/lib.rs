@@ -114,16 +114,19 @@ impl Operator {
             index: 0,
             ..Default::default()
         })?;
-        let mut out = vec![report(&first)];
-        for i in 1..first.count {
-            let r = self.call(ParamRequest {
+        // The rest at once: the controller answers waiting requests once per cycle.
+        let rest: Vec<ParamRequest> = (1..first.count)
+            .map(|i| ParamRequest {
                 op: param_op::DESCRIBE,
                 index: i,
                 ..Default::default()
-            })?;
-            out.push(report(&r));
-        }
-        Ok(out)
+            })
+            .collect();
+        let answers = self
+            .params
+            .call_all(&rest, ANSWER_TIMEOUT)
+            .context("controller parameter service")?;
+        Ok(std::iter::once(&first).chain(&answers).map(report).collect())
     }
 
     pub fn get(&self, name: &str) -> anyhow::Result<ParamReport> {

@@ -532,7 +532,7 @@ where
             .max_clients(MAX_SUBSCRIBERS)
             .max_servers(1)
             .max_nodes(MAX_NODES)
-            .max_active_requests_per_client(4)
+            .max_active_requests_per_client(RPC_IN_FLIGHT)
             .open_or_create()
             .map_err(|e| IpcError::new("open service", self.name, e))
     }
@@ -562,6 +562,11 @@ where
         })
     }
 }
+
+/// Requests a client may have waiting for their answers at once: [`RpcClient::call_all`] keeps
+/// this many in flight, so a server that answers once per cycle (the controller, at 10 Hz)
+/// answers a whole parameter table in a few cycles instead of one request per cycle.
+pub const RPC_IN_FLIGHT: usize = 32;
 
 pub struct RpcServer<Req: Debug + ZeroCopySend + 'static, Resp: Debug + ZeroCopySend + 'static> {
     name: &'static str,
@@ -600,12 +605,31 @@ where
     Req: Debug + Copy + Default + ZeroCopySend + 'static,
     Resp: Debug + Copy + Default + ZeroCopySend + 'static,
 {
-    /// Sends `request` and waits up to `timeout` for the answer (not for real-time code).
-    pub fn call(&self, request: Req, timeout: Duration) -> Result<Resp, IpcError> {
-        let pending = self
-            .client
-            .send_copy(request)
-            .map_err(|e| IpcError::new("send request", self.name, e))?;
+    /// Sends every request, [`RPC_IN_FLIGHT`] at a time, and gives the answers in the
+    /// requests' order; waits up to `timeout` for each answer (not for real-time code).
+    pub fn call_all(&self, requests: &[Req], timeout: Duration) -> Result<Vec<Resp>, IpcError> {
+        let mut answers = Vec::with_capacity(requests.len());
+        for batch in requests.chunks(RPC_IN_FLIGHT) {
+            let pending = batch
+                .iter()
+                .map(|r| {
+                    self.client
+                        .send_copy(*r)
+                        .map_err(|e| IpcError::new("send request", self.name, e))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            for p in &pending {
+                answers.push(self.answer(p, timeout)?);
+            }
+        }
+        Ok(answers)
+    }
+
+    fn answer(
+        &self,
+        pending: &iceoryx2::pending_response::PendingResponse<ipc::Service, Req, (), Resp, ()>,
+        timeout: Duration,
+    ) -> Result<Resp, IpcError> {
         let end = std::time::Instant::now() + timeout;
         loop {
             if let Some(r) = pending
@@ -625,5 +649,14 @@ where
             }
             std::thread::sleep(Duration::from_millis(1));
         }
+    }
+
+    /// Sends `request` and waits up to `timeout` for the answer (not for real-time code).
+    pub fn call(&self, request: Req, timeout: Duration) -> Result<Resp, IpcError> {
+        let pending = self
+            .client
+            .send_copy(request)
+            .map_err(|e| IpcError::new("send request", self.name, e))?;
+        self.answer(&pending, timeout)
     }
 }
