@@ -87,7 +87,7 @@ fn write_shortest(x: f64, out: &mut String) {
     let text = buf.format_finite(x);
     let a = x.abs();
     // `Debug` writes plain decimals from 1e-4 up to 1e16, exponents outside.
-    if (1e-4..1e16).contains(&a) && !text.contains('e') {
+    if (1e-4..1e16).contains(&a) {
         out.push_str(text);
         return;
     }
@@ -561,14 +561,39 @@ mod tests {
     #[test]
     fn shortest_text_is_exactly_what_debug_writes() {
         let mut rng = SplitMix64::new(42);
-        let mut next = || ((rng.uniform() * 2f64.powi(32)) as u64) << 32 | (rng.uniform() * 2f64.powi(32)) as u64;
+        let mut next = || {
+            ((rng.uniform() * 2f64.powi(32)) as u64) << 32 | (rng.uniform() * 2f64.powi(32)) as u64
+        };
         let mut text = String::new();
-        let specials = [0.0, -0.0, 1.0, 0.1, 1e-4, 9.999e-5, 1e-5, 1e16, 1.5e16, 9.999999999999998e15, 5e-324, f64::MIN_POSITIVE, f64::MAX, -f64::MAX, 792429773218038.25, 0.25, 1e300, 123456.789, -2.5e-7];
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            0.1,
+            1e-4,
+            9.999e-5,
+            1e-5,
+            1e16,
+            1.5e16,
+            9.999999999999998e15,
+            5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            -f64::MAX,
+            f64::from_bits(0x4306_85af_7923_07b2), // 792429773218038.25: a tie
+            0.25,
+            1e300,
+            123456.789,
+            -2.5e-7,
+        ];
         let mut values: Vec<f64> = specials.to_vec();
         for k in 0..600_000u64 {
             let x = match k % 3 {
                 0 => f64::from_bits(next()),
-                1 => (f64::from_bits(next() >> 12 | 0x3ff0_0000_0000_0000) - 1.5) * 10f64.powi((next() % 40) as i32 - 20),
+                1 => {
+                    (f64::from_bits(next() >> 12 | 0x3ff0_0000_0000_0000) - 1.5)
+                        * 10f64.powi((next() % 40) as i32 - 20)
+                }
                 _ => ((next() % 2_000_000) as f64 - 1e6) * 10f64.powi(-((next() % 9) as i32)),
             };
             if x.is_finite() {
