@@ -868,7 +868,7 @@ CONTROLLER_PARAMETERS = Rpc(
     max_clients=16,
     max_servers=1,
     max_nodes=32,
-    max_active_requests_per_client=4,
+    max_active_requests_per_client=32,
 )
 THRUSTER_CONTROL = Rpc(
     name="holdfast/gateway/thrusters",
@@ -877,7 +877,7 @@ THRUSTER_CONTROL = Rpc(
     max_clients=16,
     max_servers=1,
     max_nodes=32,
-    max_active_requests_per_client=4,
+    max_active_requests_per_client=32,
 )
 TOPICS = (
     VESSEL_STATE,
