@@ -372,9 +372,12 @@ fn external_python_stage_dying_mid_campaign_stops_it_with_a_named_error_and_a_pa
         .filter(|p| p.to_string_lossy().ends_with(".partial"))
         .collect();
     assert!(!partial.is_empty(), "{err}");
-    let r = recorder::Recording::read(&partial[0]).unwrap();
-    assert!(
-        r.states.len() > 10,
-        "the partial recording holds the run so far"
-    );
+    // The run under way when the stage died keeps what it made; a run that started after it
+    // (runs take the stage in no fixed order) fails at its first cycle with an almost empty one.
+    let states = partial
+        .iter()
+        .map(|p| recorder::Recording::read(p).unwrap().states.len())
+        .max()
+        .unwrap();
+    assert!(states > 10, "the partial recording holds the run so far");
 }
