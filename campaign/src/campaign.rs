@@ -177,12 +177,15 @@ pub fn checksum(file: &Path) -> anyhow::Result<String> {
     Ok(format!("{:08x}", crc32fast::hash(&bytes)))
 }
 
-/// What a report takes from one recording: its checksum, settings and metrics, and the
-/// recording itself where the report plots its time histories (towards 45°, a manoeuvre).
+/// What a report takes from one recording: its checksum, settings and metrics, whether it is a
+/// manoeuvre (several setpoints: the report plots it), and the recording itself where the
+/// report plots its time histories towards 45°. Manoeuvre recordings are not kept (a campaign
+/// of many would not fit in memory): the report reads those it plots.
 pub struct RunDigest {
     pub checksum: String,
     pub settings: RunSettings,
     pub metrics: RunMetrics,
+    pub manoeuvre: bool,
     pub plotted: Option<Recording>,
 }
 
@@ -209,13 +212,13 @@ impl Digests {
     }
 
     fn digest(&self, file: &Path, r: Recording) -> anyhow::Result<RunDigest> {
-        let plotted = self.keep_plotted
-            && (direction_of(file).is_some_and(|d| (d - 45.0).abs() < 1e-9)
-                || r.setpoints.len() >= 2);
+        let plotted =
+            self.keep_plotted && direction_of(file).is_some_and(|d| (d - 45.0).abs() < 1e-9);
         Ok(RunDigest {
             checksum: checksum(file)?,
             settings: RunSettings::of(&r),
             metrics: metrics::compute(&r, self.transient_s, &self.ratings_n),
+            manoeuvre: r.setpoints.len() >= 2,
             plotted: plotted.then_some(r),
         })
     }
@@ -470,10 +473,16 @@ fn variant_section(
     for (d, f) in &files {
         let digest = digests.take(f)?;
         settings.get_or_insert(digest.settings);
-        if let Some(r) = &digest.plotted {
-            if r.setpoints.len() >= 2 {
-                manoeuvre = Some(manoeuvre_section(plot_dir, link, h2, *d, r)?);
-            }
+        if digest.manoeuvre {
+            let read;
+            let r = match &digest.plotted {
+                Some(r) => r,
+                None => {
+                    read = Recording::read(f)?;
+                    &read
+                }
+            };
+            manoeuvre = Some(manoeuvre_section(plot_dir, link, h2, *d, r)?);
         }
         rows.push(DirectionMetrics {
             direction_deg: *d,
