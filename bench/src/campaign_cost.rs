@@ -109,7 +109,14 @@ pub fn campaign(
         Some(&digests),
     )?;
     let t = Instant::now();
-    report(&out, vessel, scenario.transient_s, &c.name, Some(runs_s), Some(&digests))?;
+    report(
+        &out,
+        vessel,
+        scenario.transient_s,
+        &c.name,
+        Some(runs_s),
+        Some(&digests),
+    )?;
     let report_s = t.elapsed().as_secs_f64();
     let total_s = start.elapsed().as_secs_f64();
     let t = Instant::now();
@@ -180,15 +187,32 @@ pub fn campaign_table(c: &CampaignCost) -> String {
          {:<46} {:>10.1}\n\
          {:<46} {:>10.1}\n\
          {:<46} {:>10.1} {:>10} {}\n",
-        c.campaign, c.variant, c.runs, c.duration_s, c.threads,
-        "", "now", "goal",
-        "runs (s)", c.runs_s,
-        "report from the runs' memory (s)", c.report_s,
-        "campaign wall, report included (s)", c.total_s, format!("≤ {}", c.goal_total_s), verdict(c.total_s <= c.goal_total_s),
-        "real time (all threads)", c.real_time_factor,
-        "floor: the same runs recording nothing (s)", c.runs_unrecorded_s,
-        "report from the recordings alone (s)", c.report_from_recordings_s,
-        "recordings (MB per simulated hour)", c.recordings_mb_per_simulated_h, format!("≤ {}", c.goal_recordings_mb_per_simulated_h), verdict(c.recordings_mb_per_simulated_h <= c.goal_recordings_mb_per_simulated_h),
+        c.campaign,
+        c.variant,
+        c.runs,
+        c.duration_s,
+        c.threads,
+        "",
+        "now",
+        "goal",
+        "runs (s)",
+        c.runs_s,
+        "report from the runs' memory (s)",
+        c.report_s,
+        "campaign wall, report included (s)",
+        c.total_s,
+        format!("≤ {}", c.goal_total_s),
+        verdict(c.total_s <= c.goal_total_s),
+        "real time (all threads)",
+        c.real_time_factor,
+        "floor: the same runs recording nothing (s)",
+        c.runs_unrecorded_s,
+        "report from the recordings alone (s)",
+        c.report_from_recordings_s,
+        "recordings (MB per simulated hour)",
+        c.recordings_mb_per_simulated_h,
+        format!("≤ {}", c.goal_recordings_mb_per_simulated_h),
+        verdict(c.recordings_mb_per_simulated_h <= c.goal_recordings_mb_per_simulated_h),
     )
 }
 
@@ -227,7 +251,8 @@ pub fn level3(
         cases: vec!["intact".into()],
     };
     let cpu0 = process_cpu_s();
-    let (runs, wall_s) = capability::run_level3(&out, &plan, Shard::ALL, 1, capability::Keep::Verdicts)?;
+    let (runs, wall_s) =
+        capability::run_level3(&out, &plan, Shard::ALL, 1, capability::Keep::Verdicts)?;
     let cpu_s = process_cpu_s() - cpu0;
     let _ = std::fs::remove_dir_all(&out);
     let simulated_h = runs as f64 * duration_s / 3600.0;

@@ -241,7 +241,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             plant_config,
             threads,
         } => {
-            let r = campaign_cost::campaign(&file, &vessel, &plant_config, threads.unwrap_or_else(cores))?;
+            let r = campaign_cost::campaign(
+                &file,
+                &vessel,
+                &plant_config,
+                threads.unwrap_or_else(cores),
+            )?;
             emit(&args.json, campaign_cost::campaign_table(&r), &r)
         }
         BenchCmd::Level3 {
@@ -252,7 +257,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             rows,
             duration_s,
         } => {
-            let r = campaign_cost::level3(&vessel, &plant_config, &controller_params, direction_deg, rows, duration_s)?;
+            let r = campaign_cost::level3(
+                &vessel,
+                &plant_config,
+                &controller_params,
+                direction_deg,
+                rows,
+                duration_s,
+            )?;
             emit(&args.json, campaign_cost::level3_table(&r), &r)
         }
         BenchCmd::Recorder { messages } => {

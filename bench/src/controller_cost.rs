@@ -64,7 +64,9 @@ pub fn measure(
     }
     for kind in AllocatorKind::ALL {
         let cost = |pause, rehearse| {
-            allocator_cost(kind, &vessel, &geometry, model, cycles, pause, rehearse, counting)
+            allocator_cost(
+                kind, &vessel, &geometry, model, cycles, pause, rehearse, counting,
+            )
         };
         let paused = !pause.is_zero();
         let mut r = cost(pause, paused)?;
@@ -92,75 +94,73 @@ fn allocator_cost(
     rehearse: bool,
     counting: bool,
 ) -> anyhow::Result<ControllerCost> {
-    {
-        let h = 0.1;
-        let mut params = ControllerParams::defaults(geometry);
-        params.estimator = EstimatorKind::Passive;
-        let mut dp = DpController::new(geometry.to_vec(), params, h, true, model)?;
-        dp.set_param("algorithm.allocator", ParamInput::Text(kind.name()))
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
-        let mut rehearsal = DpController::new(geometry.to_vec(), dp.params().clone(), h, true, model)?;
-        let mut model = LowFrequencyModel::new(vessel);
-        let mut bank = ThrusterBank::new(vessel);
-        let mut hist = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3)?;
-        let (mut iterations, mut allocs, mut bytes, mut max_allocs) = (0u64, 0u64, 0u64, 0u64);
-        let warmup = 200;
-        let mut state = VesselState {
-            validity: validity::ALL,
+    let h = 0.1;
+    let mut params = ControllerParams::defaults(geometry);
+    params.estimator = EstimatorKind::Passive;
+    let mut dp = DpController::new(geometry.to_vec(), params, h, true, model)?;
+    dp.set_param("algorithm.allocator", ParamInput::Text(kind.name()))
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut rehearsal = DpController::new(geometry.to_vec(), dp.params().clone(), h, true, model)?;
+    let mut model = LowFrequencyModel::new(vessel);
+    let mut bank = ThrusterBank::new(vessel);
+    let mut hist = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3)?;
+    let (mut iterations, mut allocs, mut bytes, mut max_allocs) = (0u64, 0u64, 0u64, 0u64);
+    let warmup = 200;
+    let mut state = VesselState {
+        validity: validity::ALL,
+        ..Default::default()
+    };
+    for k in 0..(cycles + warmup) {
+        let t = k as f64 * h;
+        state.eta = [model.eta[0], model.eta[1], 0.0, 0.0, 0.0, model.eta[2]];
+        state.header.vessel_time_s = t;
+        state.header.host_time_ns = shared_types::time::monotonic_ns();
+        let inputs = controller::dp::CycleInputs {
+            state: Some(&state),
+            now_ns: state.header.host_time_ns,
             ..Default::default()
         };
-        for k in 0..(cycles + warmup) {
-            let t = k as f64 * h;
-            state.eta = [model.eta[0], model.eta[1], 0.0, 0.0, 0.0, model.eta[2]];
-            state.header.vessel_time_s = t;
-            state.header.host_time_ns = shared_types::time::monotonic_ns();
-            let inputs = controller::dp::CycleInputs {
-                state: Some(&state),
-                now_ns: state.header.host_time_ns,
-                ..Default::default()
-            };
-            if rehearse {
-                let _ = rehearsal.run_cycle(&inputs);
-            }
-            let (a0, b0) = alloc_counter::counts();
-            let start = Instant::now();
-            let out = dp.run_cycle(&inputs);
-            let ns = start.elapsed().as_nanos() as u64;
-            let (a1, b1) = alloc_counter::counts();
-            if k >= warmup {
-                hist.saturating_record(ns.max(1));
-                iterations += out.telemetry.allocation_iterations as u64;
-                allocs += a1 - a0;
-                bytes += b1 - b0;
-                max_allocs = max_allocs.max(a1 - a0);
-            }
-            // The environment turns once every 10 minutes of vessel time: 150 kN.
-            let beta = t / 600.0 * std::f64::consts::TAU;
-            let (ex, ey) = ned_to_body_planar(model.eta[2], 150e3 * beta.cos(), 150e3 * beta.sin());
-            bank.command(&out.command);
-            for _ in 0..2 {
-                bank.step(h / 2.0);
-                let f = bank.force();
-                model.step(h / 2.0, [f[0] + ex, f[1] + ey, f[2] + 10.0 * ey]);
-            }
-            if !pause.is_zero() && k >= warmup {
-                std::thread::sleep(pause);
-            }
+        if rehearse {
+            let _ = rehearsal.run_cycle(&inputs);
         }
-        let n = cycles.max(1) as f64;
-        Ok(ControllerCost {
-            allocator: kind.name().to_string(),
-            cycles,
-            compute_us: Distribution::from_ns(&hist),
-            mean_qp_iterations: iterations as f64 / n,
-            allocations_per_cycle_mean: allocs as f64 / n,
-            allocations_per_cycle_max: max_allocs,
-            bytes_per_cycle_mean: bytes as f64 / n,
-            allocation_counting: counting,
-            back_to_back_us: None,
-            unrehearsed_us: None,
-        })
+        let (a0, b0) = alloc_counter::counts();
+        let start = Instant::now();
+        let out = dp.run_cycle(&inputs);
+        let ns = start.elapsed().as_nanos() as u64;
+        let (a1, b1) = alloc_counter::counts();
+        if k >= warmup {
+            hist.saturating_record(ns.max(1));
+            iterations += out.telemetry.allocation_iterations as u64;
+            allocs += a1 - a0;
+            bytes += b1 - b0;
+            max_allocs = max_allocs.max(a1 - a0);
+        }
+        // The environment turns once every 10 minutes of vessel time: 150 kN.
+        let beta = t / 600.0 * std::f64::consts::TAU;
+        let (ex, ey) = ned_to_body_planar(model.eta[2], 150e3 * beta.cos(), 150e3 * beta.sin());
+        bank.command(&out.command);
+        for _ in 0..2 {
+            bank.step(h / 2.0);
+            let f = bank.force();
+            model.step(h / 2.0, [f[0] + ex, f[1] + ey, f[2] + 10.0 * ey]);
+        }
+        if !pause.is_zero() && k >= warmup {
+            std::thread::sleep(pause);
+        }
     }
+    let n = cycles.max(1) as f64;
+    Ok(ControllerCost {
+        allocator: kind.name().to_string(),
+        cycles,
+        compute_us: Distribution::from_ns(&hist),
+        mean_qp_iterations: iterations as f64 / n,
+        allocations_per_cycle_mean: allocs as f64 / n,
+        allocations_per_cycle_max: max_allocs,
+        bytes_per_cycle_mean: bytes as f64 / n,
+        allocation_counting: counting,
+        back_to_back_us: None,
+        unrehearsed_us: None,
+    })
 }
 
 /// One estimator's update alone, on a pose with wave-frequency motion and a slow drift.
@@ -234,7 +234,10 @@ pub fn table(results: &[ControllerCost]) -> String {
             r.allocations_per_cycle_max
         );
     }
-    for r in results.iter().filter(|r| r.allocator == AllocatorKind::TaylorQp.name()) {
+    for r in results
+        .iter()
+        .filter(|r| r.allocator == AllocatorKind::TaylorQp.name())
+    {
         let met = |ok: bool| if ok { "met" } else { "not met" };
         match &r.back_to_back_us {
             None => {
@@ -251,7 +254,13 @@ pub fn table(results: &[ControllerCost]) -> String {
                 let ratio = r.compute_us.p50 / b.p50.max(1e-9);
                 let cold = r
                     .unrehearsed_us
-                    .map(|c| format!(", without the rehearsal {:.1} µs ({:.2}×)", c.p50, c.p50 / b.p50.max(1e-9)))
+                    .map(|c| {
+                        format!(
+                            ", without the rehearsal {:.1} µs ({:.2}×)",
+                            c.p50,
+                            c.p50 / b.p50.max(1e-9)
+                        )
+                    })
                     .unwrap_or_default();
                 s += &format!(
                     "goals: {} live (asleep between cycles, rehearsed as the controller process does) p50 {:.1} µs against back to back {:.1} µs: {ratio:.2}× (goal ≤ {LIVE_RATIO_GOAL}×: {}){cold}; back to back p99 {:.1} µs (goal ≤ {QP_P99_GOAL_US} µs: {})\n",

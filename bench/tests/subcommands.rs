@@ -444,23 +444,47 @@ fn campaign_and_level3_costs_are_printed_beside_their_goals() {
     .unwrap();
     let figures = |tag: &str, args: &[&str]| -> (Value, String) {
         let json = json_path(tag);
-        let out = bench().args(args).arg("--json").arg(&json).output().unwrap();
+        let out = bench()
+            .args(args)
+            .arg("--json")
+            .arg(&json)
+            .output()
+            .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-        assert!(out.status.success(), "{tag}: {stdout}{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{tag}: {stdout}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
         check(&v, tag);
         (v, stdout)
     };
     let (c, printed) = figures(
         "campaign",
-        &["campaign", "--file", file.to_str().unwrap(), "--threads", "2"],
+        &[
+            "campaign",
+            "--file",
+            file.to_str().unwrap(),
+            "--threads",
+            "2",
+        ],
     );
     assert_eq!(c["runs"], 3, "{c}");
-    for k in ["runs_s", "total_s", "runs_unrecorded_s", "report_from_recordings_s", "recordings_mb_per_simulated_h"] {
+    for k in [
+        "runs_s",
+        "total_s",
+        "runs_unrecorded_s",
+        "report_from_recordings_s",
+        "recordings_mb_per_simulated_h",
+    ] {
         assert!(c[k].as_f64().unwrap() > 0.0, "{k}: {c}");
     }
     assert!(c["total_s"].as_f64() >= c["runs_s"].as_f64(), "{c}");
-    assert!(printed.contains("≤ 15") && printed.contains("≤ 10") && printed.contains("floor"), "{printed}");
+    assert!(
+        printed.contains("≤ 15") && printed.contains("≤ 10") && printed.contains("floor"),
+        "{printed}"
+    );
     let (l, printed) = figures("level3", &["level3", "--rows", "1", "--duration-s", "120"]);
     assert_eq!(l["runs"], 1, "{l}");
     assert!(l["cpu_s_per_simulated_h"].as_f64().unwrap() > 0.0, "{l}");

@@ -1,10 +1,10 @@
 //! Many scenarios in-process across cores, and the report, which is computed from the
 //! recordings alone (plus the vessel file for thruster ratings).
 
+use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::collections::HashMap;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -107,10 +107,8 @@ pub fn run_all(
                 }
                 let run = &runs[k];
                 let made = match digests {
-                    Some(d) => {
-                        runner::run_kept(models, run.params, &run.scenario, &run.recording)
-                            .and_then(|r| d.add(&run.recording, r))
-                    }
+                    Some(d) => runner::run_kept(models, run.params, &run.scenario, &run.recording)
+                        .and_then(|r| d.add(&run.recording, r)),
                     None => runner::run_with(models, run.params, &run.scenario, &run.recording)
                         .map(|_| ()),
                 };

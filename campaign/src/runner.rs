@@ -303,7 +303,15 @@ fn run_recorded(
     let h = scenario.controller_step_s;
     let (substeps, plant_step_s) = plant_steps(h);
     let capacity = models.capacity(&params.allocation)?;
-    let mut dp = DpController::with_capacity(g, params.clone(), h, true, models.observer, capacity)?;
+    let mut dp = DpController::with_capacity(
+        g,
+        params.clone(),
+        h,
+        true,
+        models.observer,
+        controller::stage::registry(),
+        capacity,
+    )?;
     dp.set_wind_model(models.plant.wind.clone());
     // A stage served by another process: this run waits for it in vessel time (lock-step).
     // One such run at a time (a stage process serves one controller), and the node lives as
@@ -428,7 +436,9 @@ fn run_recorded(
         });
         if dp.external_fatal() {
             let kept = match rec {
-                Sink::File(r) => format!("; the run so far is in {}", r.finish_partial()?.display()),
+                Sink::File(r) => {
+                    format!("; the run so far is in {}", r.finish_partial()?.display())
+                }
                 Sink::Memory(_) => String::new(),
             };
             anyhow::bail!(

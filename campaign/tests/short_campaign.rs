@@ -117,14 +117,33 @@ fn short_campaign_records_measures_plots_and_reports() {
     let messages = |r: &Recording| {
         format!(
             "{:?}",
-            (&r.states, &r.commands, &r.telemetry, &r.feedback, &r.estimates, &r.environment, &r.cycle_inputs, &r.setpoints, &r.sequence_gaps, &r.metadata)
+            (
+                &r.states,
+                &r.commands,
+                &r.telemetry,
+                &r.feedback,
+                &r.estimates,
+                &r.environment,
+                &r.cycle_inputs,
+                &r.setpoints,
+                &r.sequence_gaps,
+                &r.metadata
+            )
         )
     };
     assert_eq!(messages(&memory), messages(&r));
 
     // The report regenerates from the recordings alone, the same in every metric, table and
     // plot as the one written from the runs' memory.
-    let outputs = ["metrics.json", "report.md", "max_offset.svg", "thrust_45.svg", "allocation_error_45.svg", "azimuth_45.svg", "mean_y.svg"];
+    let outputs = [
+        "metrics.json",
+        "report.md",
+        "max_offset.svg",
+        "thrust_45.svg",
+        "allocation_error_45.svg",
+        "azimuth_45.svg",
+        "mean_y.svg",
+    ];
     let before: Vec<String> = outputs
         .iter()
         .map(|f| std::fs::read_to_string(out.join(f)).unwrap())
@@ -220,11 +239,19 @@ fn box_manoeuvre_tracks_the_corners() {
     digests.add(&file, kept).unwrap();
     let vessel = repo("config/vessels/shuttle_tanker.toml");
     report(&out, &vessel, 0.0, "box", None, Some(&digests)).unwrap();
-    let written = ["report.md", "trajectory_000.0.svg", "manoeuvre_errors_000.0.svg"]
-        .map(|f| std::fs::read_to_string(out.join(f)).unwrap());
+    let written = [
+        "report.md",
+        "trajectory_000.0.svg",
+        "manoeuvre_errors_000.0.svg",
+    ]
+    .map(|f| std::fs::read_to_string(out.join(f)).unwrap());
     report(&out, &vessel, 0.0, "box", None, None).unwrap();
-    let reread = ["report.md", "trajectory_000.0.svg", "manoeuvre_errors_000.0.svg"]
-        .map(|f| std::fs::read_to_string(out.join(f)).unwrap());
+    let reread = [
+        "report.md",
+        "trajectory_000.0.svg",
+        "manoeuvre_errors_000.0.svg",
+    ]
+    .map(|f| std::fs::read_to_string(out.join(f)).unwrap());
     assert_eq!(written, reread);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(

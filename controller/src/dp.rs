@@ -320,7 +320,7 @@ impl DpController {
         registry: &'static Registry,
     ) -> Result<Self, AllocationSetupError> {
         let capacity = ThrustCapacity::of(&thrusters, &params.allocation)?;
-        Self::assemble(
+        Self::with_capacity(
             thrusters,
             params,
             h_s,
@@ -331,29 +331,10 @@ impl DpController {
         )
     }
 
-    /// [`Self::new`] with a thrust capacity found before, which must be
+    /// [`Self::with_registry`] with a thrust capacity found before, which must be
     /// `ThrustCapacity::of(&thrusters, &params.allocation)`: many controllers of one vessel and
     /// allocation settings (a campaign's runs) find it once.
     pub fn with_capacity(
-        thrusters: Vec<ThrusterGeometry>,
-        params: ControllerParams,
-        h_s: f64,
-        hold_position_on_start: bool,
-        model: ObserverModel,
-        capacity: ThrustCapacity,
-    ) -> Result<Self, AllocationSetupError> {
-        Self::assemble(
-            thrusters,
-            params,
-            h_s,
-            hold_position_on_start,
-            model,
-            crate::stage::registry(),
-            capacity,
-        )
-    }
-
-    fn assemble(
         thrusters: Vec<ThrusterGeometry>,
         params: ControllerParams,
         h_s: f64,

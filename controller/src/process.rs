@@ -177,9 +177,10 @@ impl ControllerModule {
         let mut change_error = None;
         self.parameters.serve(|req| {
             let r = answer(dp, req);
-            if let Some(x) = rehearsal.as_mut().filter(|_| {
-                req.op == param_op::SET && r.status == param_status::OK
-            }) {
+            if let Some(x) = rehearsal
+                .as_mut()
+                .filter(|_| req.op == param_op::SET && r.status == param_status::OK)
+            {
                 // The same stages and values; an `external` it cannot take leaves it on the
                 // stage that would take over.
                 let _ = answer(x, req);

@@ -321,9 +321,9 @@ impl FixedRateLoop {
                 std::hint::spin_loop();
             }
         };
-        Ok(InputWait::Tick(self.open_cycle(
-            deadline, woke, lateness, 0, on_input,
-        )))
+        Ok(InputWait::Tick(
+            self.open_cycle(deadline, woke, lateness, 0, on_input),
+        ))
     }
 
     /// Closes the current cycle: records its compute time and schedules the next deadline.
@@ -593,7 +593,11 @@ mod tests {
             "{warm_ups:?}"
         );
         for (_, at, due) in &warm_ups {
-            assert!(*at + margin >= *due && at < due, "warm-up {} µs before its input", due.saturating_sub(*at) / 1000);
+            assert!(
+                *at + margin >= *due && at < due,
+                "warm-up {} µs before its input",
+                due.saturating_sub(*at) / 1000
+            );
         }
     }
 

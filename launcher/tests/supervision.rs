@@ -268,10 +268,15 @@ fn a_second_set_or_a_second_state_source_on_a_running_prefix_is_refused() {
     let node = shared_types::ipc::create_node("second-source", &config).unwrap();
     // Both publish by now: the controller's telemetry is out (a slow start under load opens
     // its ports later than the launcher's "started").
-    let mut telemetry = shared_types::ipc::CONTROLLER_TELEMETRY.subscriber(&node).unwrap();
+    let mut telemetry = shared_types::ipc::CONTROLLER_TELEMETRY
+        .subscriber(&node)
+        .unwrap();
     let end = std::time::Instant::now() + Duration::from_secs(30);
     while telemetry.latest().unwrap().is_none() {
-        assert!(std::time::Instant::now() < end, "the controller never published");
+        assert!(
+            std::time::Instant::now() < end,
+            "the controller never published"
+        );
         let _ = telemetry.wait(Duration::from_millis(100));
     }
     drop(telemetry);

@@ -126,7 +126,10 @@ impl Operator {
             .params
             .call_all(&rest, ANSWER_TIMEOUT)
             .context("controller parameter service")?;
-        Ok(std::iter::once(&first).chain(&answers).map(report).collect())
+        Ok(std::iter::once(&first)
+            .chain(&answers)
+            .map(report)
+            .collect())
     }
 
     pub fn get(&self, name: &str) -> anyhow::Result<ParamReport> {

@@ -113,7 +113,15 @@ impl WaveField {
                 }
             })
             .collect();
-        Self::with_components(components, c.direction_deg, c.first_order, c.drift, spectrum, (w_lo, w_hi), db)
+        Self::with_components(
+            components,
+            c.direction_deg,
+            c.first_order,
+            c.drift,
+            spectrum,
+            (w_lo, w_hi),
+            db,
+        )
     }
 
     fn with_components(

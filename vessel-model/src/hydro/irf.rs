@@ -141,7 +141,9 @@ fn dots<const K: usize>(a: [&[f64]; K], b: &[f64]) -> [f64; K] {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 unsafe fn dots_avx<const K: usize>(a: [&[f64]; K], b: &[f64]) -> [f64; K] {
-    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd};
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
     let n = b.len();
     let full = n / 4 * 4;
     for x in &a {
@@ -164,7 +166,11 @@ unsafe fn dots_avx<const K: usize>(a: [&[f64]; K], b: &[f64]) -> [f64; K] {
         let mut lanes = [0.0f64; 4];
         // SAFETY: lanes holds four f64.
         unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), acc[q]) };
-        let tail: f64 = a[q][full..].iter().zip(&b[full..]).map(|(x, y)| x * y).sum();
+        let tail: f64 = a[q][full..]
+            .iter()
+            .zip(&b[full..])
+            .map(|(x, y)| x * y)
+            .sum();
         lanes[0] + lanes[1] + lanes[2] + lanes[3] + tail
     })
 }
@@ -189,7 +195,11 @@ fn dots_portable<const K: usize>(a: [&[f64]; K], b: &[f64]) -> [f64; K] {
         c += 4;
     }
     std::array::from_fn(|q| {
-        let tail: f64 = a[q][full..].iter().zip(&b[full..]).map(|(x, y)| x * y).sum();
+        let tail: f64 = a[q][full..]
+            .iter()
+            .zip(&b[full..])
+            .map(|(x, y)| x * y)
+            .sum();
         acc[q][0] + acc[q][1] + acc[q][2] + acc[q][3] + tail
     })
 }
@@ -228,7 +238,12 @@ impl Memory {
             .collect();
         let mut blocks: Vec<(usize, [usize; 4], usize)> = Vec::new();
         for j in 0..6 {
-            for (p, _) in kernel.pairs.iter().enumerate().filter(|(_, pair)| pair.1 == j) {
+            for (p, _) in kernel
+                .pairs
+                .iter()
+                .enumerate()
+                .filter(|(_, pair)| pair.1 == j)
+            {
                 match blocks.last_mut() {
                     Some((bj, ps, used)) if *bj == j && *used < 4 => {
                         ps[*used] = p;
@@ -320,8 +335,16 @@ mod tests {
             let one = [dot(&a, &h), dot(&b, &h), dot(&c, &h), dot(&d, &h)].map(f64::to_bits);
             let portable = super::dots_portable([&a[..], &b, &c, &d], &h).map(f64::to_bits);
             assert_eq!(portable, one, "n {n}");
-            assert_eq!(dots([&a[..], &b, &c, &d], &h).map(f64::to_bits), one, "n {n}");
-            assert_eq!(dots([&a[..], &b, &c], &h).map(f64::to_bits), one[..3], "n {n}");
+            assert_eq!(
+                dots([&a[..], &b, &c, &d], &h).map(f64::to_bits),
+                one,
+                "n {n}"
+            );
+            assert_eq!(
+                dots([&a[..], &b, &c], &h).map(f64::to_bits),
+                one[..3],
+                "n {n}"
+            );
             assert_eq!(dots([&a[..]], &h)[0].to_bits(), one[0], "n {n}");
         }
     }
