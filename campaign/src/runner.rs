@@ -357,6 +357,7 @@ fn run_recorded(
             "parameters.toml (attached: every parameter in force)",
         )
         .with_file("vessel", &models.vessel_file)
+        .with_scene(&models.vessel)
         .with_file("plant_config", &models.plant_file)
         .with_text("parameters.toml", parameters)
         .with_text("environment.toml", toml::to_string(&scenario.environment)?);

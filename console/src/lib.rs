@@ -1,9 +1,13 @@
 //! `holdfast console`: the live view and the operator's desk of a running set, in Foxglove.
 //!
 //! A non-real-time process that attaches to a set by its iceoryx2 prefix and serves the Foxglove
-//! WebSocket protocol (`foxglove.websocket.v1`):
+//! WebSocket protocol (`foxglove.sdk.v1`, and `foxglove.websocket.v1`, its former name, which
+//! Lichtblick up to 1.21 offers: see vendor/foxglove/HOLDFAST.md):
 //! - every topic of the set as a channel, decoded (JSON with the recordings' JSON Schemas,
-//!   `holdfast.<Type>`), and the pose as `foxglove.FrameTransform` on `tf` for the 3D panel;
+//!   `holdfast.<Type>`), and what the recorder derives for the viewer (`recorder::views`: the
+//!   pose as `foxglove.FrameTransform` under a z-up root, the scene with hull, thrusters and
+//!   setpoint, the station-keeping error, alarms as `foxglove.Log`) — a recording replays as
+//!   this showed it;
 //! - the controller's parameters in the viewer's Parameters panel; a refused value comes back as
 //!   an error status with the controller's reason, and the panel shows the value in force; every
 //!   change the controller applies (from the console, the CLI or a script) reaches the viewers
@@ -29,7 +33,6 @@ use fixed_rate::{Flow, LoopOptions, Task, Tick};
 use shared_types::ipc::{self, LOOP_HEALTH};
 
 pub use actions::SetpointRequest;
-pub use channels::{STATION_KEEPING_SCHEMA, STATION_KEEPING_TOPIC};
 
 /// The names of the console's services, as the viewer lists them.
 pub fn service_names() -> impl Iterator<Item = &'static str> {
@@ -50,13 +53,17 @@ pub struct ConsoleArgs {
     /// How often what arrived is forwarded (Hz); every message is forwarded, none dropped here.
     #[arg(long, default_value_t = 20.0)]
     pub rate_hz: f64,
+    /// The set's vessel file, drawn in the 3D scene (default: the bundled shuttle tanker).
+    #[arg(long)]
+    pub vessel: Option<std::path::PathBuf>,
 }
 
 /// Runs the console on the set at `prefix` until SIGINT/SIGTERM.
-pub fn run(prefix: &str, args: &ConsoleArgs) -> anyhow::Result<()> {
+pub fn run(prefix: &str, args: &ConsoleArgs, vessel_file: &std::path::Path) -> anyhow::Result<()> {
     if !(args.rate_hz.is_finite() && args.rate_hz > 0.0 && args.rate_hz <= 1000.0) {
         anyhow::bail!("--rate-hz must be within (0, 1000], got {}", args.rate_hz);
     }
+    let vessel = shared_types::config::VesselConfig::load(vessel_file)?;
     let name = format!("holdfast-console-{}", std::process::id());
     let ipc_config = ipc::config_for_prefix(prefix)?;
     let node = ipc::create_node(&name, &ipc_config)?;
@@ -78,7 +85,7 @@ pub fn run(prefix: &str, args: &ConsoleArgs) -> anyhow::Result<()> {
     let options = LoopOptions::plain("console", Duration::from_secs_f64(1.0 / args.rate_hz));
     let mut module = ConsoleModule {
         topics,
-        sink: channels::FoxgloveSink::new(),
+        sink: channels::FoxgloveSink::new(recorder::views::SceneGeometry::of(&vessel)),
         alarms: alarms::AlarmStatuses::default(),
         server: &server,
     };

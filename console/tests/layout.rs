@@ -1,13 +1,12 @@
 //! The committed Foxglove layout (docs/foxglove/holdfast.json) names only what the console
-//! serves: every plotted path is a field of a channel's schema (an index within its length),
-//! the publish panel sends a setpoint the console accepts, every service button calls a service
-//! the console offers, and every panel of the tree is configured.
+//! serves: the publish panel sends a setpoint the console accepts, every service button calls a
+//! service the console offers, the 3D panel looks down on the z-up root with the scene's topics,
+//! the log panel shows the alarms, and every panel of the tree is configured. Its message paths
+//! are resolved by the viewer's own code against a recording and the live console
+//! (launcher/tests/viewer.rs).
 
-use std::collections::BTreeMap;
-
-use recorder::Recordable;
+use recorder::views::{View, ROOT_FRAME};
 use serde_json::Value;
-use shared_types::{ControllerTelemetry, StateEstimate, ThrustCommand, VesselState};
 
 fn layout() -> Value {
     let path = concat!(
@@ -15,22 +14,6 @@ fn layout() -> Value {
         "/../docs/foxglove/holdfast.json"
     );
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn schemas() -> BTreeMap<&'static str, Value> {
-    let mut m = BTreeMap::new();
-    m.insert(VesselState::TOPIC, VesselState::json_schema());
-    m.insert(ThrustCommand::TOPIC, ThrustCommand::json_schema());
-    m.insert(
-        ControllerTelemetry::TOPIC,
-        ControllerTelemetry::json_schema(),
-    );
-    m.insert(StateEstimate::TOPIC, StateEstimate::json_schema());
-    m.insert(
-        console::STATION_KEEPING_TOPIC,
-        serde_json::from_str(console::STATION_KEEPING_SCHEMA).unwrap(),
-    );
-    m
 }
 
 fn panels_in(tree: &Value, out: &mut Vec<String>) {
@@ -42,30 +25,6 @@ fn panels_in(tree: &Value, out: &mut Vec<String>) {
         }
         other => panic!("unexpected layout node {other}"),
     }
-}
-
-/// Checks `topic.field[index]` against the schemas; returns the topic.
-fn check_path(path: &str, schemas: &BTreeMap<&'static str, Value>) -> String {
-    let (topic, rest) = path
-        .split_once('.')
-        .unwrap_or_else(|| panic!("{path}: no field"));
-    let schema = schemas
-        .get(topic)
-        .unwrap_or_else(|| panic!("{path}: the console has no channel `{topic}`"));
-    let (field, index) = match rest.split_once('[') {
-        Some((f, i)) => (f, Some(i.trim_end_matches(']').parse::<u64>().unwrap())),
-        None => (rest, None),
-    };
-    let prop = &schema["properties"][field];
-    assert!(prop.is_object(), "{path}: `{topic}` has no field `{field}`");
-    if let Some(i) = index {
-        assert_eq!(prop["type"], "array", "{path}: `{field}` is not an array");
-        let len = prop["maxItems"].as_u64().unwrap();
-        assert!(i < len, "{path}: index {i} beyond {len} elements");
-    } else {
-        assert_eq!(prop["type"], "number", "{path}: plots need a number");
-    }
-    topic.to_string()
 }
 
 #[test]
@@ -83,18 +42,15 @@ fn the_layout_names_only_what_the_console_serves() {
         "panels in the tree vs configured panels"
     );
 
-    let schemas = schemas();
-    let mut plotted = std::collections::BTreeSet::new();
     let services: Vec<&str> = console::service_names().collect();
     let mut buttons = Vec::new();
     for (id, c) in config {
         let kind = id.split('!').next().unwrap();
         match kind {
-            "Plot" => {
-                for p in c["paths"].as_array().unwrap() {
-                    plotted.insert(check_path(p["value"].as_str().unwrap(), &schemas));
-                }
-            }
+            "Plot" => assert!(
+                !c["paths"].as_array().unwrap().is_empty(),
+                "{id}: no series"
+            ),
             "Publish" => {
                 assert_eq!(c["topicName"], console::SETPOINT_TOPIC);
                 assert_eq!(c["datatype"], "holdfast.SetpointRequest");
@@ -109,17 +65,27 @@ fn the_layout_names_only_what_the_console_serves() {
                 );
                 buttons.push(name.to_string());
             }
-            "3D" => assert_eq!(
-                c["followTf"], "vessel",
-                "the 3D view follows the vessel frame"
-            ),
+            "3D" => {
+                assert_eq!(
+                    c["followTf"], ROOT_FRAME,
+                    "the 3D view's display frame is the z-up root"
+                );
+                for v in [View::Scene, View::SceneTrack] {
+                    assert_eq!(c["topics"][v.topic()]["visible"], true, "{id}: {v:?}");
+                }
+            }
+            "RosOut" => assert_eq!(c["topicToRender"], View::Alarms.topic()),
             "Parameters" => {}
             other => panic!("unexpected panel kind {other}"),
         }
     }
-    // The plots and buttons are all there.
-    for topic in schemas.keys() {
-        assert!(plotted.contains(*topic), "nothing plotted from `{topic}`");
+    // Viewers show a panel's title only under this key.
+    for (id, c) in config {
+        assert!(
+            c["title"].is_null(),
+            "{id}: `title` is not read by the viewers"
+        );
+        assert!(c["foxglovePanelTitle"].is_string(), "{id}: no title");
     }
     buttons.sort();
     let mut all: Vec<String> = services.iter().map(|s| s.to_string()).collect();

@@ -39,68 +39,9 @@ use crate::stage::{
     MotionInput, Registry, StageSetup,
 };
 
-/// Latched alarm bits in [`ControllerTelemetry::alarms`].
-pub mod alarm {
-    /// The state went stale long enough that thrust was ramped down.
-    pub const POSITION_REFERENCE_LOST: u32 = 1 << 0;
-    /// A computed command was not finite and was replaced by zero thrust (a bug if ever seen).
-    pub const NON_FINITE_OUTPUT: u32 = 1 << 1;
-    /// A setpoint with a non-finite value or an unknown mode was refused.
-    pub const BAD_SETPOINT: u32 = 1 << 2;
-    /// States keep arriving but their vessel time stopped moving (a frozen source): they are
-    /// not used.
-    pub const STATE_FROZEN: u32 = 1 << 3;
-    /// The thruster feedback reported a thruster failed: it is deselected (no thrust asked of
-    /// it; the others take its share) until its fault clears and the alarms are reset.
-    pub const THRUSTER_DESELECTED: u32 = 1 << 4;
-    /// A stage's output was not usable — a non-finite demand or command, or a command beyond a
-    /// thruster's limits — and the safety layer held the previous command or clamped it
-    /// (counted in [`super::StageFaults`]).
-    pub const STAGE_OUTPUT_INVALID: u32 = 1 << 5;
-    /// An external stage replied late, not at all, or with an unusable reply: the built-in
-    /// stage took over (counted in [`super::ExternalFaults`]) until the operator selects the
-    /// external stage again.
-    pub const EXTERNAL_STAGE_FAILED: u32 = 1 << 6;
-
-    /// Every alarm with its name, for the operator.
-    pub const NAMES: [(u32, &str); 7] = [
-        (POSITION_REFERENCE_LOST, "position reference lost"),
-        (
-            NON_FINITE_OUTPUT,
-            "non-finite output replaced by zero thrust",
-        ),
-        (BAD_SETPOINT, "setpoint refused"),
-        (STATE_FROZEN, "state source frozen"),
-        (THRUSTER_DESELECTED, "thruster failed and deselected"),
-        (
-            STAGE_OUTPUT_INVALID,
-            "stage output invalid: held or clamped by the safety layer",
-        ),
-        (
-            EXTERNAL_STAGE_FAILED,
-            "external stage failed: the built-in stage took over",
-        ),
-    ];
-
-    /// The names of the alarms set in `bits`, comma-separated ("none" when none).
-    pub fn describe(bits: u32) -> String {
-        let names: Vec<&str> = NAMES
-            .iter()
-            .filter(|(b, _)| bits & b != 0)
-            .map(|(_, n)| *n)
-            .collect();
-        let unknown = bits & !NAMES.iter().fold(0, |a, (b, _)| a | b);
-        match (names.is_empty(), unknown) {
-            (true, 0) => "none".into(),
-            (_, 0) => names.join(", "),
-            _ => format!(
-                "{}{}unknown bits {unknown:#x}",
-                names.join(", "),
-                if names.is_empty() { "" } else { ", " }
-            ),
-        }
-    }
-}
+/// Latched alarm bits in [`ControllerTelemetry::alarms`] (declared beside the telemetry, which
+/// every reader of it needs; the controller raises them).
+pub use shared_types::alarm;
 
 /// Fraction of the thrust capacity in a DOF that the reference filter may ask for to
 /// accelerate the vessel; the rest is left for the environment and for correcting errors.

@@ -704,7 +704,13 @@ fn main() -> ExitCode {
             }),
         ),
         Cmd::Console { attach, args } => {
-            exit_with("holdfast console", console::run(&attach.ipc_prefix, &args))
+            let vessel = args.vessel.clone().unwrap_or_else(|| {
+                supervisor::bundled_file("config/vessels/shuttle_tanker.toml")
+            });
+            exit_with(
+                "holdfast console",
+                console::run(&attach.ipc_prefix, &args, &vessel),
+            )
         }
         Cmd::Sim(a) => run_set("sim", a, &[]),
         Cmd::Basin { set, dry_run: false } => run_set("basin", set, &[]),

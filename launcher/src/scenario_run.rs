@@ -151,7 +151,7 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
     let file = out
         .join("recordings")
         .join(campaign::campaign::recording_name(direction));
-    let meta = recorder::set_meta(&shared_types::config::ProcessSetConfig::load(&set)?, &set)
+    let meta = recorder::set_meta(&shared_types::config::ProcessSetConfig::load(&set)?, &set)?
         .with("scenario", scenario.name.clone())
         .with_file("scenario_file", scenario_file);
     let mut rec = Recorder::create(&file, &meta)?;

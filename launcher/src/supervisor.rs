@@ -348,9 +348,14 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
     } else {
         format!(" --ipc-prefix {prefix}")
     };
+    let console_vessel = if set.vessel.ends_with("config/vessels/shuttle_tanker.toml") {
+        String::new()
+    } else {
+        format!(" --vessel {}", set.vessel.display())
+    };
     println!(
         "[holdfast] running; Ctrl-C stops it. In another terminal: `holdfast status{attach} --watch` (position, thrust, alarms), \
-         `holdfast setpoint{attach} X Y PSI`, `holdfast param{attach} list|set`, `holdfast alarms{attach} list`, `holdfast console{attach}` (Foxglove: ws://localhost:8765), `holdfast bench live{attach}`"
+         `holdfast setpoint{attach} X Y PSI`, `holdfast param{attach} list|set`, `holdfast alarms{attach} list`, `holdfast console{attach}{console_vessel}` (Foxglove or Lichtblick: ws://localhost:8765), `holdfast bench live{attach}`"
     );
     let mut alarms = 0u32;
     let mut outcome = None;
@@ -484,10 +489,15 @@ fn stop_all(running: &mut [Running]) -> bool {
     }
 }
 
-/// The set file for `name` (`config/sets/<name>.toml`): relative to the working directory if
-/// there, else in the source tree this binary was built from.
+/// The set file for `name` (`config/sets/<name>.toml`), found as [`bundled_file`] finds it.
 pub fn default_set_file(name: &str) -> PathBuf {
-    let rel = PathBuf::from(format!("config/sets/{name}.toml"));
+    bundled_file(&format!("config/sets/{name}.toml"))
+}
+
+/// A bundled file (`rel` under the project root): relative to the working directory if there,
+/// else in the source tree this binary was built from.
+pub fn bundled_file(rel: &str) -> PathBuf {
+    let rel = PathBuf::from(rel);
     if rel.exists() {
         return rel;
     }

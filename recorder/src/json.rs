@@ -4,6 +4,9 @@
 //!
 //! JSON has no NaN or infinity: a non-finite number is written `null` and read back as NaN
 //! (a lost pose is NaN in the gateway's state, and must survive the recording as "not a number").
+//! The schemas still declare such a field `"type": "number"`: the viewers' parsers (Lichtblick's
+//! and Foxglove's) accept one type string per field and drop a channel that has a list, and they
+//! plot a `null` as a gap. Each number's description says so.
 
 use std::fmt::Write;
 
@@ -61,7 +64,7 @@ impl Field for f64 {
         }
     }
     fn schema(unit: &str) -> Value {
-        json!({"type": ["number", "null"], "description": describe_unit(unit)})
+        json!({"type": "number", "description": describe_unit(unit)})
     }
     fn columns(name: &str, unit: &str, out: &mut Vec<String>) {
         out.push(with_unit(name, unit));

@@ -2,8 +2,9 @@
 //!
 //! Every recording is an MCAP file that Foxglove, Lichtblick and the Python `mcap` tooling open
 //! and decode: one channel per topic, JSON messages with a JSON Schema each (`holdfast.<Type>`),
-//! the pose also as `foxglove.FrameTransform`, a `holdfast` metadata record and the run's files
-//! attached, zstd-compressed chunks. Live sets log wall-clock time; campaigns log vessel time
+//! what a viewer draws derived from them ([`views`]: Foxglove's own `FrameTransform`,
+//! `SceneUpdate` and `Log`, and the station-keeping error), a `holdfast` metadata record and the
+//! run's files attached, zstd-compressed chunks. Live sets log wall-clock time; campaigns log vessel time
 //! from a fixed origin so their files are the same bytes on every run.
 //!
 //! - [`Recorder`] writes, [`Recording`] reads back (the one decoder path of the report, the
@@ -14,11 +15,11 @@
 
 mod csv;
 mod error;
-pub mod frame_transform;
 mod json;
 mod live;
 pub mod process;
 mod reader;
+pub mod views;
 mod writer;
 
 pub use csv::export_csv;

@@ -129,7 +129,7 @@ pub fn run(args: &RecorderArgs) -> anyhow::Result<()> {
         anyhow::bail!("--rotate-mb and --rotate-minutes must be > 0");
     }
     let set = ProcessSetConfig::load(&args.set_file)?;
-    let meta = crate::writer::set_meta(&set, &args.set_file);
+    let meta = crate::writer::set_meta(&set, &args.set_file)?;
     std::fs::create_dir_all(&args.record)
         .with_context(|| format!("creating {}", args.record.display()))?;
     let ipc_config = ipc::config_for_prefix(&ipc::prefix_from_env())?;

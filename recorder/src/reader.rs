@@ -93,7 +93,8 @@ impl Recording {
                 "controller_cycle_inputs" => push::<ControllerCycleInputs>(&mut r, schema, data),
                 "parameter_change" => push::<ParameterChange>(&mut r, schema, data),
                 // Viewer-only channels (the pose as a Foxglove transform) repeat other data.
-                _ if schema.starts_with("foxglove.") => Ok(()),
+                // What a viewer draws is derived from the messages above (crate::views).
+                topic if crate::views::View::of_topic(topic).is_some() => Ok(()),
                 other => Err(DecodeError::UnknownTopic {
                     topic: other.to_string(),
                     schema: schema.to_string(),

@@ -1,17 +1,15 @@
 //! Writing a recording: one MCAP file, zstd-compressed chunks, a JSON-Schema channel per topic,
-//! the vessel's pose also as Foxglove's `foxglove.FrameTransform` (so the 3D panel shows it), a
-//! `holdfast` metadata record and the run's input files as attachments.
+//! the viewer's derived channels ([`crate::views`]: pose transforms, scene, station-keeping
+//! error, alarms), a `holdfast` metadata record and the run's input files as attachments.
 
 use std::collections::BTreeMap;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use shared_types::VesselState;
-
 use crate::error::RecordingError;
-use crate::frame_transform;
 use crate::json::Recordable;
 use crate::reader::Recording;
+use crate::views::{SceneGeometry, View, ViewSink, Views};
 
 type Result<T> = std::result::Result<T, RecordingError>;
 
@@ -39,6 +37,8 @@ pub struct RecordingMeta {
     pub files: Vec<PathBuf>,
     /// Texts attached under a name (e.g. the parameters in force, as a parameter file).
     pub texts: Vec<(String, String)>,
+    /// The vessel the scene draws (none: no scene channels).
+    pub scene: Option<SceneGeometry>,
 }
 
 impl RecordingMeta {
@@ -60,6 +60,7 @@ impl RecordingMeta {
             entries,
             files: Vec::new(),
             texts: Vec::new(),
+            scene: None,
         }
     }
 
@@ -78,6 +79,12 @@ impl RecordingMeta {
         self
     }
 
+    /// Draws `vessel` in the scene.
+    pub fn with_scene(mut self, vessel: &shared_types::config::VesselConfig) -> Self {
+        self.scene = Some(SceneGeometry::of(vessel));
+        self
+    }
+
     /// Attaches `text` as a file called `name`.
     pub fn with_text(mut self, name: &str, text: impl Into<String>) -> Self {
         self.texts.push((name.into(), text.into()));
@@ -86,12 +93,17 @@ impl RecordingMeta {
 }
 
 /// The metadata of a live set's recording: its name, and its set file and every file it names,
-/// attached. Log time is the wall clock.
-pub fn set_meta(set: &shared_types::config::ProcessSetConfig, set_file: &Path) -> RecordingMeta {
+/// attached; its vessel in the scene. Log time is the wall clock.
+pub fn set_meta(
+    set: &shared_types::config::ProcessSetConfig,
+    set_file: &Path,
+) -> std::result::Result<RecordingMeta, shared_types::config::ConfigError> {
+    let vessel = shared_types::config::VesselConfig::load(&set.vessel)?;
     let mut meta = RecordingMeta::new(TimeBase::Wall)
         .with("set", set.name.clone())
         .with_file("set_file", set_file)
-        .with_file("vessel", &set.vessel);
+        .with_file("vessel", &set.vessel)
+        .with_scene(&vessel);
     // How the set's controller runs, so that a replay builds the same one.
     if let Some(c) = set
         .processes
@@ -115,7 +127,7 @@ pub fn set_meta(set: &shared_types::config::ProcessSetConfig, set_file: &Path) -
             meta = meta.with_file(key, f);
         }
     }
-    meta
+    Ok(meta)
 }
 
 /// Where a recording lives while it is being written.
@@ -129,24 +141,90 @@ pub fn partial_path(path: &Path) -> PathBuf {
 /// complete ([`Recorder::finish`]), so an interrupted run never leaves a partial file under the
 /// name of a complete one.
 pub struct Recorder {
-    writer: mcap::Writer<BufWriter<std::fs::File>>,
+    out: Channels,
     time_base: TimeBase,
-    channels: BTreeMap<&'static str, u16>,
-    sequence: BTreeMap<&'static str, u32>,
+    views: Views,
     path: PathBuf,
     partial: PathBuf,
     /// Reused text buffer: one message's JSON.
     text: String,
-    messages: u64,
     /// A copy of everything recorded, as [`Recording::read`] would give it back (for a caller
     /// that uses the run's data at once: a campaign's report).
     kept: Option<Box<Recording>>,
 }
 
+/// The file's writer and its channels, opened at their first message.
+struct Channels {
+    writer: mcap::Writer<BufWriter<std::fs::File>>,
+    ids: BTreeMap<&'static str, u16>,
+    sequence: BTreeMap<&'static str, u32>,
+    messages: u64,
+}
+
+impl Channels {
+    fn channel(
+        &mut self,
+        topic: &'static str,
+        schema: impl FnOnce() -> (String, &'static str, Vec<u8>),
+        message_encoding: &str,
+    ) -> mcap::McapResult<u16> {
+        if let Some(c) = self.ids.get(topic) {
+            return Ok(*c);
+        }
+        let (name, encoding, data) = schema();
+        let s = self.writer.add_schema(&name, encoding, &data)?;
+        let c = self
+            .writer
+            .add_channel(s, topic, message_encoding, &BTreeMap::new())?;
+        self.ids.insert(topic, c);
+        Ok(c)
+    }
+
+    fn put(
+        &mut self,
+        channel: u16,
+        topic: &'static str,
+        log_time: u64,
+        data: &[u8],
+    ) -> mcap::McapResult<()> {
+        let seq = self.sequence.entry(topic).or_insert(0);
+        *seq += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: *seq,
+            log_time,
+            publish_time: log_time,
+        };
+        self.writer.write_to_known_channel(&header, data)?;
+        self.messages += 1;
+        Ok(())
+    }
+}
+
+impl ViewSink for Channels {
+    type Error = mcap::McapError;
+    fn view(&mut self, view: View, log_time_ns: u64, data: &[u8]) -> mcap::McapResult<()> {
+        let c = self.channel(
+            view.topic(),
+            || {
+                let s = view.schema();
+                let encoding = if s.encoding == "protobuf" {
+                    "protobuf"
+                } else {
+                    "jsonschema"
+                };
+                (s.name, encoding, s.data.into_owned())
+            },
+            view.message_encoding(),
+        )?;
+        self.put(c, view.topic(), log_time_ns, data)
+    }
+}
+
 impl Recorder {
     pub fn create(path: &Path, meta: &RecordingMeta) -> Result<Self> {
         let partial = partial_path(path);
-        let mut r = Self::open(path, &partial, meta.time_base)?;
+        let mut r = Self::open(path, &partial, meta)?;
         r.write_meta(meta)?;
         Ok(r)
     }
@@ -155,7 +233,7 @@ impl Recorder {
     /// gives it back as the file would read back, without reading or decoding the file.
     pub fn create_kept(path: &Path, meta: &RecordingMeta) -> Result<Self> {
         let partial = partial_path(path);
-        let mut r = Self::open(path, &partial, meta.time_base)?;
+        let mut r = Self::open(path, &partial, meta)?;
         let attachments = r.write_meta(meta)?;
         r.kept = Some(Box::new(Recording {
             metadata: meta.entries.clone(),
@@ -165,7 +243,7 @@ impl Recorder {
         Ok(r)
     }
 
-    fn open(path: &Path, partial: &Path, time_base: TimeBase) -> Result<Self> {
+    fn open(path: &Path, partial: &Path, meta: &RecordingMeta) -> Result<Self> {
         let file = std::fs::File::create(partial)
             .map_err(|e| RecordingError::io("creating", partial, e))?;
         // zstd level 1: full-precision numbers barely compress better at higher levels (level
@@ -179,21 +257,25 @@ impl Recorder {
             .create(BufWriter::new(file))
             .map_err(|e| RecordingError::mcap("writing", partial, e))?;
         Ok(Self {
-            writer,
-            time_base,
-            channels: BTreeMap::new(),
-            sequence: BTreeMap::new(),
+            out: Channels {
+                writer,
+                ids: BTreeMap::new(),
+                sequence: BTreeMap::new(),
+                messages: 0,
+            },
+            time_base: meta.time_base,
+            views: Views::new(meta.scene.clone()),
             path: path.to_path_buf(),
             partial: partial.to_path_buf(),
             text: String::with_capacity(4096),
-            messages: 0,
             kept: None,
         })
     }
 
     /// Writes the metadata record and the attachments; returns the attachments (name, bytes).
     fn write_meta(&mut self, meta: &RecordingMeta) -> Result<Vec<(String, Vec<u8>)>> {
-        self.writer
+        self.out
+            .writer
             .write_metadata(&mcap::records::Metadata {
                 name: "holdfast".into(),
                 metadata: meta.entries.clone(),
@@ -223,7 +305,8 @@ impl Recorder {
         } else {
             "text/plain"
         };
-        self.writer
+        self.out
+            .writer
             .attach(&mcap::Attachment {
                 log_time: at,
                 create_time: at,
@@ -241,25 +324,6 @@ impl Recorder {
             .map_err(|e| RecordingError::mcap("writing", &self.partial, e))
     }
 
-    fn channel(
-        &mut self,
-        topic: &'static str,
-        schema_name: &str,
-        schema: fn() -> serde_json::Value,
-    ) -> mcap::McapResult<u16> {
-        if let Some(c) = self.channels.get(topic) {
-            return Ok(*c);
-        }
-        let s =
-            self.writer
-                .add_schema(schema_name, "jsonschema", schema().to_string().as_bytes())?;
-        let c = self
-            .writer
-            .add_channel(s, topic, "json", &BTreeMap::new())?;
-        self.channels.insert(topic, c);
-        Ok(c)
-    }
-
     fn log_time(&self, vessel_time_s: f64) -> u64 {
         match self.time_base {
             TimeBase::Wall => shared_types::time::unix_time_ns(),
@@ -269,50 +333,27 @@ impl Recorder {
         }
     }
 
-    fn put(&mut self, channel: u16, topic: &'static str, log_time: u64) -> mcap::McapResult<()> {
-        let seq = self.sequence.entry(topic).or_insert(0);
-        *seq += 1;
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence: *seq,
-            log_time,
-            publish_time: log_time,
-        };
-        self.writer
-            .write_to_known_channel(&header, self.text.as_bytes())?;
-        self.messages += 1;
-        Ok(())
-    }
-
     fn write<T: Recordable>(&mut self, m: &T) -> mcap::McapResult<()> {
-        let channel = self.channel(T::TOPIC, T::SCHEMA, T::json_schema)?;
+        let channel = self.out.channel(
+            T::TOPIC,
+            || {
+                (
+                    T::SCHEMA.to_string(),
+                    "jsonschema",
+                    T::json_schema().to_string().into_bytes(),
+                )
+            },
+            "json",
+        )?;
         let log_time = self.log_time(m.header().vessel_time_s);
         self.text.clear();
         m.to_json(&mut self.text);
-        self.put(channel, T::TOPIC, log_time)?;
+        self.out
+            .put(channel, T::TOPIC, log_time, self.text.as_bytes())?;
         if let Some(kept) = &mut self.kept {
             kept.keep(m);
         }
-        if let Some(state) = (m as &dyn std::any::Any).downcast_ref::<VesselState>() {
-            self.write_transform(state, log_time)?;
-        }
-        Ok(())
-    }
-
-    /// The pose as `foxglove.FrameTransform` from frame `ned` to `vessel` (x north, y east,
-    /// z down; rotation from roll, pitch, yaw). A lost (non-finite) pose has no transform.
-    fn write_transform(&mut self, s: &VesselState, log_time: u64) -> mcap::McapResult<()> {
-        if !frame_transform::has_pose(s) {
-            return Ok(());
-        }
-        let channel = self.channel(
-            frame_transform::TOPIC,
-            frame_transform::SCHEMA,
-            frame_transform::json_schema,
-        )?;
-        self.text.clear();
-        frame_transform::write_json(s, log_time, &mut self.text);
-        self.put(channel, frame_transform::TOPIC, log_time)
+        self.views.observe(m, log_time, &mut self.out)
     }
 
     /// The file's final name.
@@ -320,9 +361,9 @@ impl Recorder {
         &self.path
     }
 
-    /// Messages written so far (the pose transforms included).
+    /// Messages written so far (the derived views included).
     pub fn messages(&self) -> u64 {
-        self.messages
+        self.out.messages
     }
 
     /// Bytes of the file on disk so far (compressed chunks; the open chunk is not counted).
@@ -335,14 +376,16 @@ impl Recorder {
     /// Writes everything recorded so far to the file, so that a full disk is found now and
     /// not at the end of a chunk minutes later.
     pub fn flush(&mut self) -> Result<()> {
-        self.writer
+        self.out
+            .writer
             .flush()
             .map_err(|e| RecordingError::mcap("writing", &self.partial, e))
     }
 
     /// Completes the file and gives it its final name.
     pub fn finish(mut self) -> Result<PathBuf> {
-        self.writer
+        self.out
+            .writer
             .finish()
             .map_err(|e| RecordingError::mcap("finishing", &self.partial, e))?;
         std::fs::rename(&self.partial, &self.path)
@@ -361,7 +404,8 @@ impl Recorder {
     /// Completes the file (readable, with its index) but keeps the `.partial` name: the run did
     /// not finish. Returns where it is.
     pub fn finish_partial(mut self) -> Result<PathBuf> {
-        self.writer
+        self.out
+            .writer
             .finish()
             .map_err(|e| RecordingError::mcap("finishing", &self.partial, e))?;
         Ok(self.partial.clone())
