@@ -1,6 +1,7 @@
-//! A campaign recording decoded as a viewer would: the Python `mcap` reader and `jsonschema`
-//! (independent of the Rust code) decode and validate every message of every channel, and
-//! the field names and values match what the run recorded.
+//! A campaign recording decoded as a viewer would: the Python `mcap` reader, `jsonschema` and
+//! `mcap-protobuf-support` (independent of the Rust code) decode and validate every message of
+//! every channel, and the field names and values match what the run recorded. (The viewers' own
+//! parsing code checks the same recordings in launcher/tests/viewer.rs.)
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -83,9 +84,25 @@ fn every_channel_decodes_and_validates_in_python_with_the_runs_values() {
             "holdfast.ControllerCycleInputs",
             r.cycle_inputs.len(),
         ),
-        ("tf", "foxglove.FrameTransform", r.states.len()),
     ];
-    assert_eq!(topics.as_object().unwrap().len(), expect.len(), "{topics}");
+    // What the viewer draws, derived from the above (recorder::views): counts by their rates.
+    let views = [
+        ("tf", "foxglove.FrameTransform", r.states.len() + 30),
+        (
+            "station_keeping_error",
+            "holdfast.StationKeepingError",
+            r.states.len() - 1,
+        ),
+        ("scene", "foxglove.SceneUpdate", 60),
+        ("scene_track", "foxglove.SceneUpdate", 6),
+        ("alarms", "foxglove.Log", 1),
+    ];
+    assert_eq!(
+        topics.as_object().unwrap().len(),
+        expect.len() + views.len(),
+        "{topics}"
+    );
+    let expect = expect.into_iter().chain(views);
     for (topic, schema, count) in expect {
         let t = &topics[topic];
         assert_eq!(t["schema"], schema, "{topic}");
@@ -126,10 +143,20 @@ fn every_channel_decodes_and_validates_in_python_with_the_runs_values() {
     let sp = &topics["setpoint"]["first"];
     assert_eq!((num(&sp["x_m"]), num(&sp["y_m"])), (2.0, 1.0));
     assert!((num(&sp["psi_rad"]) - 3f64.to_radians()).abs() < 1e-15);
-    // The 3D view's transform is the pose.
+    // The 3D view's transforms: first the z-up root (half a turn about north), last the pose.
+    let root = &topics["tf"]["first"];
+    assert_eq!(
+        (&root["parent_frame_id"], &root["child_frame_id"]),
+        (&"basin".into(), &"ned".into())
+    );
+    assert_eq!(num(&root["rotation"]["x"]), 1.0);
     let tf = &topics["tf"]["last"];
     assert_eq!(num(&tf["translation"]["x"]), s.eta[0]);
     assert_eq!(tf["parent_frame_id"], "ned");
+    let e = &topics["station_keeping_error"]["last"];
+    let t = r.telemetry.last().unwrap();
+    assert_eq!(num(&e["north_error_m"]), s.eta[0] - t.setpoint[0]);
+    assert_eq!(topics["alarms"]["first"]["level"], "INFO");
     // Log time: vessel time after 2026-01-01, not 1970.
     let first = topics["vessel_state"]["first_log_time"].as_u64().unwrap();
     assert_eq!(first, recorder::VESSEL_TIME_ORIGIN_UNIX_NS);

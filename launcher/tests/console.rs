@@ -107,21 +107,37 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
         );
     }
 
-    // Every topic of the sim set is a decodable channel, the pose also as a transform.
-    for (topic, schema) in [
-        ("vessel_state", "holdfast.VesselState"),
-        ("thrust_command", "holdfast.ThrustCommand"),
-        ("controller_telemetry", "holdfast.ControllerTelemetry"),
-        ("state_estimate", "holdfast.StateEstimate"),
-        ("environment_truth", "holdfast.EnvironmentTruth"),
-        ("thruster_feedback", "holdfast.ThrusterFeedback"),
-        ("loop_health", "holdfast.LoopHealth"),
-        ("tf", "foxglove.FrameTransform"),
-        ("station_keeping_error", "holdfast.StationKeepingError"),
+    // Every topic of the sim set is a decodable channel, and what the viewer draws (the
+    // recorder's views: Foxglove's own protobuf types, the station-keeping error).
+    for (topic, schema, encoding) in [
+        ("vessel_state", "holdfast.VesselState", "json"),
+        ("thrust_command", "holdfast.ThrustCommand", "json"),
+        (
+            "controller_telemetry",
+            "holdfast.ControllerTelemetry",
+            "json",
+        ),
+        ("state_estimate", "holdfast.StateEstimate", "json"),
+        ("environment_truth", "holdfast.EnvironmentTruth", "json"),
+        ("thruster_feedback", "holdfast.ThrusterFeedback", "json"),
+        ("loop_health", "holdfast.LoopHealth", "json"),
+        (
+            "station_keeping_error",
+            "holdfast.StationKeepingError",
+            "json",
+        ),
+        ("tf", "foxglove.FrameTransform", "protobuf"),
+        ("scene", "foxglove.SceneUpdate", "protobuf"),
+        ("alarms", "foxglove.Log", "protobuf"),
     ] {
         let c = &seen["channels"][topic];
-        assert_eq!(c["encoding"], "json", "{topic}: {}", context());
-        assert_eq!(c["schemaEncoding"], "jsonschema", "{topic}");
+        assert_eq!(c["encoding"], encoding, "{topic}: {}", context());
+        let schema_encoding = if encoding == "json" {
+            "jsonschema"
+        } else {
+            "protobuf"
+        };
+        assert_eq!(c["schemaEncoding"], schema_encoding, "{topic}");
         assert_eq!(c["schemaName"], schema, "{topic}");
     }
 

@@ -427,8 +427,7 @@ impl Views {
             return Ok(());
         }
         let t_s = s.header.vessel_time_s;
-        if t_s >= self.next_root_s && sink.wants(View::Transform) {
-            self.next_root_s = t_s + ROOT_PERIOD_S;
+        if sink.wants(View::Transform) && due(&mut self.next_root_s, t_s, ROOT_PERIOD_S) {
             self.root.timestamp = stamp(log_time_ns);
             Self::emit(
                 &mut self.bytes,
@@ -487,8 +486,7 @@ impl Views {
         if self.geometry.is_none() {
             return Ok(());
         }
-        if t_s >= self.next_sample_s {
-            self.next_sample_s = t_s + TRACK_SAMPLE_S;
+        if due(&mut self.next_sample_s, t_s, TRACK_SAMPLE_S) {
             push_point(&mut self.track.entities[TRAIL], s.eta[0], s.eta[1]);
             if t.eta_desired.iter().all(|v| v.is_finite()) {
                 push_point(
@@ -498,8 +496,7 @@ impl Views {
                 );
             }
         }
-        if t_s >= self.next_track_s && sink.wants(View::SceneTrack) {
-            self.next_track_s = t_s + TRACK_PERIOD_S;
+        if sink.wants(View::SceneTrack) && due(&mut self.next_track_s, t_s, TRACK_PERIOD_S) {
             for e in &mut self.track.entities {
                 e.timestamp = stamp(log_time_ns);
             }
@@ -511,8 +508,7 @@ impl Views {
                 &self.track,
             )?;
         }
-        if t_s >= self.next_scene_s && sink.wants(View::Scene) {
-            self.next_scene_s = t_s + SCENE_PERIOD_S;
+        if sink.wants(View::Scene) && due(&mut self.next_scene_s, t_s, SCENE_PERIOD_S) {
             self.update_scene(&t, log_time_ns);
             Self::emit(&mut self.bytes, sink, View::Scene, log_time_ns, &self.scene)?;
         }
@@ -616,6 +612,21 @@ impl Views {
     }
 }
 
+/// Whether a message of period `period_s` is due at vessel time `t_s`; the next one is then due
+/// a period after this one was (not after `t_s`, so that rounding in the state times does not
+/// stretch the period by a state step now and then).
+fn due(next_s: &mut f64, t_s: f64, period_s: f64) -> bool {
+    if t_s + 1e-6 < *next_s {
+        return false;
+    }
+    *next_s = if next_s.is_finite() && t_s - *next_s < period_s {
+        *next_s + period_s
+    } else {
+        t_s + period_s
+    };
+    true
+}
+
 /// Appends (x, y) to the track of `e`, dropping the oldest point when full.
 fn push_point(e: &mut SceneEntity, x: f64, y: f64) {
     let points = &mut e.lines[0].points;
@@ -623,4 +634,264 @@ fn push_point(e: &mut SceneEntity, x: f64, y: f64) {
         points.remove(0);
     }
     points.push(Point3 { x, y, z: 0.0 });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use foxglove::messages::log::Level;
+    use foxglove::Decode;
+    use shared_types::alarm;
+
+    #[derive(Default)]
+    struct Collect(Vec<(View, Vec<u8>)>);
+    impl ViewSink for Collect {
+        type Error = ();
+        fn view(&mut self, view: View, _t: u64, data: &[u8]) -> Result<(), ()> {
+            self.0.push((view, data.to_vec()));
+            Ok(())
+        }
+    }
+    impl Collect {
+        fn of(&self, view: View) -> Vec<&[u8]> {
+            self.0
+                .iter()
+                .filter(|(v, _)| *v == view)
+                .map(|(_, d)| d.as_slice())
+                .collect()
+        }
+    }
+
+    /// Rotates `v` by unit quaternion `q` (v' = q v q*), written out independently of the code.
+    fn rotate(q: &Quaternion, v: [f64; 3]) -> [f64; 3] {
+        let (w, x, y, z) = (q.w, q.x, q.y, q.z);
+        let m = [
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+            [
+                2.0 * (x * z - w * y),
+                2.0 * (y * z + w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ],
+        ];
+        std::array::from_fn(|i| (0..3).map(|j| m[i][j] * v[j]).sum())
+    }
+
+    /// R = Rz(ψ) Ry(θ) Rx(φ) applied to `v` (the zyx convention of the vessel's Euler angles).
+    fn euler_rotate(phi: f64, theta: f64, psi: f64, v: [f64; 3]) -> [f64; 3] {
+        let rx = |v: [f64; 3]| {
+            [
+                v[0],
+                phi.cos() * v[1] - phi.sin() * v[2],
+                phi.sin() * v[1] + phi.cos() * v[2],
+            ]
+        };
+        let ry = |v: [f64; 3]| {
+            [
+                theta.cos() * v[0] + theta.sin() * v[2],
+                v[1],
+                -theta.sin() * v[0] + theta.cos() * v[2],
+            ]
+        };
+        let rz = |v: [f64; 3]| {
+            [
+                psi.cos() * v[0] - psi.sin() * v[1],
+                psi.sin() * v[0] + psi.cos() * v[1],
+                v[2],
+            ]
+        };
+        rz(ry(rx(v)))
+    }
+
+    fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+        a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
+    fn geometry() -> SceneGeometry {
+        SceneGeometry {
+            lpp_m: 100.0,
+            beam_m: 20.0,
+            thrusters: vec![([40.0, 0.0], 100e3), ([-40.0, 5.0], 200e3)],
+        }
+    }
+
+    fn telemetry(t_s: f64, alarms: u32) -> ControllerTelemetry {
+        let mut t = ControllerTelemetry::default();
+        t.header.vessel_time_s = t_s;
+        t.setpoint = [10.0, -5.0, 0.3];
+        t.eta_desired = [9.0, -4.0, 0.3];
+        t.alarms = alarms;
+        t
+    }
+
+    fn state(t_s: f64, eta: [f64; 6]) -> VesselState {
+        let mut s = VesselState::default();
+        s.header.vessel_time_s = t_s;
+        s.eta = eta;
+        s
+    }
+
+    #[test]
+    fn the_scene_draws_hull_thrust_arrows_and_setpoint_under_a_z_up_root() {
+        let mut views = Views::new(Some(geometry()));
+        let mut out = Collect::default();
+        views.observe(&telemetry(0.0, 0), 1_000, &mut out).unwrap();
+        let c = ThrustCommand {
+            flags: command_flags::deselected(0b10),
+            ..Default::default()
+        };
+        views.observe(&c, 1_000, &mut out).unwrap();
+        let mut f = ThrusterFeedback::default();
+        f.thrust_n[..2].copy_from_slice(&[50e3, -100e3]);
+        f.azimuth_rad[..2].copy_from_slice(&[std::f64::consts::FRAC_PI_2, 0.0]);
+        views.observe(&f, 1_000, &mut out).unwrap();
+        let (phi, theta, psi) = (0.02, -0.01, 0.1);
+        views
+            .observe(
+                &state(0.0, [1.0, 2.0, 0.5, phi, theta, psi]),
+                2_000,
+                &mut out,
+            )
+            .unwrap();
+
+        // The root turns NED into a z-up frame with x north, y west: down is −z, east is −y.
+        let tf: Vec<FrameTransform> = out
+            .of(View::Transform)
+            .iter()
+            .map(|d| FrameTransform::decode(*d).unwrap())
+            .collect();
+        assert_eq!(tf.len(), 2);
+        assert_eq!(
+            (
+                tf[0].parent_frame_id.as_str(),
+                tf[0].child_frame_id.as_str()
+            ),
+            (ROOT_FRAME, NED_FRAME)
+        );
+        let root = tf[0].rotation.unwrap();
+        assert!(close(rotate(&root, [0.0, 0.0, 1.0]), [0.0, 0.0, -1.0]));
+        assert!(close(rotate(&root, [0.0, 1.0, 0.0]), [0.0, -1.0, 0.0]));
+        assert!(close(rotate(&root, [1.0, 0.0, 0.0]), [1.0, 0.0, 0.0]));
+        // The pose: translation η[0..3], rotation the zyx Euler angles.
+        assert_eq!(
+            (
+                tf[1].parent_frame_id.as_str(),
+                tf[1].child_frame_id.as_str()
+            ),
+            (NED_FRAME, VESSEL_FRAME)
+        );
+        let t = tf[1].translation.unwrap();
+        assert_eq!((t.x, t.y, t.z), (1.0, 2.0, 0.5));
+        let q = tf[1].rotation.unwrap();
+        for v in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, -0.2, 0.9]] {
+            assert!(close(rotate(&q, v), euler_rotate(phi, theta, psi, v)));
+        }
+
+        let scene = out.of(View::Scene);
+        assert_eq!(scene.len(), 1);
+        let scene = SceneUpdate::decode(scene[0]).unwrap();
+        let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
+        assert_eq!(ids, ["hull", "thrusters", "setpoint"]);
+        // Hull: a closed outline of the main dimensions in the vessel frame.
+        let hull = &scene.entities[0];
+        assert_eq!(hull.frame_id, VESSEL_FRAME);
+        assert_eq!(hull.lines[0].r#type, line_primitive::Type::LineLoop as i32);
+        let xs = hull.lines[0].points.iter().map(|p| p.x);
+        let ys = hull.lines[0].points.iter().map(|p| p.y.abs());
+        assert_eq!(xs.clone().fold(f64::MIN, f64::max), 50.0);
+        assert_eq!(xs.fold(f64::MAX, f64::min), -50.0);
+        assert_eq!(ys.fold(0.0, f64::max), 10.0);
+        // Thrusters: at their positions, along their thrust, length ∝ thrust / rated thrust.
+        let arrows = &scene.entities[1].arrows;
+        assert_eq!(arrows.len(), 2);
+        let pose = |a: &ArrowPrimitive| a.pose.unwrap();
+        let p0 = pose(&arrows[0]).position.unwrap();
+        assert_eq!((p0.x, p0.y), (40.0, 0.0));
+        // Thruster 1 pushes to starboard (+y in the vessel frame).
+        assert!(close(
+            rotate(&pose(&arrows[0]).orientation.unwrap(), [1.0, 0.0, 0.0]),
+            [0.0, 1.0, 0.0]
+        ));
+        assert!((arrows[0].shaft_length - 0.2 * 100.0 * 0.5).abs() < 1e-12);
+        assert_eq!(arrows[0].color, Some(THRUSTER_ACTIVE));
+        // Thruster 2 gives astern thrust (points aft) and is deselected (grey).
+        assert!(close(
+            rotate(&pose(&arrows[1]).orientation.unwrap(), [1.0, 0.0, 0.0]),
+            [-1.0, 0.0, 0.0]
+        ));
+        assert!((arrows[1].shaft_length - 0.2 * 100.0 * 0.5).abs() < 1e-12);
+        assert_eq!(arrows[1].color, Some(THRUSTER_OFF));
+        // The setpoint: the hull outline at the setpoint's pose in NED.
+        let sp = &scene.entities[2];
+        assert_eq!(sp.frame_id, NED_FRAME);
+        let p = sp.lines[0].pose.unwrap();
+        let at = p.position.unwrap();
+        assert_eq!((at.x, at.y), (10.0, -5.0));
+        assert!(close(
+            rotate(&p.orientation.unwrap(), [1.0, 0.0, 0.0]),
+            [0.3f64.cos(), 0.3f64.sin(), 0.0]
+        ));
+        assert_eq!(sp.lines[0].points, hull.lines[0].points);
+
+        // Tracks: the position and the reference filter's output.
+        let track = SceneUpdate::decode(out.of(View::SceneTrack)[0]).unwrap();
+        let first = |i: usize| track.entities[i].lines[0].points[0];
+        assert_eq!((first(0).x, first(0).y), (1.0, 2.0));
+        assert_eq!((first(1).x, first(1).y), (9.0, -4.0));
+
+        let e: serde_json::Value = serde_json::from_slice(out.of(View::StationKeeping)[0]).unwrap();
+        assert_eq!(e["north_error_m"], -9.0);
+        assert_eq!(e["east_error_m"], 7.0);
+    }
+
+    #[test]
+    fn alarms_are_logged_when_they_latch_and_clear() {
+        let mut views = Views::new(None);
+        let mut out = Collect::default();
+        for (t, bits) in [
+            (0.0, 0),
+            (1.0, 0),
+            (2.0, alarm::BAD_SETPOINT),
+            (3.0, alarm::BAD_SETPOINT),
+            (4.0, 0),
+        ] {
+            views.observe(&telemetry(t, bits), 0, &mut out).unwrap();
+        }
+        let logs: Vec<(i32, String)> = out
+            .of(View::Alarms)
+            .iter()
+            .map(|d| Log::decode(*d).unwrap())
+            .map(|l| (l.level, l.message))
+            .collect();
+        assert_eq!(
+            logs,
+            [
+                (
+                    Level::Info as i32,
+                    "no alarm latched at vessel time 0.0 s".into()
+                ),
+                (
+                    Level::Error as i32,
+                    "ALARM setpoint refused latched at vessel time 2.0 s".into()
+                ),
+                (
+                    Level::Info as i32,
+                    "alarm setpoint refused cleared at vessel time 4.0 s".into()
+                ),
+            ]
+        );
+        // No geometry: no scene, and a lost pose has no transform.
+        views
+            .observe(&state(5.0, [f64::NAN; 6]), 0, &mut out)
+            .unwrap();
+        assert!(out.of(View::Scene).is_empty() && out.of(View::Transform).is_empty());
+    }
 }

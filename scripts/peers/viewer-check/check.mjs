@@ -602,5 +602,10 @@ const report = {
   layout,
   official,
 };
-process.stdout.write(JSON.stringify(report, (_k, v) => (typeof v === "bigint" ? v.toString() : v), 2) + "\n");
-process.exit(report.ok ? 0 : 1);
+// Exit only once the report is written: process.exit() right after a write to a pipe cuts the
+// report short (Node writes pipes asynchronously).
+process.exitCode = report.ok ? 0 : 1;
+process.stdout.write(
+  JSON.stringify(report, (_k, v) => (typeof v === "bigint" ? v.toString() : v), 2) + "\n",
+  () => process.exit(),
+);
