@@ -146,7 +146,7 @@ pub fn prescriptive_loads(h: &Level1Hull, sea: &SeaState, beta_rad: f64) -> DnvL
 mod tests {
     use super::*;
 
-    /// The check vector's fictional hull (shared/reference/dnv-st-0111.md, from S2).
+    /// The check vector's fictional hull (docs/dnv-st-0111.md).
     fn check_hull() -> Level1Hull {
         Level1Hull {
             lpp_m: 80.0,

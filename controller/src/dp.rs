@@ -7,7 +7,7 @@
 //! the reference velocity, and the estimated bias is fed forward as the integral action; with
 //! `none`, the PID sees the measurement (the seed paper's loop).
 //!
-//! Stale input (design §4): a state older than `stale.after_s` (by its host timestamp), flagged
+//! Stale input (docs/realtime.md): a state older than `stale.after_s` (host timestamp), flagged
 //! stale, invalid, or with a non-finite pose is not used. With an estimator the controller then
 //! regulates on its prediction for `stale.dead_reckoning_s` (dead reckoning); then the last
 //! command is held for `stale.hold_s`, thrust ramps to zero over `stale.ramp_down_s`, and the

@@ -35,7 +35,7 @@ impl ReferenceFilterKind {
     }
 }
 
-/// Handling of a state that stopped arriving (design §4).
+/// Handling of a state that stopped arriving (docs/realtime.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaleSettings {
     /// A state older than this (wall-clock s, by its host timestamp) is stale.

@@ -1,7 +1,7 @@
 //! Azimuths with forbidden sectors in closed loop under a slowly rotating environment: the
 //! supervisor must get them out of edge lock so the allocation criterion still holds for at
 //! least 90 % of the samples (a one-step QP alone drops far below that: see
-//! shared/reference/thrust-allocation.md).
+//! docs/allocation.md).
 
 use controller::dp::CycleInputs;
 

@@ -1,4 +1,4 @@
-//! The fixed-rate runtime (design §4).
+//! The fixed-rate runtime (the rules it implements: docs/realtime.md).
 //!
 //! - [`Task`], [`run`], [`run_lock_step`]: the shape of every process loop — the process's setup
 //!   builds a module with its ports, the runtime owns the loop and calls one cycle at a time.

@@ -1,5 +1,5 @@
 //! Real-time process setup. Each step either works or is refused by the OS; refusals are
-//! collected and reported once, and the loop runs anyway (design §4).
+//! collected and reported once, and the loop runs anyway (docs/realtime.md).
 
 use std::fs::File;
 use std::io::Write;

@@ -1,4 +1,4 @@
-//! Loop code allocates nothing after start-up (design §4), through real shared memory: a
+//! Loop code allocates nothing after start-up (docs/realtime.md), through real shared memory: a
 //! publisher's every publish (iceoryx2's loan, write, send and event notification), a
 //! subscriber's every read, and a module run by the runtime that does both each cycle. Counted
 //! by the project's counting allocator, installed here as in every process binary.

@@ -11,7 +11,8 @@ use shared_types::config::VesselConfig;
 use shared_types::frames::{body_to_ned_planar, wrap_to_pi};
 
 /// Low-frequency added mass as a fraction of the mass, per DOF (surge, sway, yaw inertia).
-/// Sway 0.77 is the BEM A(0)/M of this hull (shared/reference/hydrodynamics.md).
+/// Sway 0.77 is the planning hull's BEM A(0)/M; the bundled database gives 0.81
+/// (docs/hydrodynamics.md).
 const ADDED_MASS_FRACTION: [f64; 3] = [0.05, 0.77, 0.6];
 /// Decay time constants of the linear damping (s): surge, sway, yaw.
 const DAMPING_TIME_CONSTANT_S: [f64; 3] = [120.0, 60.0, 40.0];

@@ -279,7 +279,7 @@ def main():
         omegas = np.concatenate([[0.0], np.linspace(0.05, 2.5, 50), [np.inf]])
         betas = np.radians(np.arange(0, 360, 15))
     # Far-field drift integrates over this angular grid: 1° (a 5° grid under-predicts short-wave
-    # drift by a factor of 3; shared/reference/hydrodynamics.md).
+    # drift by a factor of 3; docs/hydrodynamics.md).
     # (Extended past both ends: Capytaine wants every wave direction inside the interval.)
     theta = np.linspace(-np.radians(6), 2 * np.pi + np.radians(6), 373 if not args.quick else 85)
     solver = cpt.BEMSolver()

@@ -1,4 +1,4 @@
-//! Angles and frames (design §3): NED {n}, body {b} with x forward, y starboard, z down;
+//! Angles and frames: NED {n}, body {b} with x forward, y starboard, z down;
 //! Euler zyx (Fossen): R = Rz(ψ)·Ry(θ)·Rx(φ) maps {b} vectors into {n}.
 
 use std::f64::consts::PI;

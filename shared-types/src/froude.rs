@@ -1,4 +1,4 @@
-//! Froude scaling between a basin model and the full-scale vessel (design §3, seed paper §4).
+//! Froude scaling between a basin model and the full-scale vessel (seed paper §4).
 //!
 //! λ = L_full / L_model, γ = ρ_full / ρ_model (e.g. 1025/1000). With the Froude number kept
 //! equal: length λ, angle 1, linear velocity √λ, angular velocity 1/√λ, time √λ,

@@ -1,4 +1,4 @@
-//! Service names bound to their payload types, declared once (design §2).
+//! Service names bound to their payload types, declared once.
 //!
 //! Each [`Topic`] constant names one publish-subscribe service and fixes its payload type, so a
 //! name can never be opened with the wrong type. Every topic is paired with an event service

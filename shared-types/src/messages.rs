@@ -1,9 +1,9 @@
 //! Messages that cross process boundaries.
 //!
-//! Rules (design §2): `#[repr(C)]`, fixed size, plain numbers and arrays, no pointers, no heap.
+//! Rules: `#[repr(C)]`, fixed size, plain numbers and arrays, no pointers, no heap.
 //! Enumerations travel as raw integers with typed accessors, because a value read from shared
 //! memory is not trusted to be a valid Rust enum discriminant. Units are SI (N, N·m, m, rad, s);
-//! frames are NED {n} for positions and body {b} for velocities and forces (design §3).
+//! frames are NED {n} for positions and body {b} for velocities and forces.
 
 use iceoryx2::prelude::ZeroCopySend;
 

@@ -117,7 +117,7 @@ mod tests {
             (beam[1] + 0.5 * 1.224 * 25.0 * 830.0 * 0.7).abs() < 1e-6,
             "{beam:?}"
         );
-        // 5 m/s beam wind on this tanker is about 9 kN (shared/reference/hydrodynamics.md).
+        // 5 m/s beam wind on this tanker is about 9 kN (docs/hydrodynamics.md).
         assert!((beam[1].abs() - 8.9e3).abs() < 0.3e3);
         let a = w.load(3.0, 4.0);
         let b = w.load(3.0, -4.0);

@@ -1,8 +1,8 @@
-//! State estimation between the measured pose and the motion controller (design §1 "observer").
+//! State estimation between the measured pose and the motion controller.
 //!
 //! The measured pose of a vessel in waves is low-frequency (LF) motion — what DP must control —
 //! plus first-order wave-frequency (WF) motion, which thrusters cannot and should not follow
-//! (shared/reference/dp-estimation.md: WF motion fed to the PID drives the thrusters flat out at
+//! (docs/estimation.md: WF motion fed to the PID drives the thrusters flat out at
 //! wave frequency). Each estimator here separates the two with the same model:
 //!
 //!   wave:      ξ̇₁ = ξ₂,  ξ̇₂ = −ω₀² ξ₁ − 2λω₀ ξ₂          (per DOF, {n})
@@ -164,7 +164,7 @@ pub struct ObserverSettings {
 
 impl ObserverSettings {
     /// Values that work on the bundled tanker in the seed paper's Env.1 with no per-direction
-    /// tuning, ω₀ for Tp = 8 s: the reference doc's (shared/reference/dp-estimation.md) with a
+    /// tuning, ω₀ for Tp = 8 s: the first working tuning of docs/estimation.md, with a
     /// lower cut-off and a deeper notch (ω_c = 0.7 ω₀, ζₙ = 2), which halve the aft azimuth's
     /// thrust activity in beam seas, K₄ × 5 and K₃ ÷ 2, which bring the box manoeuvre's tracking
     /// error under 1 m; the Kalman noises chosen on the same sweep.

@@ -1,4 +1,4 @@
-//! The default register map (shared/reference/plc-modbus.md), movable by configuration, and the
+//! The default register map (docs/plc-register-map.md), movable by configuration, and the
 //! full-scale ↔ model-scale ↔ shaft-speed conversions.
 
 use serde::Deserialize;

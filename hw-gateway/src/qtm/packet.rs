@@ -1,7 +1,7 @@
 //! The QTM real-time protocol's packets (little-endian, protocol ≥ 1.8), parsed without trust:
 //! every length is checked against the bytes actually there, unknown component types are
 //! skipped by their size field, and any inconsistency is an error, never a panic.
-//! Wire layouts: shared/reference/qtm-rt-protocol.md.
+//! Wire layouts: docs/qtm-rt-protocol.md.
 
 use thiserror::Error;
 

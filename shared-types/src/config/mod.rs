@@ -1,5 +1,5 @@
 //! Configuration schemas (serde + TOML) with validation that names the file, the key and the
-//! reason (design §2). Units are SI unless a key's suffix says otherwise (`_deg`, `_deg_per_s`
+//! reason. Units are SI unless a key's suffix says otherwise (`_deg`, `_deg_per_s`
 //! are converted to radians at load).
 
 mod dnv;

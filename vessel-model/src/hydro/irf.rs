@@ -10,7 +10,7 @@
 //! the cutoff Tc; a light Hann taper over the last part of the window (default: its second
 //! half) removes the swing: A(0) within 2.3 % in all six DOFs for any Tc ≥ 40 s on the bundled
 //! tanker. (A heavy Gaussian window over the whole kernel distorts the response: see
-//! shared/reference/hydrodynamics.md.)
+//! docs/hydrodynamics.md.)
 
 use nalgebra::Matrix6;
 
