@@ -144,7 +144,7 @@ pub fn measure(
         })
     });
     let config = ipc::config_for_prefix(prefix)?;
-    let node = ipc::create_node(&format!("bench-live-{}", std::process::id()), &config)?;
+    let node = ipc::create_node(&ipc::tool_node_name("bench-live"), &config)?;
     let mut health = LOOP_HEALTH.subscriber(&node)?;
     let mut states = VESSEL_STATE.subscriber(&node)?;
     let mut commands = THRUST_COMMAND.subscriber(&node)?;

@@ -64,7 +64,7 @@ pub fn run(prefix: &str, args: &ConsoleArgs, vessel_file: &std::path::Path) -> a
         anyhow::bail!("--rate-hz must be within (0, 1000], got {}", args.rate_hz);
     }
     let vessel = shared_types::config::VesselConfig::load(vessel_file)?;
-    let name = format!("holdfast-console-{}", std::process::id());
+    let name = ipc::tool_node_name("console");
     let ipc_config = ipc::config_for_prefix(prefix)?;
     let node = ipc::create_node(&name, &ipc_config)?;
     let topics = recorder::LiveTopics::open(&node)?;

@@ -124,7 +124,7 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
     // The set refuses a prefix with live nodes, so this process attaches only once the set's
     // first process is up (the set's check is then behind it).
     let attach_by = Instant::now() + Duration::from_secs(20);
-    while ipc::remove_dead_nodes(&config)?.1 == 0 {
+    while ipc::remove_dead_nodes(&config)?.set_nodes.is_empty() {
         if let Some(status) = child.try_wait()? {
             bail!("the sim set did not start: {status}");
         }

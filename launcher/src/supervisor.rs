@@ -286,17 +286,28 @@ pub fn run_set(set: &ProcessSetConfig, run: &RunOptions) -> anyhow::Result<Outco
     let exe = std::env::current_exe().context("locating the holdfast executable")?;
     let ipc_config = ipc::config_for_prefix(prefix)?;
     // A previous run that was killed may have left files behind.
-    let (stale, alive) = ipc::remove_dead_nodes(&ipc_config)?;
-    if alive > 0 {
+    let census = ipc::remove_dead_nodes(&ipc_config)?;
+    if !census.set_nodes.is_empty() {
         bail!(
-            "a process set is already running on iceoryx2 prefix `{prefix}` ({alive} live node(s)): \
+            "a process set is already running on iceoryx2 prefix `{prefix}` (live node(s): {}): \
              stop it first (Ctrl-C where it runs), or start this one on another prefix \
              (--ipc-prefix or {})",
+            census.set_nodes.join(", "),
             ipc::PREFIX_ENV
         );
     }
-    if stale > 0 {
-        println!("[holdfast] removed the resources of {stale} dead node(s) of an earlier run");
+    if census.cleaned > 0 {
+        println!(
+            "[holdfast] removed the resources of {} dead node(s) of an earlier run",
+            census.cleaned
+        );
+    }
+    if !census.tools.is_empty() {
+        // Consoles and CLIs attach to whichever set runs on the prefix: they stay attached.
+        println!(
+            "[holdfast] attached tools on prefix `{prefix}` (not a set, left running): {}",
+            census.tools.join(", ")
+        );
     }
     println!(
         "[holdfast] starting set `{}` from {} (iceoryx2 prefix {prefix})",

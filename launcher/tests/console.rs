@@ -282,3 +282,88 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
     );
     drop(launcher);
 }
+
+/// A console (a tool, not a set) attached to a prefix does not keep a set from starting there:
+/// the set stops, starts again beside the console, says which tools it found attached, and the
+/// console serves the new set's messages.
+#[test]
+fn a_console_attached_across_a_set_restart_does_not_block_it() {
+    let dir = temp_dir("console_restart");
+    let set = write_sim_set(&dir, 20.0, 10.0);
+    let prefix = unique_prefix("console_restart");
+    let mut first = launch_sim_set(&set, &prefix);
+    let mut console = Watched::spawn({
+        let mut c = Command::new(holdfast());
+        c.args(["console", "--port", "0", "--ipc-prefix", &prefix]);
+        c
+    });
+    let line = console
+        .wait_for_line("Foxglove WebSocket server on", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("the console did not start\n{}", console.output()));
+    let port = console_port(&line);
+    // The set's loops are running (their stop handlers installed) once both publish.
+    let config = ipc::config_for_prefix(&prefix).unwrap();
+    let node = ipc::create_node("console-restart-test", &config).unwrap();
+    let mut states = VESSEL_STATE.subscriber(&node).unwrap();
+    let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node).unwrap();
+    let (mut state_seen, mut telemetry_seen) = (false, false);
+    let end = Instant::now() + Duration::from_secs(20);
+    while !(state_seen && telemetry_seen) {
+        assert!(
+            Instant::now() < end,
+            "the set did not run\n{}",
+            first.output()
+        );
+        states.drain(|_| state_seen = true).unwrap();
+        telemetry.drain(|_| telemetry_seen = true).unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    drop((states, telemetry, node));
+    // SAFETY: signalling our own child, as Ctrl-C would.
+    unsafe { libc::kill(first.child.id() as i32, libc::SIGINT) };
+    assert!(
+        first
+            .wait_exit(Duration::from_secs(10))
+            .is_some_and(|s| s.success()),
+        "{}",
+        first.output()
+    );
+
+    let mut second = launch_sim_set(&set, &prefix);
+    assert!(
+        second.output().contains("attached tools on prefix")
+            && second.output().contains("holdfast-tool-console-"),
+        "{}",
+        second.output()
+    );
+    // The console, still attached, decodes the new set's states for a viewer.
+    let peer = repo("scripts/peers/viewer-check");
+    shared_types::test_peers::require_node_peer(&peer, "@mcap/core");
+    let out = Command::new(shared_types::test_peers::node())
+        .arg(peer.join("check.mjs"))
+        .args([
+            "--ws",
+            &format!("ws://127.0.0.1:{port}"),
+            "--allow-silent",
+            "alarms",
+            "--timeout-s",
+            "20",
+        ])
+        .current_dir(&peer)
+        .output()
+        .unwrap();
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["ok"], true, "{:#}", report["failures"]);
+    let states = report["sources"][0]["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["topic"] == "vessel_state")
+        .map(|c| c["decoded"].as_u64().unwrap())
+        .unwrap_or(0);
+    assert!(states > 0, "no state after the restart: {report:#}");
+    unsafe { libc::kill(console.child.id() as i32, libc::SIGINT) };
+    assert!(console.wait_exit(Duration::from_secs(10)).is_some());
+    unsafe { libc::kill(second.child.id() as i32, libc::SIGINT) };
+    assert!(second.wait_exit(Duration::from_secs(10)).is_some());
+}

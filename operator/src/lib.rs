@@ -97,7 +97,7 @@ fn report(r: &ParamResponse) -> ParamReport {
 impl Operator {
     pub fn attach(prefix: &str) -> anyhow::Result<Self> {
         let config = ipc::config_for_prefix(prefix)?;
-        let node = ipc::create_node(&format!("holdfast-cli-{}", std::process::id()), &config)?;
+        let node = ipc::create_node(&ipc::tool_node_name("cli"), &config)?;
         let params = CONTROLLER_PARAMETERS.client(&node)?;
         Ok(Self { node, params })
     }

@@ -121,40 +121,72 @@ pub fn create_node(name: &str, config: &Config) -> Result<Node<ipc::Service>, Ip
         .map_err(|e| IpcError::new("create node", name, e))
 }
 
-/// Removes the files of dead nodes under `config`'s prefix (after a peer was killed).
-/// Returns (dead nodes cleaned, nodes alive).
-pub fn remove_dead_nodes(config: &Config) -> Result<(usize, usize), IpcError> {
+/// Node names of the tools that attach to a running set (console, CLI, `status --watch`,
+/// `bench live`): they are not part of any set, and do not keep a set from starting on their
+/// prefix. [`tool_node_name`] makes them.
+pub const TOOL_NODE_PREFIX: &str = "holdfast-tool-";
+
+/// The node name of tool `tool` in this process.
+pub fn tool_node_name(tool: &str) -> String {
+    format!("{TOOL_NODE_PREFIX}{tool}-{}", std::process::id())
+}
+
+/// The nodes of a prefix, after [`remove_dead_nodes`] cleaned the dead ones.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct NodeCensus {
+    /// Dead nodes whose files were removed.
+    pub cleaned: usize,
+    /// Live nodes of processes of a set (named; `?` where the node's details are unreadable).
+    pub set_nodes: Vec<String>,
+    /// Live tool nodes ([`TOOL_NODE_PREFIX`]).
+    pub tools: Vec<String>,
+}
+
+/// Removes the files of dead nodes under `config`'s prefix (after a peer was killed), and
+/// counts the live ones: a set's processes apart from attached tools.
+pub fn remove_dead_nodes(config: &Config) -> Result<NodeCensus, IpcError> {
     let mut dead = Vec::new();
-    let mut alive = 0;
+    let mut census = NodeCensus::default();
     Node::<ipc::Service>::list(config, |state| {
         match state {
             NodeState::Dead(view) => dead.push(view),
-            NodeState::Alive(_) | NodeState::Inaccessible(_) | NodeState::Undefined(_) => {
-                alive += 1
+            NodeState::Alive(view) => {
+                let name = iceoryx2::node::NodeView::details(&view)
+                    .as_ref()
+                    .map(|d| d.name().as_str().to_string())
+                    .unwrap_or_else(|| "?".into());
+                if name.starts_with(TOOL_NODE_PREFIX) {
+                    census.tools.push(name);
+                } else {
+                    census.set_nodes.push(name);
+                }
+            }
+            NodeState::Inaccessible(_) | NodeState::Undefined(_) => {
+                census.set_nodes.push("?".into())
             }
         }
         CallbackProgression::Continue
     })
     .map_err(|e| IpcError::new("list nodes", "", e))?;
-    let count = dead.len();
+    census.cleaned = dead.len();
     for view in dead {
         // A node another process is already cleaning is skipped; that is fine.
         let _ = view.try_remove_stale_resources();
     }
-    Ok((count, alive))
+    Ok(census)
 }
 
 /// Ends a run: removes dead nodes' files and, when no node of the prefix is left alive, the
 /// prefix's persistent node-counter segment too, so that a finished run leaves nothing behind.
 /// Returns how many dead nodes were cleaned.
 pub fn remove_run_leftovers(config: &Config) -> Result<usize, IpcError> {
-    let (dead, alive) = remove_dead_nodes(config)?;
-    if alive == 0 {
+    let census = remove_dead_nodes(config)?;
+    if census.set_nodes.is_empty() && census.tools.is_empty() {
         // SAFETY: iceoryx2 requires that no process uses the domain; no node of it is alive.
         unsafe { iceoryx2::testing::remove_global_mgmt_segment::<ipc::Service>(config) }
             .map_err(|e| IpcError::new("remove node counter", "", e))?;
     }
-    Ok(dead)
+    Ok(census.cleaned)
 }
 
 /// Access to a message's header, so that the publisher stamps sequence and host time in one
