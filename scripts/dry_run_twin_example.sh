@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-docs/results/twin}"
 cargo build --release -q -p holdfast
-hf=target/release/holdfast
+hf="${CARGO_TARGET_DIR:-target}/release/holdfast"
 work="$(mktemp -d)"
 trap 'kill "$pid" 2>/dev/null || true; rm -rf "$work"' EXIT
 prefix="dryrun_example_$$_"

@@ -303,7 +303,7 @@ fn a_console_attached_across_a_set_restart_does_not_block_it() {
     let port = console_port(&line);
     // The set's loops are running (their stop handlers installed) once both publish.
     let config = ipc::config_for_prefix(&prefix).unwrap();
-    let node = ipc::create_node("console-restart-test", &config).unwrap();
+    let node = ipc::create_node(&ipc::tool_node_name("console-restart-test"), &config).unwrap();
     let mut states = VESSEL_STATE.subscriber(&node).unwrap();
     let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node).unwrap();
     let (mut state_seen, mut telemetry_seen) = (false, false);
