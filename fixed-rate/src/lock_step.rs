@@ -30,6 +30,7 @@ impl LockStepLoop {
     /// Installs the stop handlers. `what` says what a cycle is, for the summary.
     pub fn start(name: &str, what: &'static str, health: TopicPublisher<LoopHealth>) -> Self {
         signals::install_stop_handlers();
+        signals::announce_ready();
         Self {
             name: name.to_string(),
             what,

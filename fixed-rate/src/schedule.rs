@@ -170,6 +170,7 @@ impl FixedRateLoop {
                 realtime.refused.join("; ")
             );
         }
+        signals::announce_ready();
         Ok(Self {
             name: options.name.clone(),
             period_ns,

@@ -31,6 +31,34 @@ pub fn install_stop_handlers() {
     });
 }
 
+/// The environment variable a launcher sets to the number of a pipe's write end: the process
+/// writes one byte there once its first loop has started (stop handlers installed, its ports
+/// opened before), so that the launcher reports it started only then, and a Ctrl-C right after
+/// is a clean stop.
+pub const READY_FD_ENV: &str = "HOLDFAST_READY_FD";
+
+static READY: Once = Once::new();
+
+/// Tells the launcher (if one waits, see [`READY_FD_ENV`]) that this process is ready: once per
+/// process, from the first loop's start.
+pub fn announce_ready() {
+    READY.call_once(|| {
+        let Some(fd) = std::env::var(READY_FD_ENV)
+            .ok()
+            .and_then(|v| v.parse::<libc::c_int>().ok())
+            .filter(|fd| *fd > 2)
+        else {
+            return;
+        };
+        // SAFETY: writing one byte from a valid buffer and closing a descriptor the launcher
+        // gave this process for that alone.
+        unsafe {
+            libc::write(fd, b"R".as_ptr().cast(), 1);
+            libc::close(fd);
+        }
+    });
+}
+
 /// True once SIGINT/SIGTERM arrived or [`request_stop`] was called.
 pub fn stop_requested() -> bool {
     STOP.load(Ordering::SeqCst)

@@ -237,8 +237,105 @@ fn spawn(
         .env(ipc::PREFIX_ENV, &run.prefix)
         .stdin(Stdio::null());
     dies_with_launcher(&mut cmd);
-    cmd.spawn()
-        .with_context(|| format!("starting {} ({})", p.name, exe.display()))
+    let ready = ReadyPipe::new().context("making the readiness pipe")?;
+    ready.pass_to(&mut cmd);
+    let mut child = cmd
+        .spawn()
+        .with_context(|| format!("starting {} ({})", p.name, exe.display()))?;
+    if let Err(e) = ready.wait(&p.name, &mut child) {
+        let _ = child.kill();
+        let _ = child.wait();
+        return Err(e);
+    }
+    Ok(child)
+}
+
+/// How long a process may take from its start to its first loop: the first start of a fresh
+/// build on a loaded machine takes seconds.
+const READY_TIMEOUT: Duration = Duration::from_secs(60);
+
+/// A pipe whose write end a child inherits (its number in [`signals::READY_FD_ENV`]): the
+/// child writes one byte once its first loop started, with its stop handlers installed and its
+/// ports open (`fixed_rate::signals::announce_ready`). Until then the launcher does not report
+/// it started, and does not start the next process.
+struct ReadyPipe {
+    read: std::os::fd::OwnedFd,
+    write: std::os::fd::OwnedFd,
+}
+
+impl ReadyPipe {
+    fn new() -> std::io::Result<Self> {
+        use std::os::fd::FromRawFd;
+        let mut fds = [0 as libc::c_int; 2];
+        // SAFETY: pipe2 writes two descriptors into the array, which this struct then owns.
+        if unsafe { libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC) } != 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+        // SAFETY: both descriptors were just opened and are owned by nothing else.
+        Ok(unsafe {
+            Self {
+                read: std::os::fd::OwnedFd::from_raw_fd(fds[0]),
+                write: std::os::fd::OwnedFd::from_raw_fd(fds[1]),
+            }
+        })
+    }
+
+    /// The child keeps the write end across exec and is told its number.
+    fn pass_to(&self, cmd: &mut Command) {
+        use std::os::fd::AsRawFd;
+        let fd = self.write.as_raw_fd();
+        cmd.env(signals::READY_FD_ENV, fd.to_string());
+        // SAFETY: fcntl is async-signal-safe; it only clears close-on-exec on that descriptor.
+        unsafe {
+            cmd.pre_exec(move || {
+                if libc::fcntl(fd, libc::F_SETFD, 0) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+    }
+
+    /// Waits for the ready byte of `child` (called `name`); an error names why it did not come.
+    fn wait(self, name: &str, child: &mut Child) -> anyhow::Result<()> {
+        use std::os::fd::AsRawFd;
+        // Only the child holds the write end now: its exit ends the pipe.
+        drop(self.write);
+        let fd = self.read.as_raw_fd();
+        let end = Instant::now() + READY_TIMEOUT;
+        loop {
+            if signals::stop_requested() {
+                bail!("stopped while {name} was starting");
+            }
+            let mut pfd = libc::pollfd {
+                fd,
+                events: libc::POLLIN,
+                revents: 0,
+            };
+            // SAFETY: one valid pollfd.
+            let rc = unsafe { libc::poll(&mut pfd, 1, 100) };
+            if rc > 0 {
+                let mut byte = 0u8;
+                // SAFETY: reading one byte into a valid buffer.
+                let n = unsafe { libc::read(fd, (&mut byte as *mut u8).cast(), 1) };
+                if n == 1 {
+                    return Ok(());
+                }
+                let status = child
+                    .wait()
+                    .map(|s| describe_status(&s))
+                    .unwrap_or_else(|e| e.to_string());
+                bail!("{name} exited before it was ready: {status}");
+            }
+            if Instant::now() >= end {
+                bail!(
+                    "{name} (pid {}) was not ready within {} s",
+                    child.id(),
+                    READY_TIMEOUT.as_secs()
+                );
+            }
+        }
+    }
 }
 
 /// The child gets SIGTERM when the launcher dies, however it dies.

@@ -6,32 +6,10 @@ mod common;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use common::*;
 use serde_json::Value;
-use shared_types::ipc::{self, CONTROLLER_TELEMETRY, VESSEL_STATE};
-
-/// Waits until the set on `prefix` publishes states and controller telemetry: its loops run,
-/// their stop handlers installed.
-fn wait_until_running(prefix: &str, set: &Watched) {
-    let config = ipc::config_for_prefix(prefix).unwrap();
-    let node = ipc::create_node(&ipc::tool_node_name("bench-live-test"), &config).unwrap();
-    let mut states = VESSEL_STATE.subscriber(&node).unwrap();
-    let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node).unwrap();
-    let (mut state_seen, mut telemetry_seen) = (false, false);
-    let end = Instant::now() + Duration::from_secs(30);
-    while !(state_seen && telemetry_seen) {
-        assert!(
-            Instant::now() < end,
-            "the set did not run\n{}",
-            set.output()
-        );
-        states.drain(|_| state_seen = true).unwrap();
-        telemetry.drain(|_| telemetry_seen = true).unwrap();
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
 
 /// Runs `holdfast bench live` with `args` and `--json`: the file's figures.
 fn bench_live(tag: &str, args: &[&str]) -> Value {

@@ -27,8 +27,8 @@ fn start_set(tag: &str) -> (Watched, String, Vec<i32>) {
     let ctrl = w
         .wait_for_line("started controller", Duration::from_secs(10))
         .expect("controller started");
-    // Let the loops run a little.
-    std::thread::sleep(Duration::from_millis(600));
+    // "started" means ready (stop handlers installed); the loops publish once running.
+    wait_until_running(&prefix, &w);
     (w, prefix, vec![pid_in(&plant), pid_in(&ctrl)])
 }
 
@@ -216,7 +216,7 @@ fn children_killed_during_start_up_leave_nothing_and_the_set_starts_afterwards()
         let line = w
             .wait_for_line(&format!("started {victim}"), Duration::from_secs(10))
             .unwrap_or_else(|| panic!("{}", w.output()));
-        // At once: the child is still creating its node and services.
+        // At once: its loop has just started.
         // SAFETY: killing a process this test started (through the launcher).
         unsafe { libc::kill(pid_in(&line), libc::SIGKILL) };
         let status = w.wait_exit(Duration::from_secs(5)).expect("launcher exits");
@@ -232,7 +232,7 @@ fn children_killed_during_start_up_leave_nothing_and_the_set_starts_afterwards()
     let mut w = launch(&set, &prefix);
     w.wait_for_line("started controller", Duration::from_secs(10))
         .unwrap_or_else(|| panic!("{}", w.output()));
-    std::thread::sleep(Duration::from_millis(800));
+    wait_until_running(&prefix, &w);
     // SAFETY: signalling our own child's process group.
     unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
     let status = w.wait_exit(Duration::from_secs(5)).expect("launcher exits");
@@ -377,4 +377,52 @@ fn a_state_triggered_basin_step_must_be_whole_qtm_frames() {
             && !e.contains("started controller"),
         "{e}"
     );
+}
+
+/// The launcher reports a child started only once it is ready (its loop started, its stop
+/// handlers installed): a Ctrl-C at once after the last "started" line is a clean stop, with
+/// every loop's summary. A child that exits while starting is named with its exit status.
+#[test]
+fn started_means_ready_and_a_child_that_dies_starting_is_named() {
+    let dir = temp_dir("ready");
+    let set = write_sim_set(&dir, 50.0, 20.0);
+    let prefix = unique_prefix("ready");
+    let mut w = launch(&set, &prefix);
+    w.wait_for_line("started controller", Duration::from_secs(60))
+        .unwrap_or_else(|| panic!("{}", w.output()));
+    // SAFETY: signalling our own child's process group, as Ctrl-C would.
+    unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
+    let status = w
+        .wait_exit(Duration::from_secs(10))
+        .expect("launcher exits");
+    let out = w.output();
+    assert!(status.success(), "{out}");
+    for name in ["plant-sim", "controller"] {
+        assert!(out.contains(&format!("[{name}] loop summary:")), "{out}");
+    }
+
+    // A controller given an argument it does not know exits before its loop.
+    let text = std::fs::read_to_string(&set).unwrap();
+    assert!(text.contains("args = [\"--step-s\""));
+    let bad_set = dir.join("bad_set.toml");
+    std::fs::write(
+        &bad_set,
+        text.replace(
+            "args = [\"--step-s\"",
+            "args = [\"--no-such-option\", \"--step-s\"",
+        ),
+    )
+    .unwrap();
+    let mut w = launch(&bad_set, &prefix);
+    let status = w
+        .wait_exit(Duration::from_secs(60))
+        .expect("launcher exits");
+    let out = w.output();
+    assert!(!status.success(), "{out}");
+    assert!(
+        out.contains("controller exited before it was ready: exit code"),
+        "{out}"
+    );
+    assert!(!out.contains("started controller"), "{out}");
+    assert!(leftover_files(&prefix).is_empty(), "{out}");
 }

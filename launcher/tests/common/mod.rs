@@ -303,3 +303,28 @@ pub fn holdfast_outcome<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (bool, String)
         ),
     )
 }
+
+/// Waits until the set on `prefix` publishes states and controller telemetry: its loops run,
+/// their stop handlers installed.
+#[allow(dead_code)]
+pub fn wait_until_running(prefix: &str, set: &Watched) {
+    let config = shared_types::ipc::config_for_prefix(prefix).unwrap();
+    let node = shared_types::ipc::create_node(&shared_types::ipc::tool_node_name("test"), &config)
+        .unwrap();
+    let mut states = shared_types::ipc::VESSEL_STATE.subscriber(&node).unwrap();
+    let mut telemetry = shared_types::ipc::CONTROLLER_TELEMETRY
+        .subscriber(&node)
+        .unwrap();
+    let (mut state_seen, mut telemetry_seen) = (false, false);
+    let end = Instant::now() + Duration::from_secs(30);
+    while !(state_seen && telemetry_seen) {
+        assert!(
+            Instant::now() < end,
+            "the set did not run\n{}",
+            set.output()
+        );
+        states.drain(|_| state_seen = true).unwrap();
+        telemetry.drain(|_| telemetry_seen = true).unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
