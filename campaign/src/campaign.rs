@@ -59,7 +59,7 @@ pub fn run_sweep(
         }
         for d in directions {
             let file = dir.join(recording_name(*d));
-            if shard.takes(position) && !file.exists() {
+            if shard.takes(position) && !(file.exists() && reads_back(&file, digests)) {
                 runs.push(SweepRun {
                     variant: v.name.clone(),
                     params,
@@ -71,6 +71,42 @@ pub fn run_sweep(
         }
     }
     run_all(models, &runs, threads, digests)
+}
+
+/// Whether the complete recording `file`, made by an earlier run of this campaign, is kept:
+/// it reads back whole (every chunk and message decodes; it is then digested for the report).
+/// One that does not (a crash or a second writer corrupted it) is moved aside as
+/// `<file>.corrupt` and made again; one that cannot be moved aside is kept, never overwritten,
+/// and the report names it when it reads it.
+fn reads_back(file: &Path, digests: Option<&Digests>) -> bool {
+    let outcome = Recording::read(file)
+        .map_err(anyhow::Error::from)
+        .and_then(|r| match digests {
+            Some(d) => d.add(file, r),
+            None => Ok(()),
+        });
+    let Err(e) = outcome else {
+        return true;
+    };
+    let mut aside = file.as_os_str().to_os_string();
+    aside.push(".corrupt");
+    match std::fs::rename(file, &aside) {
+        Ok(()) => {
+            println!(
+                "[campaign] {} does not read back ({e:#}): kept as {}, made again",
+                file.display(),
+                Path::new(&aside).display()
+            );
+            false
+        }
+        Err(m) => {
+            println!(
+                "[campaign] {} does not read back ({e:#}) and cannot be moved aside ({m})",
+                file.display()
+            );
+            true
+        }
+    }
 }
 
 /// One run of a sweep: a variant's parameters, the scenario as this run sees it (turned to its

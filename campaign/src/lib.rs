@@ -5,6 +5,7 @@
 pub mod campaign;
 pub mod compare;
 pub mod metrics;
+pub mod plan;
 
 pub mod runner;
 pub mod scenario;

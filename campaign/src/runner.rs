@@ -292,6 +292,12 @@ impl Sink {
     }
 }
 
+/// Every parameter of `params` as a parameter file (what a recording attaches).
+pub fn parameter_text(models: &Models, params: &ControllerParams) -> anyhow::Result<String> {
+    let g = ThrusterGeometry::from_vessel(&models.vessel)?;
+    Ok(ParamTable::new(&g, models.observer.inertia).file_text(params))
+}
+
 fn run_recorded(
     models: &Models,
     params: &ControllerParams,
@@ -299,7 +305,7 @@ fn run_recorded(
     keeping: Keeping<'_>,
 ) -> anyhow::Result<(u64, Option<Recording>)> {
     let g = ThrusterGeometry::from_vessel(&models.vessel)?;
-    let parameters = ParamTable::new(&g, models.observer.inertia).file_text(params);
+    let parameters = parameter_text(models, params)?;
     let h = scenario.controller_step_s;
     let (substeps, plant_step_s) = plant_steps(h);
     let capacity = models.capacity(&params.allocation)?;

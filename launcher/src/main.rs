@@ -429,6 +429,7 @@ fn compare_controllers(
     let models = campaign::runner::Models::load(vessel, plant_config, None)?;
     let plan = Compare::new(file, &models, choices, seeds)?;
     let out = out.unwrap_or_else(|| campaign::compare::default_out(file));
+    let _lock = holdfast::output_folder::lock(&out, campaign::shard::Shard::ALL)?;
     holdfast::output_folder::prepare(&out, earlier)?;
     let threads = threads.unwrap_or_else(default_threads);
     let n = plan.controllers.len() * seeds as usize * plan.directions.len();
@@ -573,6 +574,7 @@ fn main() -> ExitCode {
         Cmd::Campaign { file, out, vessel, plant_config, controller_params, threads, folder } => exit_with(
             "holdfast campaign",
             (|| -> anyhow::Result<()> {
+                let _lock = holdfast::output_folder::lock(&out, folder.shard)?;
                 holdfast::output_folder::prepare(&out, folder.earlier())?;
                 let (mut c, scenario) = campaign::scenario::CampaignFile::load(&file)?;
                 if let Some(p) = controller_params {
@@ -588,6 +590,8 @@ fn main() -> ExitCode {
                 }
                 let threads = threads.unwrap_or_else(default_threads);
                 let dirs = c.directions();
+                // A resumed campaign (or another shard of it) must be the same campaign.
+                campaign::plan::Plan::of(&models, &runs, &scenario, &dirs)?.check_or_save(&out)?;
                 let n = dirs.len() * runs.len();
                 println!("campaign `{}`: {n} runs of {} s ({} variants) on {threads} threads", c.name, scenario.duration_s, runs.len());
                 campaign::campaign::ReportSettings { title: c.name.clone(), transient_s: scenario.transient_s }.save(&out)?;
@@ -613,8 +617,12 @@ fn main() -> ExitCode {
         ),
         Cmd::Run { scenario, out, ipc_prefix, vessel, replace } => exit_with(
             "holdfast run",
-            holdfast::output_folder::prepare(&out, if replace { holdfast::output_folder::Earlier::Replace } else { holdfast::output_folder::Earlier::Refuse })
-                .and_then(|_| holdfast::scenario_run::run(&scenario, &vessel, &out, &ipc_prefix))
+            holdfast::output_folder::lock(&out, campaign::shard::Shard::ALL)
+                .and_then(|lock| {
+                    holdfast::output_folder::prepare(&out, if replace { holdfast::output_folder::Earlier::Replace } else { holdfast::output_folder::Earlier::Refuse })?;
+                    Ok(lock)
+                })
+                .and_then(|lock| holdfast::scenario_run::run(&scenario, &vessel, &out, &ipc_prefix).map(|_| lock))
                 .and_then(|_| {
                 let s = campaign::scenario::Scenario::load(&scenario)?;
                 campaign::campaign::ReportSettings { title: s.name.clone(), transient_s: s.transient_s }.save(&out)?;

@@ -1,8 +1,71 @@
-//! The output folder of a campaign or a run: one run's recordings, never mixed with another's.
+//! The output folder of a campaign or a run: one run's recordings, never mixed with another's,
+//! and never written by two processes at once.
 
+use std::io::Write;
+use std::os::fd::AsRawFd;
 use std::path::Path;
 
 use anyhow::{bail, Context};
+use campaign::shard::Shard;
+
+/// Held while a process writes into an output folder; released when dropped (or when the
+/// process dies, however it dies: the kernel releases the locks of its files).
+#[derive(Debug)]
+pub struct FolderLock {
+    _files: Vec<std::fs::File>,
+}
+
+/// Takes `out` for `shard` of a campaign (or for a whole run, [`Shard::ALL`]): the folder
+/// shared with the other shards of a sharded campaign, or alone for a whole one; and the
+/// shard's own runs alone. A second process that would write the same runs (the same job
+/// started twice, a requeued task) is refused, naming the one that holds them.
+pub fn lock(out: &Path, shard: Shard) -> anyhow::Result<FolderLock> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut files = vec![take(
+        out,
+        ".holdfast-folder.lock",
+        !shard.is_all(),
+        &format!("{}", out.display()),
+    )?];
+    if !shard.is_all() {
+        files.push(take(
+            out,
+            &format!(".holdfast-shard-{}-of-{}.lock", shard.index, shard.count),
+            false,
+            &format!("shard {shard} of {}", out.display()),
+        )?);
+    }
+    Ok(FolderLock { _files: files })
+}
+
+fn take(out: &Path, name: &str, shared: bool, what: &str) -> anyhow::Result<std::fs::File> {
+    let path = out.join(name);
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .read(true)
+        .write(true)
+        .open(&path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    let mode = if shared { libc::LOCK_SH } else { libc::LOCK_EX };
+    // SAFETY: flock on a descriptor this function owns.
+    if unsafe { libc::flock(file.as_raw_fd(), mode | libc::LOCK_NB) } != 0 {
+        let holder = std::fs::read_to_string(&path).unwrap_or_default();
+        bail!(
+            "another holdfast ({}) is writing {what}: wait for it to finish, or use another --out",
+            match holder.trim() {
+                "" => "a process".to_string(),
+                pid => format!("pid {pid}"),
+            }
+        );
+    }
+    if !shared {
+        // Who holds it, for the message above.
+        file.set_len(0)?;
+        write!(file, "{}", std::process::id())?;
+    }
+    Ok(file)
+}
 
 /// What to do with an earlier run's recordings in the output folder.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

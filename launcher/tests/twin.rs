@@ -142,6 +142,10 @@ fn a_closed_loop_dry_run_and_its_twin_agree() {
     let mut l = common::Watched::spawn(cmd);
     l.wait_for_line("QTM session with", Duration::from_secs(15))
         .unwrap_or_else(|| panic!("{}", l.output()));
+    // Every process of the set is ready, the recorder too: a one-shot setpoint from the CLI
+    // (whose publisher is gone at once) is recorded only by a recorder already attached.
+    l.wait_for_line("[holdfast] running;", Duration::from_secs(60))
+        .unwrap_or_else(|| panic!("{}", l.output()));
     holdfast_ok(&["thrusters", "reset", "--ipc-prefix", &prefix]);
     holdfast_ok(&["thrusters", "enable", "--ipc-prefix", &prefix]);
     holdfast_ok(&["setpoint", "--ipc-prefix", &prefix, "5", "3", "5"]);
