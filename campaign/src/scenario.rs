@@ -221,6 +221,20 @@ impl Scenario {
                 ));
             }
         }
+        // A fault after the end would never be applied, and the run would report on a fault
+        // it never saw.
+        for (i, f) in self.environment.thruster_faults.iter().enumerate() {
+            if f.at_s >= self.duration_s {
+                return Err(ConfigError::new(
+                    file,
+                    format!("thruster_fault[{i}].at_s"),
+                    format!(
+                        "{} s is not within the run (duration_s = {} s): the fault would never happen",
+                        f.at_s, self.duration_s
+                    ),
+                ));
+            }
+        }
         self.environment.validate(file)
     }
 
@@ -336,4 +350,31 @@ pub fn slug(name: &str) -> String {
         }
     }
     s.trim_end_matches('-').to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Scenario;
+
+    #[test]
+    fn a_thruster_fault_after_the_run_is_refused() {
+        let dir = std::env::temp_dir().join(format!("hf_scn_fault_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("s.toml");
+        let text = |at_s: f64| {
+            format!(
+                "name = \"f\"\nduration_s = 100.0\ntransient_s = 0.0\n\
+                 [[environment.thruster_fault]]\nat_s = {at_s:?}\nthruster = 2\nkind = \"lost\"\n"
+            )
+        };
+        std::fs::write(&file, text(50.0)).unwrap();
+        Scenario::load(&file).unwrap();
+        std::fs::write(&file, text(150.0)).unwrap();
+        let e = Scenario::load(&file).unwrap_err().to_string();
+        assert!(
+            e.contains("thruster_fault[0].at_s") && e.contains("never happen"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -47,8 +47,16 @@ impl SetpointRequest {
     /// The JSON Schema the viewer's publish panel is told about.
     pub const SCHEMA: &'static str = r#"{"title":"holdfast.SetpointRequest","type":"object","additionalProperties":false,"required":["x_m","y_m","psi_deg"],"properties":{"x_m":{"type":"number","description":"north (m)"},"y_m":{"type":"number","description":"east (m)"},"psi_deg":{"type":"number","description":"heading (deg)"},"standby":{"type":"boolean","description":"zero thrust instead of position hold"}}}"#;
 
+    /// The setpoint in `payload`: a JSON object as the advertised schema says (serde would
+    /// also take the fields as an array, `[1, 2, 3]`; a viewer's schema does not).
     pub fn parse(payload: &[u8]) -> Result<Self, SetpointRequestError> {
-        Ok(serde_json::from_slice(payload)?)
+        let value: serde_json::Value = serde_json::from_slice(payload)?;
+        if !value.is_object() {
+            return Err(SetpointRequestError(serde::de::Error::custom(format!(
+                "a JSON object is expected, not {value}"
+            ))));
+        }
+        Ok(serde_json::from_value(value)?)
     }
 }
 
@@ -251,4 +259,32 @@ fn serve(op: &Operator, requests: &mpsc::Receiver<Action>) -> u64 {
         }
     }
     served
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SetpointRequest;
+
+    #[test]
+    fn a_setpoint_is_taken_only_as_the_object_its_schema_describes() {
+        let sp = SetpointRequest::parse(br#"{"x_m": 1, "y_m": 2, "psi_deg": 3}"#).unwrap();
+        assert_eq!(
+            (sp.x_m, sp.y_m, sp.psi_deg, sp.standby),
+            (1.0, 2.0, 3.0, false)
+        );
+        for bad in [
+            &b"[1, 2, 3]"[..],
+            b"[1, 2, 3, true]",
+            br#"{"x_m": 1, "y_m": 2}"#,
+            br#"{"x_m": 1, "y_m": 2, "psi_deg": 3, "speed": 4}"#,
+            b"7",
+        ] {
+            let e = SetpointRequest::parse(bad).unwrap_err().to_string();
+            assert!(e.contains("setpoint not understood"), "{e}");
+        }
+        let e = SetpointRequest::parse(b"[1, 2, 3]")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("a JSON object is expected"), "{e}");
+    }
 }

@@ -197,7 +197,7 @@ enum Cmd {
         #[command(subcommand)]
         cmd: ParamCmd,
     },
-    /// Give the controller a position-hold setpoint (full scale, {n} frame).
+    /// Give the controller a position-hold setpoint (full scale, in the NED frame).
     Setpoint {
         #[command(flatten)]
         attach: AttachArgs,
@@ -361,6 +361,9 @@ enum Cmd {
         #[arg(long)]
         csv: PathBuf,
     },
+    /// Make a recording cut short (a full disk, a crash: a `….partial` file) readable again, in
+    /// place: everything up to its last complete chunk is kept.
+    Salvage { recording: PathBuf },
     /// Run one process of a set (used by the launcher itself).
     #[command(hide = true, subcommand)]
     Proc(Proc),
@@ -785,6 +788,20 @@ fn main() -> ExitCode {
                     }
                 }
             })(),
+        ),
+        Cmd::Salvage { recording } => exit_with(
+            "holdfast salvage",
+            recorder::salvage(&recording)
+                .map(|s| {
+                    println!(
+                        "{}: kept {} bytes ({} complete records), cut {} bytes; readable now",
+                        recording.display(),
+                        s.kept_bytes,
+                        s.records,
+                        s.cut_bytes
+                    );
+                })
+                .map_err(anyhow::Error::from),
         ),
         Cmd::Export { recording, csv } => exit_with(
             "holdfast export",

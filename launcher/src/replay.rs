@@ -109,7 +109,9 @@ fn find<'a, T>(
     }
 }
 
-/// The first difference between a replayed and a recorded command, if any.
+/// The first difference between a replayed and a recorded command, if any: thrusters numbered
+/// from 1 as everywhere else, values written exactly (two that differ in the last bit would
+/// look equal rounded).
 fn difference(replayed: &ThrustCommand, recorded: &ThrustCommand) -> Option<String> {
     if replayed.flags != recorded.flags {
         return Some(format!(
@@ -121,14 +123,18 @@ fn difference(replayed: &ThrustCommand, recorded: &ThrustCommand) -> Option<Stri
     for i in 0..n.min(shared_types::MAX_THRUSTERS) {
         if replayed.thrust_n[i].to_bits() != recorded.thrust_n[i].to_bits() {
             return Some(format!(
-                "thruster {i}: thrust {:.3} N, recorded {:.3} N",
-                replayed.thrust_n[i], recorded.thrust_n[i]
+                "thruster {}: thrust {:?} N, recorded {:?} N",
+                i + 1,
+                replayed.thrust_n[i],
+                recorded.thrust_n[i]
             ));
         }
         if replayed.azimuth_rad[i].to_bits() != recorded.azimuth_rad[i].to_bits() {
             return Some(format!(
-                "thruster {i}: azimuth {:.6} rad, recorded {:.6} rad",
-                replayed.azimuth_rad[i], recorded.azimuth_rad[i]
+                "thruster {}: azimuth {:?} rad, recorded {:?} rad",
+                i + 1,
+                replayed.azimuth_rad[i],
+                recorded.azimuth_rad[i]
             ));
         }
     }
@@ -233,4 +239,26 @@ pub fn replay(file: &Path, overrides: &[(String, String)]) -> anyhow::Result<Rep
         cycles += 1;
     }
     Ok(ReplayOutcome::Identical { cycles })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::difference;
+    use shared_types::ThrustCommand;
+
+    #[test]
+    fn a_difference_names_the_thruster_from_1_with_exact_values() {
+        let mut recorded = ThrustCommand {
+            thruster_count: 4,
+            ..Default::default()
+        };
+        recorded.thrust_n[2] = 1000.0;
+        assert_eq!(difference(&recorded, &recorded), None);
+        let mut replayed = recorded;
+        replayed.thrust_n[2] = f64::from_bits(1000f64.to_bits() + 1);
+        assert_eq!(
+            difference(&replayed, &recorded).unwrap(),
+            "thruster 3: thrust 1000.0000000000001 N, recorded 1000.0 N"
+        );
+    }
 }

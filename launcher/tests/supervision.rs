@@ -27,8 +27,9 @@ fn start_set(tag: &str) -> (Watched, String, Vec<i32>) {
     let ctrl = w
         .wait_for_line("started controller", Duration::from_secs(10))
         .expect("controller started");
-    // "started" means ready (stop handlers installed); the loops publish once running.
-    wait_until_running(&prefix, &w);
+    // "started" means ready (stop handlers installed); let the loops run half a second of
+    // states (the launcher's station-keeping summary needs some).
+    wait_for_cycles(&prefix, &w, 25);
     (w, prefix, vec![pid_in(&plant), pid_in(&ctrl)])
 }
 

@@ -19,6 +19,7 @@ mod json;
 mod live;
 pub mod process;
 mod reader;
+mod salvage;
 pub mod views;
 mod writer;
 
@@ -27,6 +28,7 @@ pub use error::{DecodeError, RecordingError};
 pub use json::Recordable;
 pub use live::{DrainError, LiveTopics, MessageSink};
 pub use reader::{decode, Recording};
+pub use salvage::{salvage, Salvaged};
 pub use writer::{
     partial_path, set_meta, Recorder, RecordingMeta, TimeBase, VESSEL_TIME_ORIGIN_UNIX_NS,
 };

@@ -402,13 +402,19 @@ impl Recorder {
     }
 
     /// Completes the file (readable, with its index) but keeps the `.partial` name: the run did
-    /// not finish. Returns where it is.
+    /// not finish. Where completing fails too (a full disk), what was written up to the last
+    /// complete chunk is kept, readable ([`crate::salvage`]). Returns where it is.
     pub fn finish_partial(mut self) -> Result<PathBuf> {
-        self.out
-            .writer
-            .finish()
-            .map_err(|e| RecordingError::mcap("finishing", &self.partial, e))?;
-        Ok(self.partial.clone())
+        let finished = self.out.writer.finish();
+        let Recorder { out, partial, .. } = self;
+        if finished.is_ok() {
+            return Ok(partial);
+        }
+        // Let go of the file without another write: no summary, and not the buffered bytes.
+        let (file, _unwritten) = out.writer.into_inner().into_parts();
+        drop(file);
+        crate::salvage::salvage(&partial)?;
+        Ok(partial)
     }
 }
 

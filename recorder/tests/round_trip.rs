@@ -274,3 +274,60 @@ fn a_kept_recording_equals_the_file_read_back() {
     assert_eq!(kept.sequence_gaps["vessel_state"], 3);
     assert!(kept.states[0].nu[1].is_nan() && kept.states[0].eta[4].is_sign_negative());
 }
+
+/// A recording cut anywhere (a crash or a full disk mid-chunk, or while its summary is being
+/// written) is made readable in place: every message of its complete chunks reads back, in
+/// order, and nothing of the cut chunk. Cut inside the first record, nothing is left to read
+/// but the file is still valid; a file that is not MCAP is refused untouched.
+#[test]
+fn a_recording_cut_anywhere_is_salvaged_up_to_its_last_complete_chunk() {
+    let d = dir("salvage");
+    let path = d.join("whole.mcap");
+    let mut rec = Recorder::create(&path, &meta()).unwrap();
+    let n = 20_000u64;
+    for i in 0..n {
+        let mut s = VesselState::default();
+        s.header.seq = i + 1;
+        s.header.vessel_time_s = i as f64 * 0.05;
+        s.eta[0] = (i as f64 * 0.37).sin() * 3.1;
+        rec.record(&s).unwrap();
+    }
+    rec.finish().unwrap();
+    let whole = std::fs::read(&path).unwrap();
+    let all = Recording::read(&path).unwrap().states;
+    assert_eq!(all.len() as u64, n);
+    let mut kept_counts = Vec::new();
+    for fraction in [0.3, 0.55, 0.8, 0.999] {
+        let cut = d.join(format!("cut_{fraction}.mcap.partial"));
+        std::fs::write(&cut, &whole[..(whole.len() as f64 * fraction) as usize]).unwrap();
+        let s = recorder::salvage(&cut).unwrap();
+        assert!(s.cut_bytes > 0 && s.records > 2, "{fraction}: {s:?}");
+        let back = Recording::read(&cut).unwrap_or_else(|e| panic!("{fraction}: {e}"));
+        let got = back.states.len();
+        assert!(got > 0 && got <= all.len(), "{fraction}: {got}");
+        assert_eq!(
+            back.states[..],
+            all[..got],
+            "{fraction}: the first {got} states"
+        );
+        kept_counts.push(got);
+    }
+    // More of the file, more of the run; the last cut (in the summary) keeps every message.
+    assert!(
+        kept_counts.windows(2).all(|w| w[0] < w[1]),
+        "{kept_counts:?}"
+    );
+    assert_eq!(*kept_counts.last().unwrap(), all.len());
+    // Cut inside the header record: valid, empty.
+    let tiny = d.join("tiny.mcap.partial");
+    std::fs::write(&tiny, &whole[..12]).unwrap();
+    recorder::salvage(&tiny).unwrap();
+    assert_eq!(Recording::read(&tiny).unwrap().states.len(), 0);
+    // Not MCAP: refused, left as it was.
+    let other = d.join("notes.txt");
+    std::fs::write(&other, b"not a recording").unwrap();
+    let e = recorder::salvage(&other).unwrap_err().to_string();
+    assert!(e.contains("not an MCAP recording"), "{e}");
+    assert_eq!(std::fs::read(&other).unwrap(), b"not a recording");
+    let _ = std::fs::remove_dir_all(&d);
+}

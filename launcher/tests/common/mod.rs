@@ -308,6 +308,13 @@ pub fn holdfast_outcome<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (bool, String)
 /// their stop handlers installed.
 #[allow(dead_code)]
 pub fn wait_until_running(prefix: &str, set: &Watched) {
+    wait_for_cycles(prefix, set, 1);
+}
+
+/// Waits until the set on `prefix` has published `n` states with controller telemetry (its
+/// loops ran that many cycles).
+#[allow(dead_code)]
+pub fn wait_for_cycles(prefix: &str, set: &Watched, n: usize) {
     let config = shared_types::ipc::config_for_prefix(prefix).unwrap();
     let node = shared_types::ipc::create_node(&shared_types::ipc::tool_node_name("test"), &config)
         .unwrap();
@@ -315,15 +322,15 @@ pub fn wait_until_running(prefix: &str, set: &Watched) {
     let mut telemetry = shared_types::ipc::CONTROLLER_TELEMETRY
         .subscriber(&node)
         .unwrap();
-    let (mut state_seen, mut telemetry_seen) = (false, false);
+    let (mut states_seen, mut telemetry_seen) = (0, false);
     let end = Instant::now() + Duration::from_secs(30);
-    while !(state_seen && telemetry_seen) {
+    while !(states_seen >= n && telemetry_seen) {
         assert!(
             Instant::now() < end,
             "the set did not run\n{}",
             set.output()
         );
-        states.drain(|_| state_seen = true).unwrap();
+        states.drain(|_| states_seen += 1).unwrap();
         telemetry.drain(|_| telemetry_seen = true).unwrap();
         std::thread::sleep(Duration::from_millis(10));
     }
