@@ -642,6 +642,9 @@ impl DpController {
             self.deselected |= self.faulted;
             self.latch(alarm::THRUSTER_DESELECTED, self.vessel_time_s);
         }
+        if fb.flags & shared_types::feedback_flags::PLC_STATUS_INCONSISTENT != 0 {
+            self.latch(alarm::PLC_STATUS_INCONSISTENT, self.vessel_time_s);
+        }
         let mut a = self.delivered;
         for i in 0..n {
             a.thrust_n[i] = fb.thrust_n[i];

@@ -29,6 +29,8 @@ struct Run {
     cycle: u64,
     /// The last cycle's feedback, consumed by the next.
     feedback: Option<ThrusterFeedback>,
+    /// System flags the feedback carries besides ENABLED.
+    system_flags: u32,
 }
 
 impl Run {
@@ -51,6 +53,7 @@ impl Run {
             vessel,
             cycle: 0,
             feedback: None,
+            system_flags: 0,
         }
     }
 
@@ -79,7 +82,7 @@ impl Run {
         let c = out.command;
         let mut fb = ThrusterFeedback {
             thruster_count: c.thruster_count,
-            flags: feedback_flags::ENABLED,
+            flags: feedback_flags::ENABLED | self.system_flags,
             commanded_thrust_n: c.thrust_n,
             commanded_azimuth_rad: c.azimuth_rad,
             thrust_n: c.thrust_n,
@@ -200,4 +203,18 @@ fn the_capacity_with_a_thruster_deselected_is_the_single_failure_capacity() {
     for k in 0..3 {
         assert!(without[k] <= intact[k] + 1e-6, "{without:?} vs {intact:?}");
     }
+}
+
+#[test]
+fn contradictory_plc_status_in_the_feedback_raises_its_alarm() {
+    let mut run = Run::new();
+    for _ in 0..20 {
+        run.cycle(0);
+    }
+    assert_eq!(run.dp.alarms() & alarm::PLC_STATUS_INCONSISTENT, 0);
+    run.system_flags = feedback_flags::PLC_STATUS_INCONSISTENT;
+    run.cycle(0);
+    run.cycle(0);
+    assert_ne!(run.dp.alarms() & alarm::PLC_STATUS_INCONSISTENT, 0);
+    assert!(alarm::describe(run.dp.alarms()).contains("PLC status bits contradict each other"));
 }

@@ -85,6 +85,9 @@ pub struct PlcConfig {
     pub map: RegisterMap,
     /// One per vessel thruster, in the vessel file's order.
     pub thruster: Vec<Calibration>,
+    /// When a thruster that does not follow its command is reported failed.
+    #[serde(default)]
+    pub follow: crate::plc::follow::FollowConfig,
 }
 
 fn modbus_port() -> u16 {
@@ -148,6 +151,7 @@ impl GatewayConfig {
                 format!("must be within (0, 1000], got {}", c.plc.rate_hz),
             ));
         }
+        c.plc.follow.check().map_err(|(key, why)| err(key, why))?;
         for (i, t) in c.plc.thruster.iter().enumerate() {
             if !(t.kt > 0.0 && t.diameter_m > 0.0 && t.max_rpm > 0.0) && t.table.len() < 2 {
                 return Err(err(

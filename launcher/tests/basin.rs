@@ -1009,3 +1009,105 @@ fn a_lost_body_goes_stale_then_invalid_and_a_restarted_qtm_is_reconnected() {
         .unwrap_or(0);
     assert!(reconnects >= 1, "the summary counts the reconnect: {out}");
 }
+
+/// A drive that stops following its command is reported failed in the thruster feedback (the
+/// controller then deselects it and raises its alarm, as for a simulated failure:
+/// controller/tests/thruster_failure.rs) within the follow monitor's grace time plus the
+/// command ramp; the others are not. A PLC reset clears it. Contradictory status bits (an
+/// emergency stop reported while enabled) are reported and the enable is dropped.
+#[test]
+fn a_drive_that_stops_following_is_failed_and_contradictory_status_is_reported() {
+    let stop = Arc::new(AtomicBool::new(false));
+    let q = TcpListener::bind("127.0.0.1:0").unwrap();
+    let p = TcpListener::bind("127.0.0.1:0").unwrap();
+    let (qa, pa) = (q.local_addr().unwrap(), p.local_addr().unwrap());
+    let s = stop.clone();
+    let cfg = qtm::QtmEmulatorConfig {
+        body: "tanker".into(),
+        camera_rate_hz: 100,
+        dropout_every_s: 0.0,
+        dropout_ms: 0.0,
+        motion: Default::default(),
+        stream_priority: None,
+    };
+    std::thread::spawn(move || qtm::run(q, cfg, s));
+    let state = plc::PlcState::shared();
+    let (s, st) = (stop.clone(), state.clone());
+    std::thread::spawn(move || plc::run_with(p, plc::PlcEmulatorConfig::default(), s, st));
+    let _emu = Emulators {
+        qtm: qa,
+        plc: pa,
+        stop,
+    };
+    let prefix = unique_prefix("basin_follow");
+    let mut gw = gateway(&prefix, qa, pa);
+    gw.wait_for_line("QTM session with", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("{}", gw.output()));
+    let node = ipc::create_node(
+        &ipc::tool_node_name("basin-follow-test"),
+        &ipc::config_for_prefix(&prefix).unwrap(),
+    )
+    .unwrap();
+    let mut commands = THRUST_COMMAND.publisher(&node).unwrap();
+    let mut feedback = THRUSTER_FEEDBACK.subscriber(&node).unwrap();
+    reset_and_enable(&node);
+    use shared_types::feedback_flags as ff;
+    // Runs `thrust` for `seconds` (or until `until` holds for a feedback); returns the flags of
+    // the last feedback and when `until` first held.
+    let mut run = |thrust: [f64; 4], seconds: f64, until: &dyn Fn(u32) -> bool| {
+        let t0 = Instant::now();
+        let (mut last, mut hit) = (0u32, None);
+        while t0.elapsed().as_secs_f64() < seconds && hit.is_none() {
+            commands
+                .publish(command(thrust, [90.0, 30.0, -45.0, 0.0]))
+                .unwrap();
+            feedback
+                .drain(|f| {
+                    last = f.flags;
+                    if hit.is_none() && until(f.flags) {
+                        hit = Some(t0.elapsed());
+                    }
+                })
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        (last, hit)
+    };
+    let never = |_: u32| false;
+    // Following: 3 s of steady thrust, no thruster failed.
+    let (flags, _) = run([100.0, 150.0, 0.0, 200.0], 3.0, &never);
+    assert_eq!(
+        flags & ff::ENABLED,
+        ff::ENABLED,
+        "{flags:#x}\n{}",
+        gw.output()
+    );
+    assert_eq!(flags & ff::THRUSTER_FAULT, 0, "{flags:#x}");
+    // Thruster 2's drive freezes at 150 kN's rpm while it is asked for nothing.
+    state.lock().unwrap().frozen_drives = 0b10;
+    let failed_2 = |f: u32| f & ff::THRUSTER_FAULT != 0 && ff::faulted_thrusters(f) != 0;
+    let (flags, after) = run([100.0, 0.0, 0.0, 200.0], 10.0, &failed_2);
+    let after = after.unwrap_or_else(|| panic!("not reported failed: {flags:#x}\n{}", gw.output()));
+    assert_eq!(
+        ff::faulted_thrusters(flags),
+        0b10,
+        "only thruster 2: {flags:#x}"
+    );
+    // The command falls at the thruster's rate (27.5 kN/s full scale, √50 faster here) until
+    // it is 15 % of max rpm away, then 1 s of grace.
+    assert!(after < Duration::from_secs(4), "reported after {after:?}");
+    eprintln!("thruster 2 reported failed {after:?} after its drive froze");
+    // The drive repaired and the PLC reset: judged afresh, not failed.
+    state.lock().unwrap().frozen_drives = 0;
+    control(&node, thruster_op::RESET);
+    let cleared = |f: u32| f & ff::THRUSTER_FAULT == 0;
+    let (_, cleared_after) = run([100.0, 0.0, 0.0, 200.0], 3.0, &cleared);
+    assert!(cleared_after.is_some(), "the reset did not clear it");
+    // Emergency stop reported while enabled: contradictory, reported, enable dropped.
+    state.lock().unwrap().forced_status = status::ESTOP;
+    let inconsistent = |f: u32| f & ff::PLC_STATUS_INCONSISTENT != 0;
+    let (flags, seen) = run([100.0, 0.0, 0.0, 200.0], 3.0, &inconsistent);
+    assert!(seen.is_some(), "not reported: {flags:#x}\n{}", gw.output());
+    let r = control(&node, thruster_op::STATUS);
+    assert_eq!(r.enable_requested, 0, "the enable is dropped");
+}

@@ -62,6 +62,7 @@ class feedback_flags:
     LINK_LOST = 4
     CLAMPED = 8
     THRUSTER_FAULT = 16
+    PLC_STATUS_INCONSISTENT = 32
 
     @staticmethod
     def thruster_fault(i):

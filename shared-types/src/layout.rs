@@ -489,7 +489,7 @@ const_groups! {
     modules {
         validity { POSITION, ATTITUDE, VELOCITY, STALE, ALL }
         command_flags { HOLDING, RAMPING_DOWN, ALARM, DEAD_RECKONING }
-        feedback_flags { ENABLED, WATCHDOG_TRIPPED, LINK_LOST, CLAMPED, THRUSTER_FAULT }
+        feedback_flags { ENABLED, WATCHDOG_TRIPPED, LINK_LOST, CLAMPED, THRUSTER_FAULT, PLC_STATUS_INCONSISTENT }
         external_stage { MOTION_CONTROLLER, ALLOCATOR }
         setpoint_refusal { NONE, MALFORMED, TOO_FAR, ABSURD_HEADING }
         parameter_change_op { SET, RESET_ALARMS }

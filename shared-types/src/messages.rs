@@ -175,8 +175,13 @@ pub mod feedback_flags {
     pub const WATCHDOG_TRIPPED: u32 = 1 << 1;
     pub const LINK_LOST: u32 = 1 << 2;
     pub const CLAMPED: u32 = 1 << 3;
-    /// At least one thruster has failed (lost, stuck or degraded); `thrust_n` says what it gives.
+    /// At least one thruster has failed (lost, stuck or degraded, or in the basin: its drive
+    /// does not follow its command); `thrust_n` says what it gives.
     pub const THRUSTER_FAULT: u32 = 1 << 4;
+    /// The PLC reports status bits that contradict each other (enabled with its emergency stop
+    /// or watchdog tripped, a thruster running while the system is disabled): its status cannot
+    /// be trusted, and the gateway has dropped the enable.
+    pub const PLC_STATUS_INCONSISTENT: u32 = 1 << 5;
     /// Bits 8.. : thruster `i` (from 0) has failed (with [`THRUSTER_FAULT`] set too).
     pub const fn thruster_fault(i: usize) -> u32 {
         super::per_thruster_flags(1 << i)
@@ -242,9 +247,12 @@ pub mod alarm {
     /// stage took over (counted in the controller's `ExternalFaults`) until the operator selects the
     /// external stage again.
     pub const EXTERNAL_STAGE_FAILED: u32 = 1 << 6;
+    /// The thruster feedback says the PLC's status bits contradict each other
+    /// ([`crate::feedback_flags::PLC_STATUS_INCONSISTENT`]).
+    pub const PLC_STATUS_INCONSISTENT: u32 = 1 << 7;
 
     /// Every alarm with its name, for the operator.
-    pub const NAMES: [(u32, &str); 7] = [
+    pub const NAMES: [(u32, &str); 8] = [
         (POSITION_REFERENCE_LOST, "position reference lost"),
         (
             NON_FINITE_OUTPUT,
@@ -260,6 +268,10 @@ pub mod alarm {
         (
             EXTERNAL_STAGE_FAILED,
             "external stage failed: the built-in stage took over",
+        ),
+        (
+            PLC_STATUS_INCONSISTENT,
+            "PLC status bits contradict each other: enable dropped",
         ),
     ];
 

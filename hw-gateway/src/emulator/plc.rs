@@ -40,12 +40,20 @@ impl Default for PlcEmulatorConfig {
 /// body reads the feedback block: the drives' actual rpm and azimuth).
 pub struct PlcState {
     pub registers: [u16; 256],
+    /// Faults a test can give the emulated PLC while it runs: drives that no longer follow
+    /// their commands (bit i = thruster i, from 0: shaft speed and azimuth stay where they
+    /// are), and STATUS bits set whatever the PLC's state (e.g. an emergency stop reported
+    /// while enabled).
+    pub frozen_drives: u8,
+    pub forced_status: u16,
 }
 
 impl PlcState {
     pub fn shared() -> Arc<Mutex<PlcState>> {
         Arc::new(Mutex::new(PlcState {
             registers: [0; 256],
+            frozen_drives: 0,
+            forced_status: 0,
         }))
     }
 }
@@ -126,6 +134,7 @@ fn scan(state: &Mutex<PlcState>, cfg: &PlcEmulatorConfig, stop: &AtomicBool) {
     while !stop.load(Ordering::Relaxed) {
         {
             let mut st = state.lock().expect("emulator state");
+            let (frozen, forced) = (st.frozen_drives, st.forced_status);
             let r = &mut st.registers;
             let hb = r[c0];
             if last_hb != Some(hb) {
@@ -156,8 +165,11 @@ fn scan(state: &Mutex<PlcState>, cfg: &PlcEmulatorConfig, stop: &AtomicBool) {
                 };
                 clamped |= on && want != want_raw;
                 let step = cfg.rpm_rate * dt;
-                rpm[i] += (want - rpm[i]).clamp(-step, step);
-                if on {
+                let follows = frozen & (1 << i) == 0;
+                if follows {
+                    rpm[i] += (want - rpm[i]).clamp(-step, step);
+                }
+                if on && follows {
                     let want_az = r[c0 + 3 + 2 * i] as i16 as f64 / 100.0;
                     let want_az = want_az.clamp(-180.0, 180.0);
                     let mut d = want_az - az[i];
@@ -185,7 +197,7 @@ fn scan(state: &Mutex<PlcState>, cfg: &PlcEmulatorConfig, stop: &AtomicBool) {
             alive = alive.wrapping_add(1);
             r[f0 + feedback::HB_ECHO] = hb;
             r[f0 + feedback::PLC_ALIVE] = alive;
-            r[f0 + feedback::STATUS] = st_bits;
+            r[f0 + feedback::STATUS] = st_bits | forced;
             r[f0 + feedback::HB_AGE_MS] = age.as_millis().min(u16::MAX as u128) as u16;
         }
         std::thread::sleep(Duration::from_secs_f64(dt));

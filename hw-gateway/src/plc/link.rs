@@ -13,6 +13,7 @@ use shared_types::config::Thruster;
 use shared_types::froude::{FroudeScale, Quantity};
 use shared_types::{feedback_flags, ThrustCommand, ThrusterFeedback, MAX_THRUSTERS};
 
+use super::follow::{self, DriveSample, FollowConfig, FollowMonitor};
 use super::map::{self, control, status, Calibration, RegisterMap, COMMAND_LEN, FEEDBACK_LEN};
 use super::modbus::{ModbusClient, ModbusError};
 
@@ -31,6 +32,9 @@ pub struct OperatorState {
     pub dropped: AtomicU32,
     /// Feedback cycles completed (the operator service waits for the next one).
     pub feedback_cycles: std::sync::atomic::AtomicU64,
+    /// Thrusters whose drives do not follow their commands (bit i = thruster i, from 0), until
+    /// a reset.
+    pub follow_failed: AtomicU32,
 }
 
 /// Why the gateway dropped the operator's enable request.
@@ -41,6 +45,7 @@ pub enum DropReason {
     EmergencyStop = 2,
     LinkLost = 3,
     Stopping = 4,
+    InconsistentStatus = 5,
 }
 
 impl DropReason {
@@ -50,6 +55,7 @@ impl DropReason {
             Self::EmergencyStop,
             Self::LinkLost,
             Self::Stopping,
+            Self::InconsistentStatus,
         ]
         .into_iter()
         .find(|r| *r as u32 == raw)
@@ -61,6 +67,9 @@ impl DropReason {
             Self::EmergencyStop => "enable was dropped: the emergency stop went active",
             Self::LinkLost => "enable was dropped: the PLC link was lost",
             Self::Stopping => "enable was dropped: the gateway is stopping",
+            Self::InconsistentStatus => {
+                "enable was dropped: the PLC's status bits contradict each other"
+            }
         }
     }
 }
@@ -99,6 +108,8 @@ pub struct PlcSettings {
     pub model_water_density: f64,
     /// A command older than this (wall) is replaced by zero rpm.
     pub command_timeout: Duration,
+    /// When a drive that does not follow its command is reported failed.
+    pub follow: FollowConfig,
 }
 
 /// The cycle's logic without sockets (so it can be tested and benchmarked alone).
@@ -215,6 +226,32 @@ impl PlcScaling {
         (block, clamped)
     }
 
+    /// Each thruster's commanded and fed-back shaft speed and azimuth (model scale), for the
+    /// follow monitor.
+    pub fn drive_samples(&self, fb: &[u16], commanded: &[u16]) -> [DriveSample; 4] {
+        let mut out = [DriveSample {
+            commanded_rpm: 0.0,
+            rpm: 0.0,
+            max_rpm: 1.0,
+            azimuth_rad: None,
+        }; 4];
+        for (i, t) in self.thrusters.iter().enumerate().take(4) {
+            let at = map::feedback::FIRST_THRUSTER + 2 * i;
+            out[i] = DriveSample {
+                commanded_rpm: map::decode_rpm(commanded[2 + 2 * i]),
+                rpm: map::decode_rpm(fb[at]),
+                max_rpm: self.calibration[i].max_rpm,
+                azimuth_rad: t.is_rotatable().then(|| {
+                    (
+                        map::decode_azimuth(commanded[3 + 2 * i]),
+                        map::decode_azimuth(fb[at + 1]),
+                    )
+                }),
+            };
+        }
+        out
+    }
+
     /// Full-scale feedback from the feedback block.
     pub fn feedback(&self, fb: &[u16], commanded: &[u16]) -> ThrusterFeedback {
         let force = self.scale.factor(Quantity::Force);
@@ -306,6 +343,7 @@ pub struct PlcLink {
     heartbeat: u16,
     /// While set and in the future, FAULT_RESET is written.
     reset_until: Option<Instant>,
+    follow: FollowMonitor,
     pub transactions: u64,
     pub failures: u64,
     pub last_error: Option<PlcLinkError>,
@@ -314,6 +352,7 @@ pub struct PlcLink {
 impl PlcLink {
     pub fn new(settings: PlcSettings) -> Self {
         Self {
+            follow: FollowMonitor::new(settings.follow),
             connector: Connector::start(&settings),
             address: format!("{}:{}", settings.host, settings.port).into(),
             settings,
@@ -349,6 +388,8 @@ impl PlcLink {
         let now = Instant::now();
         if self.reset_until.is_none() && op.reset_requested.swap(false, Ordering::SeqCst) {
             self.reset_until = Some(now + RESET_PULSE);
+            // A reset clears the thrusters' faults: each is judged afresh.
+            self.follow.reset();
         }
         match self.reset_until {
             Some(until) if now < until => word |= control::FAULT_RESET,
@@ -373,7 +414,10 @@ impl PlcLink {
             Ok((written_ns, fb)) => {
                 self.transactions += 1;
                 let st = fb[map::feedback::STATUS];
-                if st & status::ESTOP != 0 {
+                let inconsistent = follow::status_inconsistent(st, scaling.thrusters.len());
+                if inconsistent {
+                    op.drop_enable(DropReason::InconsistentStatus);
+                } else if st & status::ESTOP != 0 {
                     op.drop_enable(DropReason::EmergencyStop);
                 } else if st & status::WATCHDOG_TRIPPED != 0 {
                     op.drop_enable(DropReason::WatchdogTripped);
@@ -386,6 +430,19 @@ impl PlcLink {
                 if clamped {
                     f.flags |= feedback_flags::CLAMPED;
                 }
+                if inconsistent {
+                    f.flags |= feedback_flags::PLC_STATUS_INCONSISTENT;
+                }
+                let failed = self.follow.cycle(
+                    &scaling.drive_samples(&fb, &block)[..scaling.thrusters.len().min(4)],
+                    st & status::SYS_ENABLED != 0 && !inconsistent,
+                    st & status::CMD_CLAMPED != 0,
+                    dt_wall_s,
+                );
+                for i in (0..scaling.thrusters.len()).filter(|i| failed & (1 << i) != 0) {
+                    f.flags |= feedback_flags::THRUSTER_FAULT | feedback_flags::thruster_fault(i);
+                }
+                op.follow_failed.store(failed, Ordering::SeqCst);
                 Ok(f)
             }
             Err(e) => Err(self.fail(e)),

@@ -65,6 +65,7 @@ impl ThrusterModule {
             calibration: cfg.plc.thruster.clone(),
             model_water_density: cfg.scale.model_water_density_kg_m3,
             command_timeout: Duration::from_millis(cfg.plc.command_timeout_ms),
+            follow: cfg.plc.follow,
         });
         Ok(Self {
             commands: THRUST_COMMAND.subscriber(node)?,
