@@ -9,7 +9,7 @@ use crate::ipc_latency::Transport;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Write every figure to this JSON file (schema: see the README, "bench JSON").
+    /// Write every figure to this JSON file (schema: docs/bench.md, "bench JSON").
     #[arg(long, global = true)]
     pub json: Option<PathBuf>,
     #[command(subcommand)]
@@ -176,7 +176,7 @@ pub enum BenchCmd {
 fn emit<T: Serialize>(json: &Option<PathBuf>, table: String, value: &T) -> anyhow::Result<()> {
     print!("{table}");
     if let Some(f) = json {
-        std::fs::write(f, serde_json::to_string_pretty(value)?)?;
+        shared_types::files::write_atomically(f, serde_json::to_string_pretty(value)?)?;
         println!("figures written to {}", f.display());
     }
     Ok(())

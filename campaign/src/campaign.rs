@@ -55,7 +55,7 @@ pub fn run_sweep(
         let dir = out.join("recordings").join(&v.folder);
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         if !v.folder.is_empty() {
-            std::fs::write(dir.join(VARIANT_NAME_FILE), &v.name)?;
+            shared_types::files::write_atomically(dir.join(VARIANT_NAME_FILE), &v.name)?;
         }
         for d in directions {
             let file = dir.join(recording_name(*d));
@@ -184,7 +184,7 @@ impl ReportSettings {
 
     pub fn save(&self, out: &Path) -> anyhow::Result<()> {
         let file = out.join(Self::FILE);
-        std::fs::write(&file, toml::to_string(self)?)
+        shared_types::files::write_atomically(&file, toml::to_string(self)?)
             .with_context(|| format!("writing {}", file.display()))
     }
 
@@ -403,7 +403,7 @@ pub fn report(
         sections.push(md);
         variants.push(v);
     }
-    std::fs::write(
+    shared_types::files::write_atomically(
         out.join("metrics.json"),
         serde_json::to_string_pretty(&variants)?,
     )?;
@@ -471,7 +471,7 @@ pub fn report(
         md += &s;
     }
     let _ = writeln!(md, "\nCriterion per sample: max(|e_X|, |e_Y|) ≤ 5 % of the demanded horizontal force, |e_N| ≤ 10 % of the demanded moment (floors 10 kN, 500 kN·m). Checksum: CRC-32 of the recording file — a rerun with the same inputs gives the same value.");
-    std::fs::write(out.join("report.md"), md)?;
+    shared_types::files::write_atomically(out.join("report.md"), md)?;
     Ok(variants)
 }
 
@@ -565,7 +565,10 @@ fn variant_section(
         ),
     ];
     for (file, t, unit, v) in &plots {
-        std::fs::write(plot_dir.join(file), svg::polar_plot(t, unit, &dirs, v))?;
+        shared_types::files::write_atomically(
+            plot_dir.join(file),
+            svg::polar_plot(t, unit, &dirs, v),
+        )?;
     }
     let mut md = if several {
         format!("\n## Variant: {name}\n\nRecordings in `recordings/{folder}/`.\n")
@@ -618,7 +621,7 @@ fn variant_section(
                 })
                 .collect()
         };
-        std::fs::write(
+        shared_types::files::write_atomically(
             plot_dir.join("allocation_error_45.svg"),
             svg::line_plot(
                 "Allocation error, towards 45°",
@@ -642,7 +645,7 @@ fn variant_section(
                 )
             })
             .collect();
-        std::fs::write(
+        shared_types::files::write_atomically(
             plot_dir.join("thrust_45.svg"),
             svg::line_plot("Thrust, towards 45°", "vessel time (s)", "kN", &thrust),
         )?;
@@ -659,7 +662,7 @@ fn variant_section(
                 )
             })
             .collect();
-        std::fs::write(
+        shared_types::files::write_atomically(
             plot_dir.join("azimuth_45.svg"),
             svg::line_plot("Azimuth, towards 45°", "vessel time (s)", "deg", &az),
         )?;
@@ -744,7 +747,7 @@ fn manoeuvre_section(
         .iter()
         .map(|t| (t.eta_desired[1], t.eta_desired[0]))
         .collect();
-    std::fs::write(
+    shared_types::files::write_atomically(
         out.join(format!("trajectory_{d:05.1}.svg")),
         svg::line_plot(
             "Trajectory (north up)",
@@ -771,7 +774,7 @@ fn manoeuvre_section(
             )
         })
         .collect();
-    std::fs::write(
+    shared_types::files::write_atomically(
         out.join(format!("manoeuvre_errors_{d:05.1}.svg")),
         svg::line_plot(
             "Error against the reference",

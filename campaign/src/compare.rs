@@ -395,7 +395,10 @@ impl Compare {
                     .with_context(|| format!("creating {}", dir.display()))?;
             }
             let dir = out.join("recordings").join(&contender.folder);
-            std::fs::write(dir.join(VARIANT_NAME_FILE), &contender.choice.label)?;
+            shared_types::files::write_atomically(
+                dir.join(VARIANT_NAME_FILE),
+                &contender.choice.label,
+            )?;
         }
         let runs: Vec<SweepRun<'_>> = self
             .runs(out)
@@ -448,7 +451,7 @@ impl Compare {
             directions: self.directions.clone(),
             controllers,
         };
-        std::fs::write(out.join(REPORT_FILE), self.markdown(&report, made))?;
+        shared_types::files::write_atomically(out.join(REPORT_FILE), self.markdown(&report, made))?;
         let labels: Vec<String> = report.controllers.iter().map(|c| c.label.clone()).collect();
         let over = if self.seeds > 1 {
             format!(", mean over {} seeds", self.seeds)
@@ -477,7 +480,7 @@ impl Compare {
                     )
                 })
                 .collect();
-            std::fs::write(
+            shared_types::files::write_atomically(
                 out.join(file),
                 svg::polar_series(&format!("{title}{over}"), unit, &report.directions, &series),
             )?;

@@ -76,15 +76,11 @@ impl Plan {
         out.join(PLAN_FILE)
     }
 
-    /// Writes the plan into `out` (under a temporary name, then renamed: a reader never sees
-    /// half a plan).
+    /// Writes the plan into `out` (whole or not at all: a reader never sees half a plan).
     pub fn save(&self, out: &Path) -> anyhow::Result<()> {
         let path = Self::path(out);
-        let tmp = out.join(format!("{PLAN_FILE}.{}.tmp", std::process::id()));
-        let text = toml::to_string(self)?;
-        std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+        shared_types::files::write_atomically(&path, toml::to_string(self)?)
+            .with_context(|| format!("writing {}", path.display()))
     }
 
     /// The plan saved in `out`, if any.

@@ -36,7 +36,7 @@ impl FromStr for Shard {
     type Err = String;
 
     /// `K/N` with 1 ≤ K ≤ N. Slurm array and Kubernetes indexed jobs number from 0 or 1; the
-    /// README shows both.
+    /// docs/campaigns.md shows both.
     fn from_str(s: &str) -> Result<Self, String> {
         let (k, n) = s
             .split_once('/')

@@ -52,7 +52,7 @@ pub fn twin_scenario(r: &Recording, source: &Path, params_out: &Path) -> anyhow:
             source.display()
         )
     })?;
-    std::fs::write(params_out, params)
+    shared_types::files::write_atomically(params_out, params)
         .with_context(|| format!("writing {}", params_out.display()))?;
     let setpoints = r
         .setpoints
@@ -333,7 +333,7 @@ pub fn compare(
         ),
     ];
     for (file, title, x, y, series) in &plots {
-        std::fs::write(out.join(file), line_plot(title, x, y, series))?;
+        shared_types::files::write_atomically(out.join(file), line_plot(title, x, y, series))?;
     }
     let thrust: Series = [(labels[0], a), (labels[1], b)]
         .iter()
@@ -354,7 +354,7 @@ pub fn compare(
             })
         })
         .collect();
-    std::fs::write(
+    shared_types::files::write_atomically(
         out.join("thrust.svg"),
         line_plot(
             "Thrust per thruster",
@@ -412,8 +412,8 @@ pub fn compare(
         "%",
     );
     let _ = writeln!(md, "\nAt the same time from the start: position differs by {:.3} m RMS ({:.3} m at most), heading by {:.3}° RMS ({:.3}° at most).", c.rms_position_difference_m, c.max_position_difference_m, c.rms_heading_difference_deg, c.max_heading_difference_deg);
-    std::fs::write(out.join("comparison.md"), md)?;
-    std::fs::write(
+    shared_types::files::write_atomically(out.join("comparison.md"), md)?;
+    shared_types::files::write_atomically(
         out.join("comparison.json"),
         serde_json::to_string_pretty(&c)?,
     )?;

@@ -68,7 +68,7 @@ fn polars(out: &Path, r: &QuasiStaticResult) -> anyhow::Result<String> {
     ];
     let mut md = String::new();
     for (file, title, unit, series) in files {
-        std::fs::write(
+        shared_types::files::write_atomically(
             out.join(&file),
             polar_series(&title, unit, &r.directions_deg, series),
         )
@@ -221,8 +221,8 @@ pub fn write_quasi_static(
     if let Some(c) = consequences {
         md += &consequence_section(c);
     }
-    std::fs::write(out.join("capability.md"), md)?;
-    std::fs::write(
+    shared_types::files::write_atomically(out.join("capability.md"), md)?;
+    shared_types::files::write_atomically(
         out.join("capability.json"),
         serde_json::to_string_pretty(&QuasiStaticJson {
             run: info,
@@ -364,7 +364,7 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
             )
         })
         .collect();
-    std::fs::write(
+    shared_types::files::write_atomically(
         out.join("level3_numbers.svg"),
         polar_series(
             "Level 3: DP capability number (environment from, 0° = bow)",
@@ -373,7 +373,7 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
             &series,
         ),
     )?;
-    std::fs::write(
+    shared_types::files::write_atomically(
         out.join("level3_wind.svg"),
         polar_series(
             "Level 3: wind speed of the number (environment from, 0° = bow)",
@@ -452,8 +452,8 @@ pub fn write_level3(out: &Path) -> anyhow::Result<Option<crate::numbers::Notatio
         md += "\n";
     }
     md += "\nStatistics at the limiting condition (the number's row), over its seeds: means of the per-run mean and standard deviation, the largest maximum.\n";
-    std::fs::write(out.join("capability.md"), md)?;
-    std::fs::write(
+    shared_types::files::write_atomically(out.join("capability.md"), md)?;
+    shared_types::files::write_atomically(
         out.join("capability.json"),
         serde_json::to_string_pretty(&Level3Json {
             plan: &plan,

@@ -414,7 +414,7 @@ fn judged(
 ) -> anyhow::Result<RunVerdict> {
     let v = judge(r, criterion, ratings);
     let vfile = verdict_path(file);
-    std::fs::write(&vfile, serde_json::to_string_pretty(&v)?)
+    shared_types::files::write_atomically(&vfile, serde_json::to_string_pretty(&v)?)
         .with_context(|| format!("writing {}", vfile.display()))?;
     Ok(v)
 }
@@ -505,7 +505,7 @@ pub fn run_level3(
                 bail!("{} holds a different plan (another shard's or an earlier run's): use the same arguments, another --out, or --replace", plan_file.display());
             }
         }
-        Err(_) => std::fs::write(&plan_file, toml::to_string(plan)?)?,
+        Err(_) => shared_types::files::write_atomically(&plan_file, toml::to_string(plan)?)?,
     }
     let models = Models::load(
         &plan.vessel_file,
@@ -563,7 +563,7 @@ pub fn run_level3(
     // Each shard leaves its timing beside the recordings, for the report's CPU-hours.
     let timing = out.join("timing");
     std::fs::create_dir_all(&timing)?;
-    std::fs::write(
+    shared_types::files::write_atomically(
         timing.join(format!("shard-{}-of-{}.json", shard.index, shard.count)),
         serde_json::to_string_pretty(&serde_json::json!({
             "runs_made": made, "wall_time_s": wall, "threads": threads,

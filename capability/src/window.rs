@@ -561,7 +561,7 @@ fn write_report(
             .map(|(k, t)| (*t, f(k)))
             .collect::<Vec<_>>()
     };
-    std::fs::write(
+    shared_types::files::write_atomically(
         out.join("timeline.svg"),
         line_plot(
             "Operational window: busiest thruster and the window",
@@ -579,7 +579,7 @@ fn write_report(
             ],
         ),
     )?;
-    std::fs::write(
+    shared_types::files::write_atomically(
         out.join("metocean.svg"),
         line_plot(
             "Forecast",
@@ -631,7 +631,10 @@ fn write_report(
             .unwrap_or_else(|| "n/a".into());
         let _ = writeln!(md, "| {:.1} | {:.1} | {:.1} | {:.0}° | {:.1} | {:.0}° | {:.2} | {:.0}° | {:.0}° | {} | {} | {} | {} | {} |", s.time_h, f.hs_m, f.tp_s, f.wave_from_deg, f.wind_m_s, f.wind_from_deg, f.current_m_s, f.current_towards_deg, s.heading_deg, if s.holds { "yes" } else { "no" }, if s.utilisation.is_finite() { format!("{:.0} %", 100.0 * s.utilisation) } else { "n/a".into() }, s.limiting_case, td, if s.ok { "yes" } else { "no" });
     }
-    std::fs::write(out.join("window.md"), md)?;
-    std::fs::write(out.join("window.json"), serde_json::to_string_pretty(r)?)?;
+    shared_types::files::write_atomically(out.join("window.md"), md)?;
+    shared_types::files::write_atomically(
+        out.join("window.json"),
+        serde_json::to_string_pretty(r)?,
+    )?;
     Ok(())
 }

@@ -741,7 +741,7 @@ fn main() -> ExitCode {
                 let c = plant_sim::check::run_files(&vessel, &plant_config, Some(&environment))?;
                 print!("{}", c.table());
                 if let Some(f) = json {
-                    std::fs::write(&f, serde_json::to_string_pretty(&c)?)
+                    shared_types::files::write_atomically(&f, serde_json::to_string_pretty(&c)?)
                         .map_err(|e| anyhow::anyhow!("writing {}: {e}", f.display()))?;
                 }
                 match c.failures() {

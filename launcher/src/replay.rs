@@ -65,7 +65,8 @@ fn controller_of(r: &Recording, overrides: &[(String, String)]) -> anyhow::Resul
     if let Some(text) = text {
         let file =
             std::env::temp_dir().join(format!("holdfast_replay_{}.toml", std::process::id()));
-        std::fs::write(&file, text).with_context(|| format!("writing {}", file.display()))?;
+        shared_types::files::write_atomically(&file, text)
+            .with_context(|| format!("writing {}", file.display()))?;
         let loaded = table.load_file(&mut params, &file);
         let _ = std::fs::remove_file(&file);
         loaded?;

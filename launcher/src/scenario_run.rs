@@ -71,13 +71,13 @@ fn scenario_set(
         );
     }
     let env = out.join("environment.toml");
-    std::fs::write(&env, toml::to_string(&scenario.environment)?)?;
+    shared_types::files::write_atomically(&env, toml::to_string(&scenario.environment)?)?;
     table.insert(
         "environment".into(),
         toml::Value::String(env.canonicalize()?.display().to_string()),
     );
     let set = out.join("set.toml");
-    std::fs::write(&set, toml::to_string(&table)?)?;
+    shared_types::files::write_atomically(&set, toml::to_string(&table)?)?;
     Ok(set)
 }
 
@@ -105,7 +105,8 @@ fn write_overridden_params(
             anyhow::anyhow!("scenario `{}`: controller.{name}: {why}", scenario.name)
         })?;
     }
-    std::fs::write(file, table.file_text(&p)).with_context(|| format!("writing {}", file.display()))
+    shared_types::files::write_atomically(file, table.file_text(&p))
+        .with_context(|| format!("writing {}", file.display()))
 }
 
 pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> anyhow::Result<()> {

@@ -8,9 +8,9 @@ use std::process::Command;
 
 use common::{holdfast, repo, temp_dir};
 
-fn campaign(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    Command::new(holdfast())
-        .current_dir(repo(""))
+fn campaign_command(file: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut c = Command::new(holdfast());
+    c.current_dir(repo(""))
         .args([
             "campaign",
             file.to_str().unwrap(),
@@ -19,9 +19,12 @@ fn campaign(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
             "--threads",
             "1",
         ])
-        .args(extra)
-        .output()
-        .unwrap()
+        .args(extra);
+    c
+}
+
+fn campaign(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    campaign_command(file, out, extra).output().unwrap()
 }
 
 fn ok(o: std::process::Output) -> String {
@@ -94,18 +97,7 @@ fn one_writer_per_shard_one_campaign_per_folder_and_corrupt_recordings_made_agai
     std::fs::write(&file, text(900.0)).unwrap();
     let out = dir.join("out");
     let start = |shard: &str| {
-        Command::new(holdfast())
-            .current_dir(repo(""))
-            .args([
-                "campaign",
-                file.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--threads",
-                "1",
-                "--shard",
-                shard,
-            ])
+        campaign_command(&file, &out, &["--shard", shard])
             .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())
             .spawn()

@@ -13,14 +13,6 @@ use std::time::{Duration, Instant};
 use common::*;
 use shared_types::ipc::{self, CONTROLLER_TELEMETRY, VESSEL_STATE};
 
-fn console_port(line: &str) -> u16 {
-    let after = line
-        .split("ws://127.0.0.1:")
-        .nth(1)
-        .expect("address in line");
-    after.split('/').next().unwrap().parse().unwrap()
-}
-
 #[test]
 fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
     let peer = repo("scripts/peers/foxglove-client");
@@ -36,15 +28,7 @@ fn a_foxglove_client_sees_topics_tunes_and_steers_through_the_console() {
     let mut states = VESSEL_STATE.subscriber(&node).unwrap();
     let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&node).unwrap();
 
-    let mut console = Watched::spawn({
-        let mut c = Command::new(holdfast());
-        c.args(["console", "--port", "0", "--ipc-prefix", &prefix]);
-        c
-    });
-    let line = console
-        .wait_for_line("Foxglove WebSocket server on", Duration::from_secs(10))
-        .unwrap_or_else(|| panic!("the console did not start\n{}", console.output()));
-    let port = console_port(&line);
+    let (mut console, port) = start_console(&prefix);
 
     let spec = serde_json::json!({
         "param": {"name": "pid.kp_x", "value": 456000.0},
@@ -292,15 +276,7 @@ fn a_console_attached_across_a_set_restart_does_not_block_it() {
     let set = write_sim_set(&dir, 20.0, 10.0);
     let prefix = unique_prefix("console_restart");
     let mut first = launch_sim_set(&set, &prefix);
-    let mut console = Watched::spawn({
-        let mut c = Command::new(holdfast());
-        c.args(["console", "--port", "0", "--ipc-prefix", &prefix]);
-        c
-    });
-    let line = console
-        .wait_for_line("Foxglove WebSocket server on", Duration::from_secs(10))
-        .unwrap_or_else(|| panic!("the console did not start\n{}", console.output()));
-    let port = console_port(&line);
+    let (mut console, port) = start_console(&prefix);
     // The set's loops are running (their stop handlers installed) once both publish.
     let config = ipc::config_for_prefix(&prefix).unwrap();
     let node = ipc::create_node(&ipc::tool_node_name("console-restart-test"), &config).unwrap();

@@ -95,20 +95,7 @@ fn a_recorded_sim_set_and_its_live_console_are_whole_in_the_viewer() {
     let dir = temp_dir("viewer");
     let prefix = unique_prefix("viewer");
     let (mut set, record) = launch_recorded_sim_set(&dir, &prefix);
-    let mut console = Watched::spawn({
-        let mut c = Command::new(holdfast());
-        c.args(["console", "--port", "0", "--ipc-prefix", &prefix]);
-        c
-    });
-    let line = console
-        .wait_for_line("Foxglove WebSocket server on", Duration::from_secs(10))
-        .unwrap_or_else(|| panic!("the console did not start\n{}", console.output()));
-    let port: u16 = line
-        .split("ws://127.0.0.1:")
-        .nth(1)
-        .and_then(|a| a.split('/').next())
-        .and_then(|p| p.parse().ok())
-        .unwrap_or_else(|| panic!("no port in {line}"));
+    let (mut console, port) = start_console(&prefix);
 
     // Live, as Lichtblick connects: its subprotocol name, no retry under another. The alarm
     // log speaks only when an alarm latches or clears (its first entry went out before the

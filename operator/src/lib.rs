@@ -197,7 +197,7 @@ impl Operator {
             .iter()
             .map(|p| (p.name.clone(), p.value.clone()))
             .collect();
-        std::fs::write(file, ParamTable::to_file_text(&values))
+        shared_types::files::write_atomically(file, ParamTable::to_file_text(&values))
             .with_context(|| format!("writing {}", file.display()))?;
         Ok(values.len())
     }

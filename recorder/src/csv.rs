@@ -13,9 +13,9 @@ fn write_topic<T: Recordable>(dir: &Path, rows: &[T]) -> Result<Option<PathBuf>,
         return Ok(None);
     }
     let path = dir.join(format!("{}.csv", T::TOPIC));
-    let file =
-        std::fs::File::create(&path).map_err(|e| RecordingError::io("creating", &path, e))?;
-    let mut out = std::io::BufWriter::new(file);
+    // Whole or not at all: a full disk leaves no truncated CSV under its name.
+    let mut out = shared_types::files::AtomicFile::create(&path)
+        .map_err(|e| RecordingError::io("creating", &path, e))?;
     let header: Vec<String> = T::csv_columns().iter().map(|c| quote(c)).collect();
     let mut cells = Vec::new();
     (|| -> std::io::Result<()> {
@@ -25,7 +25,7 @@ fn write_topic<T: Recordable>(dir: &Path, rows: &[T]) -> Result<Option<PathBuf>,
             m.csv_cells(&mut cells);
             writeln!(out, "{}", cells.join(","))?;
         }
-        out.flush()
+        out.commit()
     })()
     .map_err(|e| RecordingError::io("writing", &path, e))?;
     Ok(Some(path))

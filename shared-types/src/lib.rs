@@ -13,6 +13,7 @@
 //! - [`time`]: the monotonic host clock every message is stamped with.
 
 pub mod config;
+pub mod files;
 pub mod frames;
 pub mod froude;
 pub mod ipc;

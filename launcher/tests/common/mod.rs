@@ -335,3 +335,24 @@ pub fn wait_for_cycles(prefix: &str, set: &Watched, n: usize) {
         std::thread::sleep(Duration::from_millis(10));
     }
 }
+
+/// Starts `holdfast console` on `prefix` on a free port; waits until it serves. Returns it and
+/// its port.
+#[allow(dead_code)]
+pub fn start_console(prefix: &str) -> (Watched, u16) {
+    let mut console = Watched::spawn({
+        let mut c = Command::new(holdfast());
+        c.args(["console", "--port", "0", "--ipc-prefix", prefix]);
+        c
+    });
+    let line = console
+        .wait_for_line("Foxglove WebSocket server on", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("the console did not start\n{}", console.output()));
+    let port = line
+        .split("ws://127.0.0.1:")
+        .nth(1)
+        .and_then(|a| a.split('/').next())
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("no port in {line}"));
+    (console, port)
+}
