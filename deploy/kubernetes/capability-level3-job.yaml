@@ -1,7 +1,10 @@
 # DNV-ST-0111 Level 3 of the bundled shuttle tanker as a Kubernetes Indexed Job: each pod is
 # one shard of the (case, direction) tracks (JOB_COMPLETION_INDEX counts from 0, shards from
-# 1), all writing into one ReadWriteMany volume. Image: deploy/Dockerfile.
-#   kubectl apply -f deploy/kubernetes/capability-level3-job.yaml
+# 1), all writing into one ReadWriteMany volume. Image: deploy/Dockerfile, pushed to your
+# registry. Two parameters, filled in with envsubst (gettext):
+#   HOLDFAST_IMAGE   the image, with its registry: registry.example.org/dp/holdfast:0.1.0
+#   STORAGE_CLASS    a storage class of your cluster that offers ReadWriteMany (NFS, CephFS)
+#   HOLDFAST_IMAGE=... STORAGE_CLASS=... envsubst < deploy/kubernetes/capability-level3-job.yaml | kubectl apply -f -
 # When the Job completes, merge on any pod or machine with the volume mounted:
 #   holdfast report /results/capability-level3
 # A failed pod is retried (backoffLimitPerIndex) and skips the runs already finished.
@@ -10,6 +13,7 @@ kind: PersistentVolumeClaim
 metadata:
   name: holdfast-results
 spec:
+  storageClassName: ${STORAGE_CLASS}
   accessModes: ["ReadWriteMany"]
   resources:
     requests:
@@ -29,7 +33,7 @@ spec:
       restartPolicy: Never
       containers:
         - name: shard
-          image: holdfast:0.1.0
+          image: ${HOLDFAST_IMAGE}
           resources:
             requests:
               cpu: "2"
