@@ -247,7 +247,7 @@ fn serve(op: &Operator, requests: &mpsc::Receiver<Action>) -> u64 {
             Action::Service { call, responder } => {
                 let outcome = match call {
                     ServiceCall::Thrusters(action) => op.thrusters(action),
-                    ServiceCall::ResetAlarms => op.reset_alarms().map(|()| "alarms cleared".into()),
+                    ServiceCall::ResetAlarms => op.reset_alarms(),
                 };
                 match outcome {
                     Ok(state) => {

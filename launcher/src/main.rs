@@ -709,8 +709,7 @@ fn main() -> ExitCode {
         Cmd::Alarms { attach, cmd: AlarmCmd::Reset } => exit_with(
             "holdfast alarms",
             Operator::attach(&attach.ipc_prefix).and_then(|op| {
-                op.reset_alarms()?;
-                println!("alarms cleared");
+                println!("{}", op.reset_alarms()?);
                 Ok(())
             }),
         ),

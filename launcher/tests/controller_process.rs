@@ -268,6 +268,8 @@ fn status_tells_live_from_invalid_and_names_alarms_and_thrusters() {
         states.publish(live_state()).unwrap();
     });
     assert!(out.status.success());
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(said.trim(), "alarms cleared");
     let alarms = list(&mut states);
     assert!(alarms.starts_with("no alarms"), "{alarms}");
     unsafe { libc::kill(ctrl.child.id() as i32, libc::SIGTERM) };
@@ -316,6 +318,12 @@ fn a_thruster_reported_failed_is_deselected_and_status_says_so() {
     );
     let out = cli_while(&["alarms", "--ipc-prefix", &prefix, "reset"], &mut feed);
     assert!(out.status.success());
+    // Still failed: the reset says so instead of "cleared".
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        said.contains("latched again at once") && said.contains("thruster failed and deselected"),
+        "{said}"
+    );
     let out = cli_while(&["alarms", "--ipc-prefix", &prefix, "list"], &mut feed);
     let list = String::from_utf8_lossy(&out.stdout);
     assert!(

@@ -21,7 +21,11 @@ fn rust_version_and_the_dockerfile_build_the_lock_file() {
         .args(["metadata", "--locked", "--format-version", "1"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let m: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let members: Vec<&str> = m["workspace_members"]
         .as_array()
@@ -84,13 +88,26 @@ fn the_kubernetes_manifests_validate_against_the_api_schemas() {
             assert!(text.contains(p), "{}: no {p}", m.display());
         }
         let rendered = text
-            .replace("${HOLDFAST_IMAGE}", "registry.example.org/dp/holdfast:0.1.0")
+            .replace(
+                "${HOLDFAST_IMAGE}",
+                "registry.example.org/dp/holdfast:0.1.0",
+            )
             .replace("${STORAGE_CLASS}", "nfs-client");
-        assert!(!rendered.contains("${"), "{}: a parameter left", m.display());
+        assert!(
+            !rendered.contains("${"),
+            "{}: a parameter left",
+            m.display()
+        );
         let file = dir.join(m.file_name().unwrap());
         std::fs::write(&file, rendered).unwrap();
         let out = Command::new(shared_types::test_peers::python())
-            .args(["-m", "kubernetes_validate", "--strict", "--kubernetes-version", "1.33.0"])
+            .args([
+                "-m",
+                "kubernetes_validate",
+                "--strict",
+                "--kubernetes-version",
+                "1.33.0",
+            ])
             .arg(&file)
             .output()
             .unwrap();

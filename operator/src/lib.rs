@@ -163,7 +163,11 @@ impl Operator {
         }
     }
 
-    pub fn reset_alarms(&self) -> anyhow::Result<()> {
+    /// Resets the latched alarms; says whether they cleared, or which latched again two
+    /// controller cycles later (a cause that persists latches its alarm again at once).
+    pub fn reset_alarms(&self) -> anyhow::Result<String> {
+        let mut telemetry = CONTROLLER_TELEMETRY.subscriber(&self.node)?;
+        let before = telemetry.latest()?.map(|t| t.cycle).unwrap_or(0);
         let r = self.call(ParamRequest {
             op: param_op::RESET_ALARMS,
             ..Default::default()
@@ -171,7 +175,24 @@ impl Operator {
         if r.status != param_status::OK {
             bail!("{}", read_fixed_str(&r.detail));
         }
-        Ok(())
+        let end = Instant::now() + ANSWER_TIMEOUT;
+        loop {
+            if let Some(t) = telemetry.latest()? {
+                if t.cycle >= before + 2 {
+                    return Ok(match t.alarms {
+                        0 => "alarms cleared".into(),
+                        still => format!(
+                            "alarms reset, but latched again at once (the cause persists): {}",
+                            controller::dp::alarm::describe(still)
+                        ),
+                    });
+                }
+            }
+            if Instant::now() >= end {
+                bail!("the alarms were reset, but no controller telemetry followed within {ANSWER_TIMEOUT:?}");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
     }
 
     /// The controller's latched alarms, one line each with the vessel time it latched at
