@@ -28,9 +28,10 @@ pub enum BenchCmd {
     Jitter {
         #[arg(long, default_value_t = 1000.0)]
         rate_hz: f64,
-        /// The controller's basin wall rate, measured too (√50 / 0.1 s).
-        #[arg(long, default_value_t = 70.710678)]
-        basin_rate_hz: f64,
+        /// The basin controller's wall rate, measured too (default: the controller's `rate_hz`
+        /// in config/sets/basin.toml, 100 Hz: one cycle per QTM frame).
+        #[arg(long)]
+        basin_rate_hz: Option<f64>,
         /// Interleaved rounds.
         #[arg(long, default_value_t = 10)]
         rounds: u32,
@@ -182,6 +183,22 @@ fn emit<T: Serialize>(json: &Option<PathBuf>, table: String, value: &T) -> anyho
     Ok(())
 }
 
+/// The wall rate of the bundled basin set's controller.
+fn basin_controller_rate_hz() -> anyhow::Result<f64> {
+    let file = std::path::Path::new("config/sets/basin.toml");
+    let set = shared_types::config::ProcessSetConfig::load(file)?;
+    set.processes
+        .iter()
+        .find(|p| p.program == shared_types::config::Program::Controller)
+        .map(|p| p.rate_hz)
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: no controller process (give --basin-rate-hz)",
+                file.display()
+            )
+        })
+}
+
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     use crate::*;
     match args.cmd {
@@ -192,6 +209,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             seconds,
             all,
         } => {
+            let basin_rate_hz = match basin_rate_hz {
+                Some(r) => r,
+                None => basin_controller_rate_hz()?,
+            };
             let r = jitter::measure(rate_hz, basin_rate_hz, rounds, seconds, all)?;
             emit(&args.json, jitter::table(&r), &r)
         }

@@ -98,6 +98,15 @@ fn check_jitter(v: &Value, out: &str, with_cyclictest: bool) {
     assert!(out.contains("goal: "), "{out}");
     let results = v["results"].as_array().unwrap();
     assert_eq!(results.len(), 5);
+    // The basin case runs at the bundled basin controller's rate (config/sets/basin.toml).
+    let rates: Vec<f64> = results
+        .iter()
+        .map(|r| r["case"]["rate_hz"].as_f64().unwrap())
+        .collect();
+    assert!(
+        rates.contains(&100.0) && rates.contains(&1000.0),
+        "{rates:?}"
+    );
     for r in results {
         let case = &r["case"];
         let name = format!(
@@ -147,7 +156,8 @@ fn check_jitter(v: &Value, out: &str, with_cyclictest: bool) {
         assert_eq!(c.len(), 2, "1 kHz and the basin rate: {v}");
         for x in c {
             assert_eq!(x["rounds"].as_array().unwrap().len(), 2, "{x}");
-            let name = format!("cyclictest -i {}", x["interval_us"]);
+            // The trailing space: "-i 1000" is not a prefix of "-i 10000".
+            let name = format!("cyclictest -i {} ", x["interval_us"]);
             assert_eq!(row_keys(out, &name), ["1", "2"], "{out}");
         }
         assert!(v["cyclictest_missing"].is_null());
