@@ -524,7 +524,7 @@ mod tests {
         first_ns: u64,
         period_ns: u64,
         cycles: u64,
-    ) -> (Vec<Tick>, Vec<u64>) {
+    ) -> (Vec<Tick>, Vec<(u64, u64)>) {
         let mut next = first_ns;
         let (mut ticks, mut polls) = (Vec::new(), Vec::new());
         for _ in 0..cycles {
@@ -532,7 +532,8 @@ mod tests {
                 .wait_for_input(|timeout| {
                     let now = monotonic_ns();
                     if timeout.is_zero() {
-                        polls.push(now);
+                        // (when, when the input it waits for is due)
+                        polls.push((now, next));
                     } else if now < next {
                         let until = (now + timeout.as_nanos() as u64).min(next);
                         std::thread::sleep(Duration::from_nanos(until - now));
@@ -613,16 +614,23 @@ mod tests {
         let (ticks, polls) = periodic_source(&mut l, first, period, 5);
         assert!(ticks.iter().all(|t| t.on_input), "{ticks:?}");
         assert_eq!(l.stats().deadline_misses, 0);
-        // Polling starts with the second input, the first one whose time is known.
+        // Polling starts with the second input, the first one whose time is known. The loop
+        // sleeps until an input's spin window opens (`margin` before it is due) and polls
+        // from then until it takes the input: never earlier. (A poll may come late, when the
+        // OS runs the loop late; the one that takes the input is the only one after its due
+        // time.)
         assert!(!polls.is_empty(), "the loop never polled");
-        for p in &polls {
-            let k = p.saturating_sub(first) as f64 / period as f64;
-            let due = first + k.round() as u64 * period;
+        for &(p, due) in &polls {
             assert!(
-                k.round() >= 1.0 && p.abs_diff(due) <= margin,
-                "a poll {} µs from the nearest due input (cycle {k:.2})",
-                p.abs_diff(due) / 1000
+                due > first && p + margin >= due,
+                "a poll {} µs before its input was due (window: {} µs)",
+                due.saturating_sub(p) / 1000,
+                margin / 1000
             );
+        }
+        for due in polls.iter().map(|&(_, d)| d) {
+            let after = polls.iter().filter(|&&(p, d)| d == due && p >= due).count();
+            assert!(after <= 1, "{after} polls after the input was due");
         }
         // Without a margin the loop always sleeps.
         let mut l = input_loop(20);
