@@ -47,7 +47,7 @@ impl Models {
     ) -> anyhow::Result<Self> {
         let vessel = VesselConfig::load(vessel_file)?;
         let plant = PlantConfig::load(plant_file)?;
-        let hydro = HydroDatabase::load(&plant.hydrodynamics, plant.base())?;
+        let hydro = HydroDatabase::load(&plant.hydrodynamics, plant.base(), &vessel.mass)?;
         let g = ThrusterGeometry::from_vessel(&vessel)?;
         let observer = ObserverModel::from_database(&vessel, &hydro)?;
         let mut params = ControllerParams::defaults(&g);

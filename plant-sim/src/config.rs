@@ -108,7 +108,8 @@ mod tests {
         .unwrap();
         let plant = root.join("config/plant/shuttle_tanker.toml");
         let c = PlantConfig::load(&plant).unwrap();
-        let db = vessel_model::HydroDatabase::load(&c.hydrodynamics, c.base()).unwrap();
+        let db =
+            vessel_model::HydroDatabase::load(&c.hydrodynamics, c.base(), &vessel.mass).unwrap();
         let m = vessel_model::VesselModel::load(&vessel, &plant).unwrap();
         assert_eq!(
             m.inertia.map(f64::to_bits),

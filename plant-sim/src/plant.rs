@@ -44,7 +44,7 @@ impl PlantFiles {
     ) -> Result<Self, PlantError> {
         let vessel = VesselConfig::load(vessel)?;
         let config = PlantConfig::load(plant)?;
-        let db = HydroDatabase::load(&config.hydrodynamics, config.base())?;
+        let db = HydroDatabase::load(&config.hydrodynamics, config.base(), &vessel.mass)?;
         let environment = match environment {
             Some(f) => EnvironmentConfig::load(f)?,
             None => EnvironmentConfig::default(),

@@ -40,7 +40,7 @@ impl Setup {
 fn setup() -> Setup {
     let vessel = VesselConfig::load(&repo("config/vessels/shuttle_tanker.toml")).unwrap();
     let config = PlantConfig::load(&repo("config/plant/shuttle_tanker.toml")).unwrap();
-    let db = HydroDatabase::load(&config.hydrodynamics, config.base()).unwrap();
+    let db = HydroDatabase::load(&config.hydrodynamics, config.base(), &vessel.mass).unwrap();
     Setup { vessel, config, db }
 }
 
@@ -227,7 +227,7 @@ fn bad_data_and_bad_commands() {
     // A missing data file is named.
     let mut src = s.config.hydrodynamics.clone();
     src.wamit = PathBuf::from("no/such/tanker");
-    let e = HydroDatabase::load(&src, s.config.base()).unwrap_err();
+    let e = HydroDatabase::load(&src, s.config.base(), &s.vessel.mass).unwrap_err();
     assert!(
         e.to_string().contains("no/such/tanker.1") && e.to_string().contains("cannot read"),
         "{e}"
@@ -248,7 +248,7 @@ fn bad_data_and_bad_commands() {
     std::fs::write(dir.join("t.hst"), &text).unwrap();
     let mut src = s.config.hydrodynamics.clone();
     src.wamit = dir.join("t");
-    let e = HydroDatabase::load(&src, Path::new("/")).unwrap_err();
+    let e = HydroDatabase::load(&src, Path::new("/"), &s.vessel.mass).unwrap_err();
     assert!(e.to_string().contains("t.hst:") && e.line > 0, "{e}");
 
     // Random commands, NaN among them: rejected and counted, and the state stays finite.

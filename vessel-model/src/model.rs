@@ -55,12 +55,13 @@ impl VesselModel {
         tables.hydrodynamics.validate(plant_file)?;
         tables.wind.validate(plant_file)?;
         let base = plant_file.parent().unwrap_or(Path::new("."));
-        let db = HydroDatabase::load(&tables.hydrodynamics, base).map_err(|source| {
-            VesselModelError::Data {
-                plant_file: plant_file.to_path_buf(),
-                source,
-            }
-        })?;
+        let db =
+            HydroDatabase::load(&tables.hydrodynamics, base, &vessel.mass).map_err(|source| {
+                VesselModelError::Data {
+                    plant_file: plant_file.to_path_buf(),
+                    source,
+                }
+            })?;
         Ok(Self {
             inertia: low_frequency_inertia(vessel, &db),
             wind: tables.wind,
@@ -99,7 +100,11 @@ impl HydroSource {
             self.length_scale_m,
             1e-3,
             1e3,
-        )
+        )?;
+        if let Some(w) = self.omega_max_rad_s {
+            check_within(file, "hydrodynamics.omega_max_rad_s", w, 1e-3, 1e3)?;
+        }
+        Ok(())
     }
 }
 
@@ -171,7 +176,8 @@ mod tests {
         let plant = repo("config/plant/shuttle_tanker.toml");
         let m = VesselModel::load(&v, &plant).unwrap();
         let tables: VesselTables = load_toml(&plant).unwrap();
-        let db = HydroDatabase::load(&tables.hydrodynamics, plant.parent().unwrap()).unwrap();
+        let db =
+            HydroDatabase::load(&tables.hydrodynamics, plant.parent().unwrap(), &v.mass).unwrap();
         assert_eq!(
             m.inertia.map(f64::to_bits),
             low_frequency_inertia(&v, &db).map(f64::to_bits)

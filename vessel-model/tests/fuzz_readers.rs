@@ -51,7 +51,8 @@ proptest! {
         for (name, r) in [
             ("f.1", read_radiation(&write("f.1", &t), S).map(|_| ())),
             ("f.3", read_excitation(&write("f.3", &t), S).map(|_| ())),
-            ("f.8", read_mean_drift(&write("f.8", &t), S).map(|_| ())),
+            ("f.8", read_mean_drift(&write("f.8", &t), S, false).map(|_| ())),
+            ("f.9", read_mean_drift(&write("f.9", &t), S, true).map(|_| ())),
             ("f.hst", read_restoring(&write("f.hst", &t), S).map(|_| ())),
         ] {
             if let Err(e) = r {

@@ -1,5 +1,5 @@
 //! Reader of WAMIT numeric output (.1 added mass and damping, .3 excitation, .hst restoring,
-//! .8 mean drift): the lingua franca of BEM codes, so a user can drop in WAMIT, Capytaine or
+//! .8, .9 and .7 mean drift): the lingua franca of BEM codes, so a user can drop in WAMIT, Capytaine or
 //! NEMOH results.
 //!
 //! Conventions, made explicit (WAMIT manual, "numeric output files"):
@@ -338,20 +338,38 @@ pub struct MeanDrift {
     pub values: Vec<Vec<[f64; 3]>>,
 }
 
-pub fn read_mean_drift(file: &Path, s: Scales) -> Result<MeanDrift, HydroFileError> {
+/// Reads a mean-drift file in the `.8` layout (also that of `.7` and `.9`). `body_moments`
+/// accepts the rows with mode −4…−6 that a WAMIT `.9` carries (mean moments in body-fixed
+/// axes); they are checked and skipped: the plant's yaw drift is the moment about the vertical
+/// axis through the origin (mode 6), the one the momentum `.8` gives, so every source means the
+/// same thing. A file with −6 rows but no mode-6 rows is refused rather than taken as yaw.
+pub fn read_mean_drift(
+    file: &Path,
+    s: Scales,
+    body_moments: bool,
+) -> Result<MeanDrift, HydroFileError> {
     let text = read(file)?;
     let mut map: Grid<[f64; 3]> = BTreeMap::new();
     let mut present = Presence::default();
+    let mut body_yaw_line = None;
+    let mut any_yaw = false;
     for row in rows(file, &text, &[8]) {
         let (line, v) = row?;
         let w = match frequency(v[0]) {
             Frequency::Finite(w) => w,
             _ => return Err(err(file, line, "drift rows need a finite period")),
         };
+        if body_moments && v[3].fract() == 0.0 && (-6.0..=-4.0).contains(&v[3]) {
+            if v[3] == -6.0 {
+                body_yaw_line.get_or_insert(line);
+            }
+            continue;
+        }
         if (v[1] - v[2]).abs() > 1e-9 {
             continue; // bidirectional terms are not used
         }
         let i = mode(file, line, v[3])?;
+        any_yaw |= i == 5;
         let slot = match i {
             0 => 0,
             1 => 1,
@@ -362,6 +380,13 @@ pub fn read_mean_drift(file: &Path, s: Scales) -> Result<MeanDrift, HydroFileErr
         let by_beta = &mut map.entry(key(w)).or_insert((w, BTreeMap::new())).1;
         by_beta.entry(key(v[1])).or_insert((v[1], [0.0; 3])).1[slot] = v[6] * scale;
         present.mark(w, v[1], slot);
+    }
+    if let (Some(line), false) = (body_yaw_line, any_yaw) {
+        return Err(err(
+            file,
+            line,
+            "only body-axes yaw moments (mode −6), no mode-6 rows: the plant's yaw drift is the moment about the vertical axis through the origin, as in a momentum .8",
+        ));
     }
     present.check(file, &[1, 2, 6])?;
     let (omegas, headings_deg, values) = flatten_grid(file, map, "no unidirectional drift rows")?;
@@ -424,7 +449,7 @@ mod tests {
         assert!((c[(2, 4)] - 0.1 * 1025.0 * 9.81 * 8.0).abs() < 1e-6);
         assert!((c[(3, 3)] - 0.5 * 1025.0 * 9.81 * 16.0).abs() < 1e-6);
         let p = tmp("a.8", "10.0 90.0 90.0 2 0.3 0 0.3 0\n10.0 90.0 90.0 6 0.1 180 -0.1 0\n10.0 90.0 0.0 2 9 0 9 0\n");
-        let d = read_mean_drift(&p, S).unwrap();
+        let d = read_mean_drift(&p, S, false).unwrap();
         assert!((d.values[0][0][1] - 0.3 * 1025.0 * 9.81 * 2.0).abs() < 1e-6);
         assert!((d.values[0][0][2] + 0.1 * 1025.0 * 9.81 * 4.0).abs() < 1e-6);
     }
@@ -464,7 +489,7 @@ mod tests {
                 let p = tmp(&format!("cut{cut}.{ext}"), &(kept.join("\n") + "\n"));
                 let e = match check {
                     0 => read_excitation(&p, S).map(|_| ()).unwrap_err(),
-                    1 => read_mean_drift(&p, S).map(|_| ()).unwrap_err(),
+                    1 => read_mean_drift(&p, S, false).map(|_| ()).unwrap_err(),
                     _ => read_radiation(&p, S).map(|_| ()).unwrap_err(),
                 };
                 assert!(
@@ -476,7 +501,7 @@ mod tests {
             let p = tmp(&format!("whole.{ext}"), &text);
             match check {
                 0 => assert!(read_excitation(&p, S).is_ok()),
-                1 => assert!(read_mean_drift(&p, S).is_ok()),
+                1 => assert!(read_mean_drift(&p, S, false).is_ok()),
                 _ => assert!(read_radiation(&p, S).is_ok()),
             }
         }
