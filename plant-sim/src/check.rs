@@ -14,8 +14,8 @@ use std::path::Path;
 use nalgebra::{Complex, Matrix6, Vector6};
 use serde::Serialize;
 use shared_types::config::VesselConfig;
-use shared_types::frames::ned_to_body_planar;
-use vessel_model::hydro::heading_weights;
+use shared_types::frames::{ned_to_body_planar, wrap_to_pi};
+use vessel_model::hydro::{heading_weights, DriftSource, Symmetry};
 use vessel_model::{rigid_body_mass, HydroDatabase};
 
 use crate::config::PlantConfig;
@@ -55,6 +55,9 @@ pub struct PlantCheck {
     pub loads: Vec<LoadRow>,
     /// Notes on rows that could not be computed.
     pub skipped: Vec<String>,
+    /// What the data cover and what the loader did with them: headings (mirrored or not),
+    /// frequency ranges and cut-off, drift source, gravity terms, asymmetry.
+    pub notes: Vec<String>,
 }
 
 impl PlantCheck {
@@ -89,6 +92,9 @@ impl PlantCheck {
         }
         for n in &self.skipped {
             s += &format!("skipped: {n}\n");
+        }
+        for n in &self.notes {
+            s += &format!("data: {n}\n");
         }
         s += "\nmean loads at heading 0, environment going towards (kN, kN·m)\n";
         s += &format!(
@@ -193,6 +199,8 @@ pub enum CheckError {
     Plant(#[from] crate::plant::PlantError),
     #[error("{0}: the free decay did not oscillate")]
     NoOscillation(&'static str),
+    #[error("{0}: no coupled natural mode (M_RB + A(ω) not positive definite, or no restoring)")]
+    NoMode(&'static str),
     #[error("singular RAO system at {0} rad/s")]
     SingularRao(f64),
     #[error(
@@ -206,6 +214,7 @@ pub fn run(inp: &CheckInputs<'_>) -> Result<PlantCheck, CheckError> {
         rows: Vec::new(),
         loads: Vec::new(),
         skipped: Vec::new(),
+        notes: Vec::new(),
     };
     let model = CumminsModel::new(
         inp.vessel,
@@ -214,14 +223,213 @@ pub fn run(inp: &CheckInputs<'_>) -> Result<PlantCheck, CheckError> {
         &inp.config.damping,
         DT_S,
     )?;
+    coverage(inp, &mut out);
     hydrostatics(inp, &mut out);
     natural_periods(inp, &model, &mut out)?;
+    symmetry(inp, &mut out);
     radiation(inp, &model, &mut out);
     raos(inp, &model, &mut out)?;
     drift(inp, &mut out)?;
     current(inp, &mut out)?;
     loads(inp, &mut out);
     Ok(out)
+}
+
+/// Headings (rad, {b}) as a short text: first … last every step when regular.
+fn heading_list(hs: &[f64]) -> String {
+    let d: Vec<f64> = hs.iter().map(|h| h.to_degrees()).collect();
+    let n = d.len();
+    let step = if n > 1 { d[1] - d[0] } else { 0.0 };
+    if n > 2 && d.windows(2).all(|p| ((p[1] - p[0]) - step).abs() < 1e-6) {
+        format!(
+            "{n} headings {:.0}° … {:.0}° every {step:.1}°",
+            d[0],
+            d[n - 1]
+        )
+    } else {
+        let list: Vec<String> = d.iter().map(|x| format!("{x:.1}")).collect();
+        format!("{n} headings {}°", list.join(", "))
+    }
+}
+
+fn coverage(inp: &CheckInputs<'_>, out: &mut PlantCheck) {
+    let db = inp.db;
+    let cov = &db.coverage;
+    let how = |mirrored: bool| {
+        if mirrored {
+            format!(
+                "mirrored from one side, symmetry {}",
+                cov.symmetry_basis.unwrap_or("declared")
+            )
+        } else {
+            "as given".to_string()
+        }
+    };
+    out.notes.push(format!(
+        "excitation: {} (relative, {{b}}: towards, 0° along +x, 90° towards starboard), {}",
+        heading_list(&db.headings_rad),
+        how(cov.excitation_mirrored)
+    ));
+    match (db.drift_source, &db.drift_file) {
+        (DriftSource::None, _) | (_, None) => out.notes.push(
+            "drift: none (hydrodynamics.drift_source = \"none\"): no wave drift in the plant"
+                .into(),
+        ),
+        (source, Some(f)) => out.notes.push(format!(
+            "drift: {} ({}), {}, {}",
+            source.name(),
+            f.display(),
+            heading_list(&db.drift_headings_rad),
+            how(cov.drift_mirrored)
+        )),
+    }
+    let range = |ws: &[f64]| format!("{:.3}–{:.3} rad/s ({})", ws[0], ws[ws.len() - 1], ws.len());
+    let mut f = format!(
+        "frequencies: radiation {}, excitation {}",
+        range(&db.omegas),
+        range(&db.excitation_omegas)
+    );
+    if db.drift_file.is_some() {
+        f += &format!(", drift {}", range(&db.drift_omegas));
+    }
+    match cov.omega_max_rad_s {
+        Some(w) => {
+            f += &format!(
+                "; cut at hydrodynamics.omega_max_rad_s = {w} rad/s: dropped {} radiation, {} excitation, {} drift frequencies (data went to {:.3}, {:.3}, {:.3} rad/s)",
+                cov.dropped[0],
+                cov.dropped[1],
+                cov.dropped[2],
+                cov.highest_in_data[0],
+                cov.highest_in_data[1],
+                cov.highest_in_data[2]
+            )
+        }
+        None => f += "; no cut-off (hydrodynamics.omega_max_rad_s not set)",
+    }
+    out.notes.push(f);
+    let m = &inp.vessel.mass;
+    out.notes.push(if cov.gravity_added {
+        format!(
+            "restoring: gravity terms added from the vessel file (hydrodynamics.hst_includes_gravity = false): C44, C55 += m g z_G = {:.4e} N·m/rad",
+            m.mass_kg * db.g * m.cog_m[2]
+        )
+    } else {
+        "restoring: the .hst includes the gravity terms (hydrodynamics.hst_includes_gravity, default true)".into()
+    });
+    out.notes.extend(db.warnings.iter().cloned());
+}
+
+/// Largest port/starboard difference of the data as given: X_k(−β) against σ_k X_k(β)
+/// (σ = −1 for sway, roll, yaw) and likewise the drift (sway and yaw change sign), relative to
+/// each mode's largest value in the table, over every pair ±β the grids hold. Returns it with
+/// where it is, or None without pairs.
+pub fn port_starboard_difference(db: &HydroDatabase) -> Option<(f64, String)> {
+    fn pairs(hs: &[f64]) -> Vec<(usize, usize)> {
+        let mut p = Vec::new();
+        for (i, a) in hs.iter().enumerate() {
+            for (j, b) in hs.iter().enumerate() {
+                if *a > 1e-9 && *a < PI - 1e-9 && wrap_to_pi(a + b).abs() < 1e-6 {
+                    p.push((i, j));
+                }
+            }
+        }
+        p
+    }
+    let mut worst: Option<(f64, String)> = None;
+    let mut note = |d: f64, what: String| {
+        if worst.as_ref().is_none_or(|w| d > w.0) {
+            worst = Some((d, what));
+        }
+    };
+    let names = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
+    let ex = pairs(&db.headings_rad);
+    for k in 0..6 {
+        let sign = if k % 2 == 1 { -1.0 } else { 1.0 };
+        let peak = db
+            .excitation
+            .iter()
+            .flatten()
+            .map(|x| x[k].norm())
+            .fold(0.0, f64::max);
+        if peak == 0.0 {
+            continue;
+        }
+        for (w, rowv) in db.excitation_omegas.iter().zip(&db.excitation) {
+            for (i, j) in &ex {
+                let d = (rowv[*j][k] - rowv[*i][k] * sign).norm() / peak;
+                note(
+                    d,
+                    format!(
+                        "{} excitation, ω {w:.2} rad/s, β ±{:.0}°",
+                        names[k],
+                        db.headings_rad[*i].to_degrees()
+                    ),
+                );
+            }
+        }
+    }
+    let dr = pairs(&db.drift_headings_rad);
+    for (k, sign, name) in [(0, 1.0, "surge"), (1, -1.0, "sway"), (2, -1.0, "yaw")] {
+        let peak = db
+            .drift
+            .iter()
+            .flatten()
+            .map(|d| d[k].abs())
+            .fold(0.0, f64::max);
+        if peak == 0.0 {
+            continue;
+        }
+        for (w, rowv) in db.drift_omegas.iter().zip(&db.drift) {
+            for (i, j) in &dr {
+                let d = (rowv[*j][k] - rowv[*i][k] * sign).abs() / peak;
+                note(
+                    d,
+                    format!(
+                        "{name} drift, ω {w:.2} rad/s, β ±{:.0}°",
+                        db.drift_headings_rad[*i].to_degrees()
+                    ),
+                );
+            }
+        }
+    }
+    worst
+}
+
+/// Relative port/starboard difference below which the data are symmetric (2 % of a mode's
+/// largest value: panel noise on a symmetric mesh stays well below).
+const SYMMETRY_TOLERANCE: f64 = 0.02;
+
+fn symmetry(inp: &CheckInputs<'_>, out: &mut PlantCheck) {
+    let cov = &inp.db.coverage;
+    if cov.excitation_mirrored && cov.drift_mirrored {
+        out.notes.push(
+            "port/starboard: symmetric by construction (both tables mirrored from one side)".into(),
+        );
+        return;
+    }
+    let Some((d, at)) = port_starboard_difference(inp.db) else {
+        out.notes
+            .push("port/starboard: the headings hold no ±β pairs to compare".into());
+        return;
+    };
+    let declared = inp.config.hydrodynamics.symmetry;
+    if d <= SYMMETRY_TOLERANCE || declared == Some(Symmetry::PortStarboard) {
+        out.rows.push(CheckRow {
+            group: "symmetry",
+            item: format!("port/starboard: largest ±β difference ({at})"),
+            model: d,
+            reference: 0.0,
+            unit: "of the mode's largest",
+            tolerance: SYMMETRY_TOLERANCE,
+            pass: d <= SYMMETRY_TOLERANCE,
+            reference_source: "mirror image: sway, roll, yaw (and their drift) change sign",
+        });
+    } else {
+        out.notes.push(format!(
+            "port/starboard: the data are asymmetric: ±β differ by up to {:.1} % of the mode's largest value ({at})",
+            100.0 * d
+        ));
+    }
 }
 
 fn hydrostatics(inp: &CheckInputs<'_>, out: &mut PlantCheck) {
@@ -253,7 +461,18 @@ fn hydrostatics(inp: &CheckInputs<'_>, out: &mut PlantCheck) {
                 "N·m/rad",
                 0.03,
                 "ρ g ∇ (KB + BM_T − KG), KG from the vessel file",
-            ))
+            ));
+            // The same comparison in metres: the data's GM_T (C44 / m g, the gravity terms
+            // included as the plant uses them) against the vessel file's.
+            out.rows.push(row(
+                "hydrostatics",
+                "GM_T implied by the data, C44 / (m g)",
+                inp.db.restoring[(3, 3)] / (inp.vessel.mass.mass_kg * g),
+                kb + bm - kg,
+                "m",
+                0.03,
+                "KB + BM_T (hull metadata) − KG (vessel file)",
+            ));
         }
         _ => out
             .skipped
@@ -288,27 +507,106 @@ pub fn free_decay_period(model: &CumminsModel, k: usize, initial: f64) -> Option
     crossing_period(&x, m.dt_s())
 }
 
+/// The natural frequency of the mode dominated by DOF `k`, coupled through the whole 6×6:
+/// ω with det(C − ω²(M_RB + A(ω))) = 0. Fixed-point iteration on ω from the single-DOF
+/// value: at each ω the generalised symmetric eigenproblem C x = λ (M_RB + A(ω)) x (by the
+/// Cholesky factor of the inertia), taking the eigenvalue whose mode has the largest share of
+/// its kinetic energy in DOF k. `c` is the plant's restoring (heave, roll, pitch). Returns ω
+/// and that share.
+pub fn coupled_natural_frequency(
+    db: &HydroDatabase,
+    mrb: &Matrix6<f64>,
+    c: &Matrix6<f64>,
+    k: usize,
+) -> Option<(f64, f64)> {
+    let c = (c + c.transpose()) * 0.5;
+    let mut w = natural_frequency(db, mrb, k);
+    let mut share = 0.0;
+    for _ in 0..100 {
+        let m = mrb + db.added_mass_at(w);
+        let m = (m + m.transpose()) * 0.5;
+        let l = m.cholesky()?.l();
+        let li = l.try_inverse()?;
+        let s = li * c * li.transpose();
+        let e = ((s + s.transpose()) * 0.5).symmetric_eigen();
+        let mut best = None;
+        for n in 0..6 {
+            if e.eigenvalues[n] <= 0.0 {
+                continue;
+            }
+            let x = li.transpose() * e.eigenvectors.column(n);
+            let energy: f64 = (0..6).map(|i| x[i] * x[i] * m[(i, i)]).sum();
+            let f = x[k] * x[k] * m[(k, k)] / energy;
+            if best.is_none_or(|(_, b)| f > b) {
+                best = Some((e.eigenvalues[n].sqrt(), f));
+            }
+        }
+        let (next, f) = best?;
+        share = f;
+        let done = (next - w).abs() <= 1e-12 * w;
+        w = next;
+        if done {
+            break;
+        }
+    }
+    Some((w, share))
+}
+
 fn natural_periods(
     inp: &CheckInputs<'_>,
     model: &CumminsModel,
     out: &mut PlantCheck,
 ) -> Result<(), CheckError> {
     let mrb = rigid_body_mass(inp.vessel);
+    let gm = match (inp.hull.kb_m, inp.hull.bm_t_m) {
+        (Some(kb), Some(bm)) => {
+            Some(kb + bm - (inp.vessel.main_dimensions.draught_m - inp.vessel.mass.cog_m[2]))
+        }
+        _ => None,
+    };
     for (k, initial, what) in [
         (2usize, 0.5, "heave"),
         (3, 5f64.to_radians(), "roll"),
         (4, 0.5f64.to_radians(), "pitch"),
     ] {
-        let w = natural_frequency(inp.db, &mrb, k);
+        let (w, share) = coupled_natural_frequency(inp.db, &mrb, model.restoring(), k)
+            .ok_or(CheckError::NoMode(what))?;
+        let coupled = 2.0 * PI / w;
         let decay = free_decay_period(model, k, initial).ok_or(CheckError::NoOscillation(what))?;
         out.rows.push(row(
             "natural period",
             format!("{what}, free decay of the time-domain model"),
             decay,
-            2.0 * PI / w,
+            coupled,
             "s",
             0.02,
-            "2π √((M + A(ω_n)) / C), single DOF",
+            "coupled 6×6 eigenproblem of the same data",
+        ));
+        // The coupled period beside the single-DOF estimate, which knows nothing of the
+        // coupling: for roll with the hydrostatic GM_T (hull metadata, vessel KG) when known.
+        // Coupling moves the period by a few per cent (on the bundled tanker sway–roll
+        // inertia coupling shortens roll by 1.7 %, 11.16 s against 11.35 s), hence 5 %.
+        let w1 = natural_frequency(inp.db, &mrb, k);
+        let inertia = mrb[(k, k)] + inp.db.added_mass_at(w1)[(k, k)];
+        let (stiffness, source) = match (k, gm) {
+            (3, Some(gm)) => (
+                inp.vessel.mass.mass_kg * inp.db.g * gm,
+                "2π √((M44 + A44(ω)) / (m g GM_T)), single DOF, GM_T from hull metadata and KG",
+            ),
+            _ => (
+                inp.db.restoring[(k, k)],
+                "2π √((M_kk + A_kk(ω)) / C_kk), single DOF",
+            ),
+        };
+        let single = 2.0 * PI * (inertia / stiffness).sqrt();
+        out.rows.push(row(
+            "natural period",
+            format!("{what} period, coupled 6×6 ({:.0} % {what})", 100.0 * share),
+            coupled,
+            single,
+            "s",
+            0.05,
+            source,
         ));
     }
     Ok(())
@@ -552,16 +850,35 @@ fn sea_state(env: &EnvironmentConfig) -> WaveConditions {
 }
 
 fn drift(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), CheckError> {
+    if inp.db.drift_source == DriftSource::None {
+        out.skipped.push(
+            "drift: the plant file says hydrodynamics.drift_source = \"none\" (no wave drift)"
+                .into(),
+        );
+        return Ok(());
+    }
     let (rho, g) = (inp.db.rho, inp.db.g);
     // Short beam waves are fully reflected by a wall-sided hull: D → ½ ρ g L per unit A².
-    let last = inp.db.drift_omegas.len() - 1;
-    let w_max = inp.db.drift_omegas[last];
-    let drift = inp.db.drift_at(w_max);
+    // Taken where the wave no longer reaches under the keel (k T = 3: e^{−2kT} = 0.25 % of
+    // the energy passes) but not at the highest frequency, where panel results are least
+    // converged: the data frequency nearest k T = 3 below the highest.
+    let ws = &inp.db.drift_omegas;
+    let target = (3.0 * g / inp.vessel.main_dimensions.draught_m).sqrt();
+    let w_ref = ws[..ws.len() - 1]
+        .iter()
+        .copied()
+        .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+        .unwrap_or(ws[0]);
+    let kt = w_ref * w_ref / g * inp.vessel.main_dimensions.draught_m;
+    let drift = inp.db.drift_at(w_ref);
     let (i, j, t) = heading_weights(&inp.db.drift_headings_rad, -PI / 2.0);
     let d_beam = (drift[i][1] * (1.0 - t) + drift[j][1] * t).abs();
     out.rows.push(row(
         "drift",
-        format!("beam drift coefficient at {w_max:.2} rad/s"),
+        format!(
+            "beam drift coefficient at {w_ref:.2} rad/s (k T {kt:.1}; data to {:.2})",
+            ws[ws.len() - 1]
+        ),
         d_beam,
         0.5 * rho * g * inp.vessel.main_dimensions.lpp_m,
         "N/m²",
@@ -596,8 +913,10 @@ fn drift(inp: &CheckInputs<'_>, out: &mut PlantCheck) -> Result<(), CheckError> 
     out.rows.push(row(
         "drift",
         format!(
-            "mean beam wave force, Hs {} m Tp {} s, 1 h on the moving hull",
-            c.hs_m, c.tp_s
+            "mean beam wave force, Hs {} m Tp {} s (ω_p {:.2} rad/s), 1 h on the moving hull",
+            c.hs_m,
+            c.tp_s,
+            2.0 * PI / c.tp_s
         ),
         mean_sway,
         spectral[1],
