@@ -462,3 +462,44 @@ fn the_frequency_cut_off_drops_the_same_band_from_every_table() {
     let e = refused(load(&stem, "omega_max_rad_s = 0.06"));
     assert!(e.reason.contains("omega_max_rad_s"), "{e}");
 }
+
+/// Every value of the bundled tanker's database, in order, as f64 bits.
+fn all_bits(db: &HydroDatabase) -> Vec<u64> {
+    let mut v = Vec::new();
+    v.extend(&db.omegas);
+    for m in db
+        .added_mass
+        .iter()
+        .chain(&db.damping)
+        .chain(db.added_mass_zero.iter())
+        .chain([&db.added_mass_infinite, &db.restoring])
+    {
+        v.extend(m.iter());
+    }
+    v.extend(&db.excitation_omegas);
+    v.extend(&db.headings_rad);
+    for x in db.excitation.iter().flatten().flatten() {
+        v.extend([x.re, x.im]);
+    }
+    v.extend(&db.drift_omegas);
+    v.extend(&db.drift_headings_rad);
+    v.extend(db.drift.iter().flatten().flatten());
+    v.extend([db.rho, db.g]);
+    v.into_iter().map(f64::to_bits).collect()
+}
+
+#[test]
+fn the_bundled_tankers_database_is_bit_for_bit_what_the_loader_gave_before_these_keys() {
+    // FNV-1a over the values' bits, taken from the loader before one-sided sets, drift
+    // sources, gravity and the cut-off existed: with default keys a full-circle `.8` set goes
+    // through none of them (the plant's checksummed runs depend on it). If the data files are
+    // regenerated on purpose, this constant changes with them.
+    let bits = all_bits(&full());
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bits.iter().flat_map(|v| v.to_le_bytes()) {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    assert_eq!(bits.len(), 21_908);
+    assert_eq!(h, 0xb89c_5a9f_ac6f_eb74, "{h:#x}");
+}
