@@ -1,24 +1,31 @@
 #!/usr/bin/env python3
-"""Hydrodynamic database of the seed shuttle tanker, solved with Capytaine (BEM).
+"""Hydrodynamic databases of the bundled vessels, solved with Capytaine (BEM).
 
-Builds a tanker-form hull with the tanker's main dimensions (Lpp 134.6 m, B 22.8 m,
-T 8.655 m): a parallel midbody with bilge radius, a raked bow, a transom stern with rising
-buttocks; the ends' fullness is fitted so the displaced volume matches the paper's 21 402 t
-(Cb 0.786; the waterplane comes out near 0.9). Sections are meshed by arc length. KG is set
-from the hull's own KM for GM_T = 2.5 m. It meshes the hull with an interior lid
-(removes irregular frequencies), solves radiation and diffraction on a frequency and heading
-grid plus the omega = 0 and omega = inf limits, computes hydrostatics and far-field mean drift,
-and writes WAMIT numeric files (.1 .3 .hst .8), a metadata file (TOML), the Capytaine dataset
-(NetCDF) and a few dimensional values picked straight from it for the reader's tests.
+One generator for every bundled hull (`--vessel`); each hull is a row of HULLS below:
+- `tanker`: the seed shuttle tanker (Lpp 134.6 m, B 22.8 m, T 8.655 m, 21 402 t) into
+  data/hydro/shuttle_tanker;
+- `psv`: a platform supply vessel (Lpp 85 m, B 19 m, T 6 m) into data/hydro/supply_vessel.
+
+Each hull is a parallel midbody with a bilge radius, a raked bow whose waterline closes to a
+narrow stem and a transom stern with rising buttocks; the ends' fullness is fitted so the
+displaced volume matches the hull's displacement. Sections are meshed by arc length. KG is set
+from the hull's own KM for the hull's GM_T. It meshes the hull with an interior lid (removes
+irregular frequencies), solves radiation and diffraction on a frequency and heading grid plus
+the omega = 0 and omega = inf limits, computes hydrostatics and far-field mean drift, and writes
+WAMIT numeric files (.1 .3 .hst .8), a metadata file (TOML, with the DNV-ST-0111 Level 1 hull
+particulars of the vessel file's [hull]) and a few dimensional values picked straight from the
+dataset for the reader's tests (check_values.json).
 
     python3 -m venv .venv-hydro && .venv-hydro/bin/pip install -r scripts/hydro/requirements.txt
-    .venv-hydro/bin/python scripts/hydro/generate_tanker_db.py   # full database, ~9 min on 2 cores
-    .venv-hydro/bin/python scripts/hydro/generate_tanker_db.py --quick   # coarse smoke run into /tmp
+    .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel tanker  # ~9 min on 2 cores
+    .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel psv     # ~5 min
+    .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel psv --quick  # coarse, into /tmp
+    .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel psv --particulars  # no solve
 
-Conventions of the files written (see data/hydro/shuttle_tanker/metadata.toml):
-- reference point: the centre of gravity projected on the calm waterline; x forward, y to
-  port in Capytaine's frame... (see `frame` below: the files are written in Capytaine's
-  right-handed frame x forward, y port, z up, as WAMIT expects);
+Conventions of the files written (see data/hydro/*/metadata.toml):
+- reference point: the centre of gravity projected on the calm waterline (x = 0 is midships
+  between the perpendiculars, where the CoG is put); the files are written in Capytaine's
+  right-handed frame x forward, y port, z up, as WAMIT expects;
 - wave direction beta: propagation direction measured from +x (0 = following seas,
   180 = head seas), degrees;
 - complex amplitudes in WAMIT's e^{+i omega t} convention (Capytaine writes the conjugate of
@@ -29,6 +36,7 @@ import json
 import math
 import pathlib
 import time
+from types import SimpleNamespace
 
 import numpy as np
 import xarray as xr
@@ -36,62 +44,98 @@ import capytaine as cpt
 
 RHO = 1025.0
 G = 9.81
-LPP, BEAM, DRAUGHT = 134.6, 22.8, 8.655
-DISPLACEMENT_KG = 21.402e6
-# Not in the paper: KG chosen so that GM_T = 2.5 m, typical of a loaded shuttle tanker: the
-# script computes KM of the hull from its hydrostatics and sets KG = KM - GM_T_TARGET.
-GM_T_TARGET = 2.5
-R44_FRACTION, R55_FRACTION, R66_FRACTION = 0.35, 0.25, 0.25   # of B, Lpp, Lpp
 
-# The hull: a tanker form — a parallel midbody with a rectangular section and bilge radius, a
-# raked bow whose waterline closes to a narrow stem, and a transom stern whose buttocks rise
-# to a shallow immersed transom. x is measured from midships (forward +), in metres.
-PARALLEL_AFT_M = -30.0        # midbody from here ...
-PARALLEL_FWD_M = 36.0         # ... to here (66 m, 49 % of Lpp)
-BILGE_RADIUS_M = 2.2
-STEM_HALF_BREADTH = 0.03      # waterline half-breadth at the FP, fraction of B/2
-TRANSOM_HALF_BREADTH = 0.62   # ... at the AP (transom)
-TRANSOM_DEPTH = 0.18          # immersed transom depth, fraction of T
-FOREFOOT_DEPTH = 0.55         # draught at the stem (the bow's rake), fraction of T
-WATERLINE_EXPONENT = 2.0      # waterline half-breadth 1 - t^e towards the ends: Cwp ≈ 0.89
+# The hulls. x is measured from midships (forward +), in metres; fractions as stated.
+HULLS = {
+    "tanker": SimpleNamespace(
+        title="shuttle tanker",
+        out="data/hydro/shuttle_tanker", stem="tanker",
+        lpp=134.6, beam=22.8, draught=8.655,
+        displacement_kg=21.402e6,          # the seed paper's (Hu et al.): Cb 0.786
+        # Not in the paper: KG chosen so that GM_T = 2.5 m, typical of a loaded shuttle tanker:
+        # the script computes KM of the hull from its hydrostatics and sets KG = KM - GM_T.
+        gm_t=2.5,
+        radii_fractions=(0.35, 0.25, 0.25),   # of B, Lpp, Lpp
+        parallel_aft=-30.0, parallel_fwd=36.0,   # midbody 66 m, 49 % of Lpp
+        bilge_radius=2.2,
+        stem_half_breadth=0.03,       # waterline half-breadth at the FP, fraction of B/2
+        transom_half_breadth=0.62,    # ... at the AP (transom)
+        transom_depth=0.18,           # immersed transom depth, fraction of T
+        forefoot_depth=0.55,          # draught at the stem (the bow's rake), fraction of T
+        waterline_exponent=2.0,       # waterline half-breadth 1 - t^e towards the ends: Cwp 0.89
+        # The roll natural frequency the viscous roll damping of the drift RAO is set at (the
+        # bundled data were solved with this value; None: found from the data).
+        roll_omega=0.56,
+        # Interior lid (irregular frequencies) at z (m, up); None: Capytaine's lowest position
+        # for omega_max, here -1.44 m, above the 1.56 m immersed transom.
+        lid_z=None,
+        mesh=(90, 16), quick_mesh=(30, 8),
+    ),
+    # A platform supply vessel of the common 80-90 m DP2 class: full midbody, a wide flat
+    # transom (deck cargo aft), a raked bow without bulb. Main dimensions and Cb 0.70 are
+    # typical of the class, not of one ship.
+    "psv": SimpleNamespace(
+        title="platform supply vessel",
+        out="data/hydro/supply_vessel", stem="psv",
+        lpp=85.0, beam=19.0, draught=6.0,
+        displacement_kg=6.95e6,       # Cb 0.70
+        gm_t=2.0,                     # a loaded PSV: 1.5-2.5 m
+        radii_fractions=(0.35, 0.25, 0.25),
+        parallel_aft=-14.0, parallel_fwd=10.0,   # midbody 24 m, 28 % of Lpp
+        bilge_radius=1.2,
+        stem_half_breadth=0.03,
+        transom_half_breadth=0.88,    # the transom nearly full beam, as on a PSV's open deck
+        transom_depth=0.12,
+        forefoot_depth=0.45,
+        waterline_exponent=2.0,
+        roll_omega=None,
+        # Above the 0.72 m immersed transom, so the lid closes the interior all the way aft:
+        # Capytaine's lowest position (-1.45 m) lies below the transom and left an irregular
+        # frequency at 2.35 rad/s (heave damping < 0); at -0.3 m B(omega) is smooth to 2.5 rad/s.
+        lid_z=-0.3,
+        # Coarser than the tanker (panel length 1.5 m, ~ lambda/6 at 2.5 rad/s) so the solve
+        # takes a few minutes on 2 cores.
+        mesh=(56, 14), quick_mesh=(24, 8),
+    ),
+}
 
 
-def ends(x, fullness):
+def ends(h, x):
     """(t, end) where t in [0, 1] runs from the midbody to the perpendicular at x."""
-    if x > PARALLEL_FWD_M:
-        return (x - PARALLEL_FWD_M) / (LPP / 2 - PARALLEL_FWD_M), "bow"
-    if x < PARALLEL_AFT_M:
-        return (PARALLEL_AFT_M - x) / (PARALLEL_AFT_M + LPP / 2), "stern"
+    if x > h.parallel_fwd:
+        return (x - h.parallel_fwd) / (h.lpp / 2 - h.parallel_fwd), "bow"
+    if x < h.parallel_aft:
+        return (h.parallel_aft - x) / (h.parallel_aft + h.lpp / 2), "stern"
     return 0.0, "mid"
 
 
-def section_parameters(x, fullness):
+def section_parameters(h, x, fullness):
     """Half-breadth b, depth d and the section exponent q at x. `fullness` (fitted to the
     displacement) sets how fast the sections turn from U (q ≈ 10) to V (q ≈ 2) towards the
     ends: smaller is fuller."""
-    t, end = ends(x, fullness)
+    t, end = ends(h, x)
     if end == "mid":
-        return 0.5 * BEAM, DRAUGHT, None
+        return 0.5 * h.beam, h.draught, None
     if end == "bow":
         # Waterline: full, closing to the stem; sections become V-shaped; forefoot cut back.
-        b = STEM_HALF_BREADTH + (1 - STEM_HALF_BREADTH) * (1 - t ** WATERLINE_EXPONENT)
-        d = DRAUGHT * (1 - (1 - FOREFOOT_DEPTH) * t ** 3)
+        b = h.stem_half_breadth + (1 - h.stem_half_breadth) * (1 - t ** h.waterline_exponent)
+        d = h.draught * (1 - (1 - h.forefoot_depth) * t ** 3)
         q = 2.0 + 8.0 * (1 - t) ** fullness
     else:
         # Stern: waterline stays wide to the transom; buttocks rise (keel lifts) towards it.
-        b = TRANSOM_HALF_BREADTH + (1 - TRANSOM_HALF_BREADTH) * (1 - t ** WATERLINE_EXPONENT)
-        d = DRAUGHT * (1 - (1 - TRANSOM_DEPTH) * t ** 1.6)
+        b = h.transom_half_breadth + (1 - h.transom_half_breadth) * (1 - t ** h.waterline_exponent)
+        d = h.draught * (1 - (1 - h.transom_depth) * t ** 1.6)
         q = 1.6 + 8.4 * (1 - t) ** fullness
-    return 0.5 * BEAM * b, d, q
+    return 0.5 * h.beam * b, d, q
 
 
-def section_curve(x, fullness, n=400):
+def section_curve(h, x, fullness, n=400):
     """Dense half-section from the keel centreline (y=0, z=-d) to the waterline (y=b, z=0)."""
-    b, d, q = section_parameters(x, fullness)
+    b, d, q = section_parameters(h, x, fullness)
     pts = []
     if q is None:
         # Rectangle with a bilge radius r: bottom, quarter circle, side.
-        r = BILGE_RADIUS_M
+        r = h.bilge_radius
         for y in np.linspace(0.0, b - r, n // 3, endpoint=False):
             pts.append((y, -d))
         for th in np.linspace(-math.pi / 2, 0.0, n // 3, endpoint=False):
@@ -117,15 +161,15 @@ def resample_by_arc_length(pts, ns):
     return [(float(np.interp(t, s_, p[:, 0])), float(np.interp(t, s_, p[:, 1]))) for t in targets]
 
 
-def half_hull(fullness, nx, ns):
+def half_hull(h, fullness, nx, ns):
     """Vertices and quad faces of the y >= 0 half of the hull, with the end faces (stem and
     transom). Sections every Lpp / nx, each resampled by arc length."""
-    xs = np.linspace(-LPP / 2, LPP / 2, nx + 1)
+    xs = np.linspace(-h.lpp / 2, h.lpp / 2, nx + 1)
     verts, faces = [], []
     grid = []
     for x in xs:
         row = []
-        for (y, z) in resample_by_arc_length(section_curve(x, fullness), ns):
+        for (y, z) in resample_by_arc_length(section_curve(h, x, fullness), ns):
             row.append(len(verts))
             verts.append((x, y, z))
         grid.append(row)
@@ -145,35 +189,60 @@ def half_hull(fullness, nx, ns):
     return np.array(verts), np.array(faces)
 
 
-def section_area(x, fullness):
-    pts = section_curve(x, fullness)
+def section_area(h, x, fullness):
+    pts = section_curve(h, x, fullness)
     area = 0.0
     for (y0, z0), (y1, z1) in zip(pts[:-1], pts[1:]):
         area += 0.5 * (y0 + y1) * (z1 - z0)
     return 2.0 * area
 
 
-def volume(fullness, nx=400):
-    xs = np.linspace(-LPP / 2, LPP / 2, nx + 1)
-    return np.trapezoid([section_area(x, fullness) for x in xs], xs)
+def volume(h, fullness, nx=400):
+    xs = np.linspace(-h.lpp / 2, h.lpp / 2, nx + 1)
+    return np.trapezoid([section_area(h, x, fullness) for x in xs], xs)
 
 
-def waterplane_coefficient(fullness, nx=2000):
-    xs = np.linspace(-LPP / 2, LPP / 2, nx + 1)
-    return np.trapezoid([2 * section_parameters(x, fullness)[0] for x in xs], xs) / (LPP * BEAM)
+def waterplane_coefficient(h, fullness, nx=2000):
+    xs = np.linspace(-h.lpp / 2, h.lpp / 2, nx + 1)
+    return np.trapezoid([2 * section_parameters(h, x, fullness)[0] for x in xs], xs) / (h.lpp * h.beam)
 
 
-def fit_fullness():
-    """The end fullness whose displaced volume is the paper's displacement."""
-    target = DISPLACEMENT_KG / RHO
+def fit_fullness(h):
+    """The end fullness whose displaced volume is the hull's displacement."""
+    target = h.displacement_kg / RHO
     lo, hi = 0.05, 6.0
     for _ in range(50):
         mid = 0.5 * (lo + hi)
-        if volume(mid) > target:
+        if volume(h, mid) > target:
             lo = mid
         else:
             hi = mid
     return 0.5 * (lo + hi)
+
+
+def level1_particulars(h, fullness, nx=4000):
+    """The DNV-ST-0111 Level 1 hull particulars of the vessel file's [hull], from the hull
+    form: the profile under water (area, centroid), the waterplane aft of Lpp/2, and the bow
+    angle atan((B/4) / (x_stem - x_B/4)). No bulb: the submerged length is Lpp."""
+    xs = np.linspace(-h.lpp / 2, h.lpp / 2, nx + 1)
+    depth = np.array([section_parameters(h, x, fullness)[1] for x in xs])
+    half_b = np.array([section_parameters(h, x, fullness)[0] for x in xs])
+    lateral = np.trapezoid(depth, xs)
+    centroid = np.trapezoid(depth * xs, xs) / lateral
+    aft = xs <= 0.0
+    aft_wp = np.trapezoid(2 * half_b[aft], xs[aft])
+    bow = xs >= h.parallel_fwd
+    # Half-breadth falls monotonically along the bow: interpolate where it is B/4.
+    x_quarter = float(np.interp(h.beam / 4, half_b[bow][::-1], xs[bow][::-1]))
+    bow_angle = math.degrees(math.atan((h.beam / 4) / (h.lpp / 2 - x_quarter)))
+    return {
+        "submerged_length_m": h.lpp,
+        "submerged_length_centre_x_m": 0.0,
+        "lateral_underwater_area_m2": float(lateral),
+        "lateral_underwater_centroid_x_m": float(centroid),
+        "aft_waterplane_area_m2": float(aft_wp),
+        "bow_angle_deg": bow_angle,
+    }
 
 
 DOF_NUMBER = {"Surge": 1, "Sway": 2, "Heave": 3, "Roll": 4, "Pitch": 5, "Yaw": 6}
@@ -227,37 +296,51 @@ def write_wamit_8(drift, path, rho, g):
 
 def main():
     ap = argparse.ArgumentParser()
+    ap.add_argument("--vessel", choices=sorted(HULLS), required=True, help="which bundled hull")
     ap.add_argument("--quick", action="store_true", help="coarse mesh, few frequencies, into /tmp")
+    ap.add_argument("--particulars", action="store_true",
+                    help="print the hull's coefficients and Level 1 particulars, solve nothing")
     ap.add_argument("--out", default=None)
     ap.add_argument("--jobs", type=int, default=2, help="parallel BEM solves (joblib)")
     args = ap.parse_args()
-    out = pathlib.Path(args.out or ("/tmp/hydro_quick" if args.quick else
-                                    pathlib.Path(__file__).resolve().parents[2] / "data/hydro/shuttle_tanker"))
-    out.mkdir(parents=True, exist_ok=True)
+    h = HULLS[args.vessel]
+    LPP, BEAM, DRAUGHT = h.lpp, h.beam, h.draught
     t0 = time.time()
 
-    fullness = fit_fullness()
-    cb = DISPLACEMENT_KG / RHO / (LPP * BEAM * DRAUGHT)
-    cwp = waterplane_coefficient(fullness)
+    fullness = fit_fullness(h)
+    cb = h.displacement_kg / RHO / (LPP * BEAM * DRAUGHT)
+    cwp = waterplane_coefficient(h, fullness)
+    level1 = level1_particulars(h, fullness)
     print(f"end fullness {fullness:.3f}: Cb {cb:.3f}, Cwp {cwp:.3f}", flush=True)
-    nx, ns = (30, 8) if args.quick else (90, 16)
-    verts, faces = half_hull(fullness, nx, ns)
-    half = cpt.Mesh(vertices=verts, faces=faces, name="tanker_half")
-    mesh = cpt.ReflectionSymmetricMesh(half, plane="xOz", name="tanker")
+    print("Level 1 particulars:", json.dumps(level1), flush=True)
+    nx, ns = h.quick_mesh if args.quick else h.mesh
+    verts, faces = half_hull(h, fullness, nx, ns)
+    half = cpt.Mesh(vertices=verts, faces=faces, name=f"{h.stem}_half")
+    mesh = cpt.ReflectionSymmetricMesh(half, plane="xOz", name=h.stem)
     omega_max = 2.5
-    lid = mesh.generate_lid(z=mesh.lowest_lid_position(omega_max=omega_max))
+    lid_z = mesh.lowest_lid_position(omega_max=omega_max) if h.lid_z is None else h.lid_z
+    lid = mesh.generate_lid(z=lid_z)
     # KM from the hull's hydrostatics (any trial centre of mass gives the same KB and BM).
     trial = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)),
                              center_of_mass=(0.0, 0.0, -DRAUGHT / 2), name="trial")
     th = trial.compute_hydrostatics(rho=RHO, g=G)
     kb = DRAUGHT + float(th["center_of_buoyancy"][2])
+    lcb = float(th["center_of_buoyancy"][0])
     bm_t = float(th["transversal_metacentric_radius"])
-    kg = kb + bm_t - GM_T_TARGET
-    print(f"KB {kb:.3f} m, BM_T {bm_t:.3f} m, KM {kb + bm_t:.3f} m -> KG {kg:.3f} m for GM_T {GM_T_TARGET} m", flush=True)
-    R44, R55, R66 = R44_FRACTION * BEAM, R55_FRACTION * LPP, R66_FRACTION * LPP
+    wetted = float(th["wet_surface_area"])
+    kg = kb + bm_t - h.gm_t
+    print(f"KB {kb:.3f} m, BM_T {bm_t:.3f} m, KM {kb + bm_t:.3f} m -> KG {kg:.3f} m for GM_T {h.gm_t} m; "
+          f"LCB {lcb:.3f} m; wetted surface {wetted:.1f} m2; "
+          f"{mesh.nb_faces} hull panels, {lid.nb_faces} lid panels", flush=True)
+    if args.particulars:
+        return
+    out = pathlib.Path(args.out or (f"/tmp/hydro_quick_{args.vessel}" if args.quick else
+                                    pathlib.Path(__file__).resolve().parents[2] / h.out))
+    out.mkdir(parents=True, exist_ok=True)
+    R44, R55, R66 = h.radii_fractions[0] * BEAM, h.radii_fractions[1] * LPP, h.radii_fractions[2] * LPP
     cog = (0.0, 0.0, kg - DRAUGHT)   # reference point on the waterline; z up in Capytaine
     body = cpt.FloatingBody(mesh=mesh, lid_mesh=lid, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)),
-                            center_of_mass=cog, name="shuttle_tanker")
+                            center_of_mass=cog, name=h.out.rsplit("/", 1)[-1])
     hydro = body.compute_hydrostatics(rho=RHO, g=G)
     mass = RHO * hydro["disp_volume"]
     body.mass = mass
@@ -291,27 +374,36 @@ def main():
     limits = xr.Dataset(coords={"omega": [0.0, np.inf], "radiating_dof": list(body.dofs),
                                 "water_depth": [np.inf], "rho": [RHO], "g": [G]})
     ds_lim = solver.fill_dataset(limits, body, n_jobs=1)
-    print(f"solved in {time.time() - t0:.0f} s", flush=True)
+    solve_s = time.time() - t0
+    print(f"solved in {solve_s:.0f} s", flush=True)
 
     # Viscous roll damping, 5 % of critical at the roll natural frequency, for the RAO used by
     # the far-field drift (the plant adds the same damping in the time domain).
     c44 = float(body.hydrostatic_stiffness.sel(influenced_dof="Roll", radiating_dof="Roll"))
-    a44 = float(ds["added_mass"].sel(radiating_dof="Roll", influenced_dof="Roll").interp(omega=0.56))
+    a44_of = lambda w_: float(ds["added_mass"].sel(radiating_dof="Roll", influenced_dof="Roll").interp(omega=w_))
+    roll_omega = h.roll_omega
+    if roll_omega is None:
+        # omega_n = sqrt(C44 / (I44 + A44(omega_n))), by fixed-point iteration from A(inf).
+        roll_omega = math.sqrt(c44 / M[3, 3])
+        for _ in range(20):
+            roll_omega = math.sqrt(c44 / (M[3, 3] + a44_of(roll_omega)))
+    a44 = a44_of(roll_omega)
     b44_visc = 0.05 * 2 * math.sqrt(c44 * (M[3, 3] + a44))
+    print(f"roll natural frequency {roll_omega:.4f} rad/s, viscous B44 {b44_visc:.4e}", flush=True)
     dissipation = body.add_dofs_labels_to_matrix(np.diag([0, 0, 0, b44_visc, 0, 0]))
     rao = cpt.post_pro.rao(ds, dissipation=dissipation)
     drift = cpt.post_pro.far_field_mean_drift_force(rao, ds)
     print("drift variables:", list(drift.data_vars) if hasattr(drift, "data_vars") else type(drift), flush=True)
 
     from capytaine.io import wamit
-    write_wamit_1(ds, ds_lim, list(body.dofs), out / "tanker.1", RHO)
+    write_wamit_1(ds, ds_lim, list(body.dofs), out / f"{h.stem}.1", RHO)
     exc = ds.copy()
     exc["forward_speed"] = 0.0
-    wamit.export_wamit_3(exc, str(out / "tanker.3"))
+    wamit.export_wamit_3(exc, str(out / f"{h.stem}.3"))
     hst = xr.Dataset({"hydrostatic_stiffness": body.hydrostatic_stiffness}, coords={"rho": RHO, "g": G})
     hst = hst.assign(rho=RHO, g=G)
-    wamit.export_wamit_hst(hst, str(out / "tanker.hst"))
-    write_wamit_8(drift, out / "tanker.8", RHO, G)
+    wamit.export_wamit_hst(hst, str(out / f"{h.stem}.hst"))
+    write_wamit_8(drift, out / f"{h.stem}.8", RHO, G)
 
     # Values for the reader's tests, straight from the dataset (dimensional, Capytaine's frame).
     def pick(var, **sel):
@@ -337,9 +429,11 @@ def main():
         "b44_viscous": b44_visc,
     }
     (out / "check_values.json").write_text(json.dumps(checks, indent=2))
+    level1_toml = "\n".join(f"{k} = {v:.4f}" for k, v in level1.items())
     meta = f'''# Metadata of the hydrodynamic database in this folder (written by
-# scripts/hydro/generate_tanker_db.py with capytaine {cpt.__version__}).
+# scripts/hydro/generate_hydro_db.py --vessel {args.vessel} with capytaine {cpt.__version__}).
 generator = "capytaine {cpt.__version__}"
+vessel = "{h.title}"
 rho_kg_m3 = {RHO}
 g_m_s2 = {G}
 length_scale_m = 1.0
@@ -350,27 +444,44 @@ frame = "x-forward-y-port-z-up"
 # WAMIT conventions: PER = -1 is omega = 0, PER = 0 is omega = infinity; complex amplitudes in
 # e^(+i omega t); beta = wave propagation direction from +x, degrees (0 following, 180 head).
 time_convention = "exp(+i omega t)"
+lpp_m = {LPP}
+beam_m = {BEAM}
+draught_m = {DRAUGHT}
 mass_kg = {mass:.6e}
-displacement_target_kg = {DISPLACEMENT_KG:.6e}
-parallel_midbody_m = [{PARALLEL_AFT_M}, {PARALLEL_FWD_M}]
+displacement_target_kg = {h.displacement_kg:.6e}
+parallel_midbody_m = [{h.parallel_aft}, {h.parallel_fwd}]
+bilge_radius_m = {h.bilge_radius}
+transom_half_breadth_fraction = {h.transom_half_breadth}
+transom_depth_fraction = {h.transom_depth}
+forefoot_depth_fraction = {h.forefoot_depth}
 end_fullness = {fullness:.6f}
 block_coefficient = {cb:.4f}
 waterplane_coefficient = {cwp:.4f}
 kb_m = {kb:.4f}
 bm_t_m = {bm_t:.4f}
-gm_t_m = {GM_T_TARGET}
+lcb_m = {lcb:.4f}
+wetted_surface_m2 = {wetted:.1f}
+gm_t_m = {h.gm_t}
 kg_above_keel_m = {kg:.4f}
 centre_of_gravity_z_up_m = {cog[2]}
 radii_of_gyration_m = [{R44}, {R55}, {R66}]
 viscous_roll_damping_fraction = 0.05
+roll_natural_omega_rad_s = {roll_omega:.4f}
 viscous_roll_damping_n_m_s = {b44_visc:.6e}
 panels_hull = {mesh.nb_faces}
 panels_lid = {lid.nb_faces}
+lid_z_m = {lid_z:.4f}
+mesh_sections = {nx}
+mesh_panels_per_half_section = {ns}
 frequencies = {len(finite)}
 omega_min_rad_s = {finite.min()}
 omega_max_rad_s = {finite.max()}
 headings = {len(betas)}
-solve_seconds = {time.time() - t0:.0f}
+solve_seconds = {solve_s:.0f}
+
+# DNV-ST-0111 Level 1 hull particulars from the hull form (the vessel file's [hull]).
+[level1]
+{level1_toml}
 '''
     (out / "metadata.toml").write_text(meta)
     print(f"wrote {out} in {time.time() - t0:.0f} s", flush=True)
