@@ -121,10 +121,11 @@ pub struct Coverage {
     pub drift_mirrored: bool,
     /// How the symmetry was known, when it was needed ("declared", "found in the data").
     pub symmetry_basis: Option<&'static str>,
-    /// Frequencies of the data before the cut-off: (radiation, excitation, drift) as
-    /// (count, highest ω), and the cut-off itself.
+    /// The plant file's `omega_max_rad_s`, when set.
     pub omega_max_rad_s: Option<f64>,
+    /// Frequencies it dropped from radiation, excitation and drift.
     pub dropped: [usize; 3],
+    /// The highest frequency of radiation, excitation and drift before the cut (0 without one).
     pub highest_in_data: [f64; 3],
     /// The gravity terms were added to the restoring from the vessel's mass and CoG.
     pub gravity_added: bool,
