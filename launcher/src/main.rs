@@ -777,7 +777,14 @@ fn main() -> ExitCode {
                             .ok_or_else(|| anyhow::anyhow!("--set {o}: expected NAME=VALUE"))
                     })
                     .collect::<anyhow::Result<Vec<_>>>()?;
-                match holdfast::replay::replay(&recording, &pairs)? {
+                let (outcome, files) = holdfast::replay::replay(&recording, &pairs)?;
+                if files.len() > 1 {
+                    eprintln!(
+                        "replaying the rotated run as one: {}",
+                        files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", ")
+                    );
+                }
+                match outcome {
                     holdfast::replay::ReplayOutcome::Identical { cycles } => {
                         println!("identical: {cycles} controller cycles replayed, every command the same to the bit");
                         Ok(())

@@ -56,12 +56,24 @@ fn controller_of(r: &Recording, overrides: &[(String, String)]) -> anyhow::Resul
     let g = ThrusterGeometry::from_vessel(&vessel)?;
     let table = ParamTable::new(&g, model.inertia);
     let mut params = ControllerParams::defaults(&g);
-    // A campaign attaches every parameter in force; a set attaches its parameter file.
-    let text = attachment(r, "parameters.toml").or_else(|| {
-        r.metadata
-            .get("parameter_file")
-            .and_then(|p| attachment(r, p))
-    });
+    // A campaign attaches every parameter in force; a set attaches its parameter file. A set
+    // run without one ran on the defaults, which is what a replay then uses too.
+    let text =
+        match (
+            attachment(r, "parameters.toml"),
+            r.metadata.get("parameter_file"),
+        ) {
+            (Some(text), _) => Some(text),
+            (None, Some(p)) => Some(attachment(r, p).with_context(|| {
+                let names: Vec<&str> = r.attachments.iter().map(|(n, _)| n.as_str()).collect();
+                format!(
+                "the run's parameter file `{p}` is not attached to the recording (attached: {}); \
+                 a replay on other parameters would diverge because of them, not the code",
+                if names.is_empty() { "nothing".to_string() } else { names.join(", ") }
+            )
+            })?),
+            (None, None) => None,
+        };
     if let Some(text) = text {
         let file =
             std::env::temp_dir().join(format!("holdfast_replay_{}.toml", std::process::id()));
@@ -142,9 +154,22 @@ fn difference(replayed: &ThrustCommand, recorded: &ThrustCommand) -> Option<Stri
     None
 }
 
-/// Replays `file`; `overrides` (name, value) change parameters from the start.
-pub fn replay(file: &Path, overrides: &[(String, String)]) -> anyhow::Result<ReplayOutcome> {
-    let r = Recording::read(file)?;
+/// Replays `file` — with the other files of its rotated run, if it is one of those, in order
+/// (the run's files are given back in `files`); `overrides` (name, value) change parameters
+/// from the start.
+pub fn replay(
+    file: &Path,
+    overrides: &[(String, String)],
+) -> anyhow::Result<(ReplayOutcome, Vec<PathBuf>)> {
+    let (r, files) = Recording::read_run(file)?;
+    Ok((replay_recording(&r, file, overrides)?, files))
+}
+
+fn replay_recording(
+    r: &Recording,
+    file: &Path,
+    overrides: &[(String, String)],
+) -> anyhow::Result<ReplayOutcome> {
     if r.cycle_inputs.is_empty() {
         bail!(
             "{}: no controller_cycle_inputs channel: recorded before replay existed, or without a controller",
@@ -158,7 +183,7 @@ pub fn replay(file: &Path, overrides: &[(String, String)]) -> anyhow::Result<Rep
             file.display()
         );
     }
-    let mut dp = controller_of(&r, overrides).with_context(|| format!("{}", file.display()))?;
+    let mut dp = controller_of(r, overrides).with_context(|| format!("{}", file.display()))?;
     // An external stage's replies are not recorded: its cycles cannot be repeated.
     let external_later = r.parameter_changes.iter().any(|c| {
         c.op == parameter_change_op::SET && read_fixed_str(&c.text) == controller::stage::EXTERNAL
@@ -244,8 +269,38 @@ pub fn replay(file: &Path, overrides: &[(String, String)]) -> anyhow::Result<Rep
 
 #[cfg(test)]
 mod tests {
-    use super::difference;
+    use super::{controller_of, difference};
+    use recorder::Recording;
     use shared_types::ThrustCommand;
+
+    #[test]
+    fn a_recording_without_its_parameter_file_attached_names_it_instead_of_diverging() {
+        let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut r = Recording::default();
+        for (k, v) in [
+            ("vessel", "config/vessels/shuttle_tanker.toml"),
+            ("plant_config", "config/plant/shuttle_tanker.toml"),
+            ("parameter_file", "config/controller/shuttle_tanker.toml"),
+        ] {
+            r.metadata
+                .insert(k.into(), repo.join(v).display().to_string());
+        }
+        r.metadata.insert("controller_step_s".into(), "0.1".into());
+        r.attachments.push(("environment.toml".into(), Vec::new()));
+        let e = format!("{:#}", controller_of(&r, &[]).err().unwrap());
+        assert!(
+            e.contains("shuttle_tanker.toml` is not attached to the recording (attached: environment.toml)"),
+            "{e}"
+        );
+        // Attached, it builds; a set run without a parameter file runs on the defaults.
+        let text = std::fs::read(repo.join("config/controller/shuttle_tanker.toml")).unwrap();
+        let name = r.metadata["parameter_file"].clone();
+        r.attachments.push((name, text));
+        assert!(controller_of(&r, &[]).is_ok());
+        r.attachments.clear();
+        r.metadata.remove("parameter_file");
+        assert!(controller_of(&r, &[]).is_ok());
+    }
 
     #[test]
     fn a_difference_names_the_thruster_from_1_with_exact_values() {

@@ -1,6 +1,7 @@
 //! `holdfast replay`: a recorded sim run — with a setpoint, a live gain change and an alarm
 //! reset during it — replays to identical commands; a changed gain names the divergence cycle.
-//! A campaign recording replays the same way.
+//! A campaign recording replays the same way, and a rotated run replays as one from any of its
+//! files.
 
 mod common;
 
@@ -106,5 +107,94 @@ fn a_campaign_recording_replays_identically() {
     assert_eq!(
         out.trim(),
         "identical: 600 controller cycles replayed, every command the same to the bit"
+    );
+}
+
+#[test]
+fn a_rotated_run_replays_as_one_from_its_second_file() {
+    use std::os::unix::process::CommandExt;
+    let dir = temp_dir("replay_rot");
+    let prefix = unique_prefix("replay_rot");
+    let set = write_sim_set(&dir, 20.0, 10.0);
+    let mut text = std::fs::read_to_string(&set).unwrap();
+    // A new file every 0.6 s of wall time.
+    text += "[[process]]\nname = \"recorder\"\nprogram = \"recorder\"\nrate_hz = 10.0\nlock_memory = false\nargs = [\"--rotate-minutes\", \"0.01\"]\n";
+    std::fs::write(&set, text).unwrap();
+    let record = dir.join("rec");
+    let mut cmd = Command::new(holdfast());
+    cmd.args([
+        "sim",
+        "--set",
+        set.to_str().unwrap(),
+        "--ipc-prefix",
+        &prefix,
+    ])
+    .arg("--record")
+    .arg(&record)
+    .process_group(0);
+    let mut w = Watched::spawn(cmd);
+    w.wait_for_line("started recorder", Duration::from_secs(30))
+        .unwrap_or_else(|| panic!("{}", w.output()));
+    let files = |ext: &str| -> Vec<std::path::PathBuf> {
+        let mut v: Vec<_> = std::fs::read_dir(&record)
+            .map(|d| d.flatten().map(|e| e.path()).collect())
+            .unwrap_or_default();
+        v.retain(|p: &std::path::PathBuf| p.to_str().unwrap().ends_with(ext));
+        v.sort();
+        v
+    };
+    // Three finished files (the fourth still being written).
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    while files(".mcap").len() < 3 {
+        assert!(std::time::Instant::now() < deadline, "{}", w.output());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // SAFETY: signalling our own child's process group, as Ctrl-C would.
+    unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
+    assert!(
+        w.wait_exit(Duration::from_secs(10)).unwrap().success(),
+        "{}",
+        w.output()
+    );
+    let run = files(".mcap");
+    assert!(run.len() >= 3, "{run:?}");
+    let cycles: usize = run
+        .iter()
+        .map(|f| recorder::Recording::read(f).unwrap().cycle_inputs.len())
+        .sum();
+    let out = Command::new(holdfast())
+        .args(["replay", run[1].to_str().unwrap()])
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{stdout}{stderr}");
+    assert_eq!(
+        stdout.trim(),
+        format!(
+            "identical: {cycles} controller cycles replayed, every command the same to the bit"
+        )
+    );
+    assert!(
+        stderr.contains("replaying the rotated run as one: ")
+            && run.iter().all(|f| stderr.contains(f.to_str().unwrap())),
+        "{stderr}"
+    );
+    // A file of the run lost: refused by name.
+    std::fs::remove_file(&run[1]).unwrap();
+    let out = Command::new(holdfast())
+        .args(["replay", run[2].to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains(&format!(
+            "{} of this rotated run is missing",
+            run[1].display()
+        )),
+        "{stderr}"
     );
 }

@@ -2,7 +2,7 @@
 //! decoder path of the report, replay and export. Sequence numbers are checked per channel.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use shared_types::{
     ControllerCycleInputs, ControllerTelemetry, EnvironmentTruth, LoopHealth, ParameterChange,
@@ -63,6 +63,30 @@ impl Recording {
     pub fn read(path: &Path) -> Result<Self, RecordingError> {
         let bytes = std::fs::read(path).map_err(|e| RecordingError::io("reading", path, e))?;
         Self::parse(&bytes, path)
+    }
+
+    /// Reads the whole rotated run `path` is one file of — every `<stem>_NNN.mcap` beside it
+    /// (the recorder process numbers them from 000), in order, as one recording — and says
+    /// which files those were. A file not named so is read alone.
+    pub fn read_run(path: &Path) -> Result<(Self, Vec<PathBuf>), RecordingError> {
+        let files = rotated_run_files(path)?;
+        let mut run = Self::read(&files[0])?;
+        for file in &files[1..] {
+            let next = Self::read(file)?;
+            run.states.extend(next.states);
+            run.commands.extend(next.commands);
+            run.feedback.extend(next.feedback);
+            run.setpoints.extend(next.setpoints);
+            run.telemetry.extend(next.telemetry);
+            run.estimates.extend(next.estimates);
+            run.environment.extend(next.environment);
+            run.loop_health.extend(next.loop_health);
+            run.cycle_inputs.extend(next.cycle_inputs);
+            run.parameter_changes.extend(next.parameter_changes);
+            // Every file carries the run's metadata and attachments: the first file's stand.
+        }
+        run.count_gaps();
+        Ok((run, files))
     }
 
     fn parse(bytes: &[u8], path: &Path) -> Result<Self, RecordingError> {
@@ -168,5 +192,113 @@ impl Recording {
         self.telemetry
             .iter()
             .filter_map(|t| self.state_at(t.header.vessel_time_s).map(|s| (t, s)))
+    }
+}
+
+/// `(stem, index)` of a rotated run's file name: `<set>_<UTC stamp>_NNN.mcap`, as the recorder
+/// process names them (crate::process). Other numbered names (a campaign's `step_0001.mcap`)
+/// are separate runs, not parts of one.
+fn rotated_name(path: &Path) -> Option<(String, u32)> {
+    let name = path.file_name()?.to_str()?.strip_suffix(".mcap")?;
+    let (stem, index) = name.rsplit_once('_')?;
+    let (_, stamp) = stem.rsplit_once('_')?;
+    let digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
+    let is_stamp = stamp.len() == 16
+        && digits(&stamp[..8])
+        && &stamp[8..9] == "T"
+        && digits(&stamp[9..15])
+        && stamp.ends_with('Z');
+    if index.len() != 3 || !digits(index) || !is_stamp {
+        return None;
+    }
+    Some((stem.to_string(), index.parse().ok()?))
+}
+
+/// The files of the rotated run `path` belongs to, in order (only `path` if its name is not a
+/// rotated one). A gap in the numbering is an error naming the missing file: a run with a file
+/// lost cannot be read as one.
+pub fn rotated_run_files(path: &Path) -> Result<Vec<PathBuf>, RecordingError> {
+    let Some((stem, _)) = rotated_name(path) else {
+        return Ok(vec![path.to_path_buf()]);
+    };
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let entries =
+        std::fs::read_dir(&folder).map_err(|e| RecordingError::io("listing", &folder, e))?;
+    let mut files: Vec<(u32, PathBuf)> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter_map(|p| match rotated_name(&p) {
+            Some((s, i)) if s == stem => Some((i, p)),
+            _ => None,
+        })
+        .collect();
+    files.sort();
+    for (expected, (index, _)) in files.iter().enumerate() {
+        if *index != expected as u32 {
+            let missing = folder.join(format!("{stem}_{expected:03}.mcap"));
+            return Err(RecordingError::Content {
+                path: path.to_path_buf(),
+                what: format!(
+                    "file {} of this rotated run is missing (the run's files: {})",
+                    missing.display(),
+                    files
+                        .iter()
+                        .map(|(_, p)| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            });
+        }
+    }
+    Ok(files.into_iter().map(|(_, p)| p).collect())
+}
+
+#[cfg(test)]
+mod rotated_tests {
+    use super::*;
+
+    #[test]
+    fn a_rotated_run_is_found_from_any_of_its_files_and_a_gap_is_named() {
+        let dir = std::env::temp_dir().join(format!("hf_rotated_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for n in [
+            "sim_20261222T100000Z_000.mcap",
+            "sim_20261222T100000Z_001.mcap",
+            "sim_20261222T100000Z_002.mcap",
+            "sim_20261222T110000Z_000.mcap",
+            "sim_20261222T100000Z_003.mcap.partial",
+        ] {
+            std::fs::write(dir.join(n), b"").unwrap();
+        }
+        let run = rotated_run_files(&dir.join("sim_20261222T100000Z_001.mcap")).unwrap();
+        let names: Vec<_> = run
+            .iter()
+            .map(|p| p.file_name().unwrap().to_str().unwrap().to_string())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "sim_20261222T100000Z_000.mcap",
+                "sim_20261222T100000Z_001.mcap",
+                "sim_20261222T100000Z_002.mcap"
+            ]
+        );
+        for single in ["run.mcap", "step_0001.mcap", "bf05_seed001.mcap"] {
+            assert_eq!(
+                rotated_run_files(&dir.join(single)).unwrap(),
+                [dir.join(single)]
+            );
+        }
+        std::fs::remove_file(dir.join("sim_20261222T100000Z_001.mcap")).unwrap();
+        let e = rotated_run_files(&dir.join("sim_20261222T100000Z_002.mcap"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("sim_20261222T100000Z_001.mcap of this rotated run is missing"),
+            "{e}"
+        );
     }
 }
