@@ -422,7 +422,13 @@ pub fn report(
         let _ = writeln!(md, "\nCampaign wall time: {w:.1} s for {runs} runs.");
     }
     if several {
-        md += "\n## Variants side by side\n\nWithin criterion: share of samples meeting the allocation criterion after the transient (worst / mean direction). Thrust change: mean |Δu|/h of the busiest thruster, worst direction. Power: mean Σ|u|^1.5 (kN^1.5), mean over directions.\n\n| variant | estimator / allocator | within criterion worst / mean | max offset (m) | p95 offset (m) | max heading (°) | thrust change (kN/s) | power Σ\\|u\\|^1.5 | box: travelling / switches / heading |\n|---|---|---|---|---|---|---|---|---|\n";
+        // A box's setpoint steps 50 m at a time: the distance to it is then no offset.
+        let offset = if variants.iter().any(|v| v.manoeuvre.is_some()) {
+            "max distance to setpoint, its steps included (m) | p95 distance to setpoint (m) | max heading to setpoint (°)"
+        } else {
+            "max offset (m) | p95 offset (m) | max heading (°)"
+        };
+        md += &format!("\n## Variants side by side\n\nWithin criterion: share of samples meeting the allocation criterion after the transient (worst / mean direction). Thrust change: mean |Δu|/h of the busiest thruster, worst direction. Power: mean Σ|u|^1.5 (kN^1.5), mean over directions.\n\n| variant | estimator / allocator | within criterion worst / mean | {offset} | thrust change (kN/s) | power Σ\\|u\\|^1.5 | box: travelling / switches / heading |\n|---|---|---|---|---|---|---|---|---|\n");
         for v in &variants {
             let n = v.directions.len().max(1) as f64;
             let mean_within: f64 = v
@@ -531,7 +537,11 @@ fn variant_section(
     let plots = [
         (
             "max_offset.svg",
-            "Maximum position offset",
+            if manoeuvre.is_some() {
+                "Maximum distance to the setpoint, its steps included"
+            } else {
+                "Maximum position offset"
+            },
             "m",
             rows.iter()
                 .map(|r| r.metrics.max_position_offset_m)
@@ -539,7 +549,11 @@ fn variant_section(
         ),
         (
             "max_heading.svg",
-            "Maximum heading offset",
+            if manoeuvre.is_some() {
+                "Maximum heading to the setpoint"
+            } else {
+                "Maximum heading offset"
+            },
             "°",
             rows.iter()
                 .map(|r| r.metrics.max_heading_offset_deg)
@@ -575,7 +589,14 @@ fn variant_section(
     } else {
         String::new()
     };
-    let _ = write!(md, "\n{h2} Per direction (environment going towards)\n\n| direction | max offset (m) | p95 offset (m) | max heading (°) | mean X (kN) | mean Y (kN) | mean N (kN·m) | within allocation criterion | utilisation T1..Tn | thrust change T1..Tn (kN/s) | power Σ\\|u\\|^1.5 | sequence gaps | checksum |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    // A box's setpoint steps 50 m at a time: the distance to it is then no offset (its own
+    // section below gives the tracking errors).
+    let offset = if manoeuvre.is_some() {
+        "max distance to setpoint, its steps included (m) | p95 distance to setpoint (m) | max heading to setpoint (°)"
+    } else {
+        "max offset (m) | p95 offset (m) | max heading (°)"
+    };
+    let _ = write!(md, "\n{h2} Per direction (environment going towards)\n\n| direction | {offset} | mean X (kN) | mean Y (kN) | mean N (kN·m) | within allocation criterion | utilisation T1..Tn | thrust change T1..Tn (kN/s) | power Σ\\|u\\|^1.5 | sequence gaps | checksum |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &rows {
         let m = &r.metrics;
         let util: Vec<String> = m
@@ -606,7 +627,11 @@ fn variant_section(
             r.checksum
         );
     }
-    let _ = write!(md, "\n{h2} Capability plots\n\n![max offset]({link}max_offset.svg) ![max heading]({link}max_heading.svg)\n\n![mean X]({link}mean_x.svg) ![mean Y]({link}mean_y.svg) ![mean N]({link}mean_n.svg)\n");
+    let _ = write!(md, "\n{h2} Capability plots\n\n![{}]({link}max_offset.svg) ![max heading]({link}max_heading.svg)", if manoeuvre.is_some() { "max distance to setpoint" } else { "max offset" });
+    let _ = write!(
+        md,
+        "\n\n![mean X]({link}mean_x.svg) ![mean Y]({link}mean_y.svg) ![mean N]({link}mean_n.svg)\n"
+    );
     if let Some(r) = &at45 {
         let pct = |k: usize| -> Vec<(f64, f64)> {
             r.telemetry
@@ -692,13 +717,20 @@ fn variant_section(
         .fold(1.0f64, f64::min);
     let _ = writeln!(
         md,
-        "\n{h2} Beside the paper\n\n| result | Hu et al. | Holdfast |\n|---|---|---|\n| thrust allocation error | within 5 % (X, Y), 10 % (N) at 45° | {:.1} % of samples within that, worst direction |\n| largest position offset | lateral environment worst | {:.2} m (worst direction {:.0}°) |\n| largest heading offset | oblique environment worst | {:.2}° (worst direction {:.0}°) |",
-        100.0 * worst,
+        "\n{h2} Beside the paper\n\n| result | Hu et al. | Holdfast |\n|---|---|---|\n| thrust allocation error | within 5 % (X, Y), 10 % (N) at 45° | {:.1} % of samples within that, worst direction |",
+        100.0 * worst
+    );
+    // Station keeping's offsets; a box is judged by its tracking rows instead.
+    if manoeuvre_row.is_none() {
+        let _ = writeln!(
+        md,
+        "| largest position offset | lateral environment worst | {:.2} m (worst direction {:.0}°) |\n| largest heading offset | oblique environment worst | {:.2}° (worst direction {:.0}°) |",
         rows.iter().map(|r| r.metrics.max_position_offset_m).fold(0.0, f64::max),
         rows.iter().max_by(|a, b| a.metrics.max_position_offset_m.total_cmp(&b.metrics.max_position_offset_m)).map(|r| r.direction_deg).unwrap_or(0.0),
         rows.iter().map(|r| r.metrics.max_heading_offset_deg).fold(0.0, f64::max),
         rows.iter().max_by(|a, b| a.metrics.max_heading_offset_deg.total_cmp(&b.metrics.max_heading_offset_deg)).map(|r| r.direction_deg).unwrap_or(0.0)
-    );
+        );
+    }
     if let Some(m) = manoeuvre_row {
         let _ = writeln!(md, "| box: position error while travelling | < 1 m | {:.2} m |\n| box: position error at switches | about 5–10 m | {:.2} m |\n| box: heading error | < 5° | {:.2}° |", m.max_error_while_travelling_m, m.max_error_at_switches_m, m.max_heading_error_deg);
     }

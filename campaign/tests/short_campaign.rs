@@ -258,6 +258,13 @@ fn box_manoeuvre_tracks_the_corners() {
         md.contains("box: position error at switches") && md.contains("trajectory_000.0.svg"),
         "{md}"
     );
+    // The distance to a setpoint that steps 50 m is not called an offset.
+    assert!(
+        md.contains("| direction | max distance to setpoint, its steps included (m) |")
+            && !md.contains("max offset")
+            && !md.contains("largest position offset"),
+        "{md}"
+    );
     assert!(
         std::fs::metadata(out.join("trajectory_000.0.svg"))
             .unwrap()
