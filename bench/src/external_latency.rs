@@ -150,7 +150,8 @@ pub fn measure(
         pace: Some(pace),
         ping: Placement::default(),
         echo: Placement::default(),
-    })?;
+    })?
+    .histogram;
     out.push(result("raw iceoryx2 round trip (event ping-pong)", &raw, 0));
 
     let prefix = format!("hfbench_ext_{}_", std::process::id());

@@ -93,18 +93,44 @@ pub struct Placement {
 }
 
 impl Placement {
-    /// Applies to the calling thread; what the OS refuses (no root, no such core) is said on
-    /// stderr and the measurement goes on without it.
-    fn apply(&self, side: &str) {
-        if let Some(core) = self.core.filter(|c| *c < crate::cores()) {
-            if let Err(e) = fixed_rate::realtime::pin_to_core(core) {
-                eprintln!("[bench] {side}: not pinned to core {core}: {e}");
+    /// Applies to the calling thread and gives back what took effect; what the OS refuses (no
+    /// root, no such core) is said on stderr and the measurement goes on without it.
+    fn apply(&self, side: &str) -> Placement {
+        let mut placed = Placement::default();
+        if let Some(core) = self.core {
+            match fixed_rate::realtime::pin_to_core(core) {
+                Ok(()) => placed.core = Some(core),
+                Err(e) => eprintln!("[bench] {side}: not pinned to core {core}: {e}"),
             }
         }
         if let Some(p) = self.priority {
-            if let Err(e) = fixed_rate::realtime::set_fifo(p) {
-                eprintln!("[bench] {side}: no SCHED_FIFO {p}: {e}");
+            match fixed_rate::realtime::set_fifo(p) {
+                Ok(()) => placed.priority = Some(p),
+                Err(e) => eprintln!("[bench] {side}: no SCHED_FIFO {p}: {e}"),
             }
+        }
+        placed
+    }
+
+    /// `core=N|- priority=P|-`: how the echo peer tells its parent where it runs.
+    fn to_words(self) -> String {
+        let or_dash = |v: Option<String>| v.unwrap_or_else(|| "-".into());
+        format!(
+            "core={} priority={}",
+            or_dash(self.core.map(|c| c.to_string())),
+            or_dash(self.priority.map(|p| p.to_string()))
+        )
+    }
+
+    fn from_words(line: &str) -> Placement {
+        let field = |key: &str| {
+            line.split_whitespace()
+                .find_map(|w| w.strip_prefix(key))
+                .and_then(|v| v.parse::<i64>().ok())
+        };
+        Placement {
+            core: field("core=").and_then(|c| usize::try_from(c).ok()),
+            priority: field("priority=").and_then(|p| i32::try_from(p).ok()),
         }
     }
 
@@ -150,6 +176,8 @@ pub struct RoundTrips {
 struct Peer {
     child: Child,
     line: String,
+    /// Where the peer runs, as it said.
+    placed: Placement,
 }
 
 impl Drop for Peer {
@@ -177,19 +205,24 @@ fn start_peer(t: Transport, prefix: &str, echo: Placement) -> anyhow::Result<Pee
             line.trim()
         );
     }
-    Ok(Peer { child, line })
+    let placed = Placement::from_words(&line);
+    Ok(Peer {
+        child,
+        line,
+        placed,
+    })
 }
 
 /// The echo side (runs in the child process until its parent stops it).
 pub fn echo(t: Transport, placement: Placement) -> anyhow::Result<()> {
-    placement.apply("echo peer");
+    let placed = placement.apply("echo peer").to_words();
     match t {
         Transport::Iceoryx2Event | Transport::Iceoryx2Poll => {
             let config = ipc::config_for_prefix(&ipc::prefix_from_env())?;
             let node = ipc::create_node("bench-echo", &config)?;
             let mut sub = BENCH_PING.subscriber(&node)?;
             let mut publ = BENCH_PONG.publisher(&node)?;
-            println!("ready");
+            println!("ready 0 {placed}");
             loop {
                 if t == Transport::Iceoryx2Event {
                     sub.wait(Duration::from_secs(1))?;
@@ -201,7 +234,7 @@ pub fn echo(t: Transport, placement: Placement) -> anyhow::Result<()> {
         }
         Transport::Udp => {
             let sock = UdpSocket::bind("127.0.0.1:0")?;
-            println!("ready {}", sock.local_addr()?.port());
+            println!("ready {} {placed}", sock.local_addr()?.port());
             let mut buf = [0u8; PAYLOAD_BYTES];
             loop {
                 let (n, from) = sock.recv_from(&mut buf)?;
@@ -210,7 +243,7 @@ pub fn echo(t: Transport, placement: Placement) -> anyhow::Result<()> {
         }
         Transport::Tcp => {
             let l = TcpListener::bind("127.0.0.1:0")?;
-            println!("ready {}", l.local_addr()?.port());
+            println!("ready {} {placed}", l.local_addr()?.port());
             let (mut s, _) = l.accept()?;
             s.set_nodelay(true)?;
             let mut buf = [0u8; PAYLOAD_BYTES];
@@ -235,11 +268,18 @@ fn port_of(peer: &Peer) -> anyhow::Result<u16> {
         .parse()?)
 }
 
+/// One measured set of round trips, and where its two sides ran (what took effect, not what
+/// was asked).
+pub struct RoundTripRun {
+    pub histogram: Histogram<u64>,
+    pub ping: Placement,
+    pub echo: Placement,
+}
+
 /// Runs `plan` from the calling thread (placed as `plan.ping` says) against an echo peer
 /// process.
-pub fn measure_one(plan: &RoundTrips) -> anyhow::Result<Histogram<u64>> {
+pub fn measure_one(plan: &RoundTrips) -> anyhow::Result<RoundTripRun> {
     let (t, rounds) = (plan.transport, plan.rounds);
-    plan.ping.apply("ping side");
     let prefix = format!("hfbench_{}_{}_", std::process::id(), t.name());
     let config = ipc::config_for_prefix(&prefix)?;
     let mut h = Histogram::<u64>::new_with_bounds(1, 60_000_000_000, 3)?;
@@ -253,6 +293,10 @@ pub fn measure_one(plan: &RoundTrips) -> anyhow::Result<Histogram<u64>> {
     let mut publ = BENCH_PING.publisher(&node)?;
     let mut sub = BENCH_PONG.subscriber(&node)?;
     let peer = start_peer(t, &prefix, plan.echo)?;
+    let echo_placed = peer.placed;
+    // Pinned only now: a child inherits its parent's one-core mask, and the OS then offers it
+    // no other core to pin itself to.
+    let ping_placed = plan.ping.apply("ping side");
     let mut msg = VesselState::default();
     let mut next_round = Instant::now();
     let mut pace = || {
@@ -323,7 +367,11 @@ pub fn measure_one(plan: &RoundTrips) -> anyhow::Result<Histogram<u64>> {
     drop(peer);
     drop((publ, sub, node));
     let _ = ipc::remove_run_leftovers(&config);
-    Ok(h)
+    Ok(RoundTripRun {
+        histogram: h,
+        ping: ping_placed,
+        echo: echo_placed,
+    })
 }
 
 /// One pass of one transport.
@@ -364,13 +412,16 @@ pub fn measure(
         // The first `rounds % passes` passes take one more.
         let n = rounds / passes + u64::from(p < rounds % passes);
         for (k, t) in Transport::ALL.into_iter().enumerate() {
-            hists[k].push(measure_one(&RoundTrips {
-                transport: t,
-                rounds: n,
-                pace,
-                ping,
-                echo,
-            })?);
+            hists[k].push(
+                measure_one(&RoundTrips {
+                    transport: t,
+                    rounds: n,
+                    pace,
+                    ping,
+                    echo,
+                })?
+                .histogram,
+            );
         }
     }
     let pass_dists: Vec<Vec<Distribution>> = hists

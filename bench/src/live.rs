@@ -135,11 +135,12 @@ pub fn measure(
     // Its own thread: it pins and prioritises itself, and keeps its own pace.
     let paced = (raw_rounds > 0).then(|| {
         std::thread::spawn(move || {
-            crate::ipc_latency::measure_one(&plan).map(|h| PacedRawRoundTrip {
+            crate::ipc_latency::measure_one(&plan).map(|run| PacedRawRoundTrip {
                 period_us: plan.pace.unwrap_or_default().as_secs_f64() * 1e6,
-                ping: plan.ping,
-                echo: plan.echo,
-                round_trip_us: Distribution::from_ns(&h),
+                // Where the two sides ran, not where they were asked to.
+                ping: run.ping,
+                echo: run.echo,
+                round_trip_us: Distribution::from_ns(&run.histogram),
             })
         })
     });
@@ -236,7 +237,8 @@ pub fn measure(
             pace: None,
             ping: Placement::default(),
             echo: Placement::default(),
-        })?;
+        })?
+        .histogram;
         Some(Distribution::from_ns(&h))
     } else {
         None

@@ -52,7 +52,7 @@ fn live_against_a_running_sim_set() {
     std::fs::write(
         &set,
         format!(
-            "name = \"live\"\nvessel = \"{}\"\nplant_config = \"{}\"\n[[process]]\nname = \"plant-sim\"\nprogram = \"plant-sim\"\nrate_hz = 50.0\nlock_memory = false\n[[process]]\nname = \"controller\"\nprogram = \"controller\"\nrate_hz = 20.0\nlock_memory = false\nargs = [\"--step-s\", \"0.05\"]\n",
+            "name = \"live\"\nvessel = \"{}\"\nplant_config = \"{}\"\n[[process]]\nname = \"plant-sim\"\nprogram = \"plant-sim\"\nrate_hz = 50.0\ncore = 1\nlock_memory = false\n[[process]]\nname = \"controller\"\nprogram = \"controller\"\nrate_hz = 20.0\ncore = 0\nlock_memory = false\nargs = [\"--step-s\", \"0.05\"]\n",
             repo("config/vessels/shuttle_tanker.toml").display(),
             repo("config/plant/shuttle_tanker.toml").display()
         ),
@@ -100,6 +100,13 @@ fn live_against_a_running_sim_set() {
         paced["round_trip_us"]["count"].as_u64().unwrap() >= 20,
         "{v}"
     );
+    // Its two sides ran where the set's state source and controller run — the echo peer too
+    // (it used to inherit the ping side's one-core mask and run beside it). Pinning needs no
+    // privilege, only two cores.
+    if std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2 {
+        assert_eq!(paced["ping"]["core"], 1, "{v}");
+        assert_eq!(paced["echo"]["core"], 0, "{v}");
+    }
     assert!(v["raw_iceoryx2_round_trip_us"]["count"].as_u64().unwrap() >= 2000);
     let _ = std::fs::remove_dir_all(Path::new(&dir));
 }
