@@ -540,13 +540,14 @@ pub fn run_level3(
                 match track(out, plan, &cases[c], d, Some(&models), keep, &ratings, &made) {
                     Ok(t) => {
                         let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
+                        let elapsed = start.elapsed().as_secs_f64();
                         println!(
-                            "[{finished}/{}] {} from {d:.0}°: number {} ({} runs made so far, {:.0} s)",
+                            "[{finished}/{}] {} from {d:.0}°: number {} ({} runs made so far, {elapsed:.0} s; about {:.0} s left)",
                             tracks.len(),
                             cases[c].name,
                             t.number.map(|n| n.to_string()).unwrap_or_else(|| "?".into()),
                             made.load(Ordering::SeqCst),
-                            start.elapsed().as_secs_f64()
+                            elapsed / finished as f64 * (tracks.len() - finished) as f64
                         );
                     }
                     Err(e) => errors.lock().expect("errors").push(format!("{} from {d:.0}°: {e:#}", cases[c].name)),

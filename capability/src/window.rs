@@ -6,6 +6,7 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{bail, Context};
 use campaign::runner::{run_with, Models};
@@ -467,14 +468,27 @@ pub fn run_window(
         .filter(|(p, _)| o.shard.takes(*p))
         .map(|(_, k)| *k)
         .collect();
+    // Steps confirmed in this folder before (a rerun, a resumed shard) are not run again.
+    let mut mine_todo = Vec::with_capacity(mine.len());
+    for k in mine {
+        if verdict_of(&file_of(k), &criterion, &ratings)?.is_none() {
+            mine_todo.push(k);
+        }
+    }
+    let mine = mine_todo;
     if !mine.is_empty() {
         let models = Models::load(vessel, plant, Some(&o.controller_params))?;
+        println!(
+            "confirming {} of {} steps with {:.0} s time-domain runs on {} threads",
+            mine.len(),
+            forecast.len(),
+            o.confirm_duration_s,
+            o.threads
+        );
+        let (started, done) = (std::time::Instant::now(), AtomicUsize::new(0));
         let made = parallel(mine.len(), o.threads, |j| -> anyhow::Result<()> {
             let k = mine[j];
             let file = file_of(k);
-            if verdict_of(&file, &criterion, &ratings)?.is_some() {
-                return Ok(());
-            }
             let (psi, _, _, limiting) = &statics[k];
             let psi = *psi;
             let mut sc = Scenario {
@@ -506,7 +520,20 @@ pub fn run_window(
                 lose(&mut sc, case, None);
             }
             run_with(&models, &models.params, &sc, &file).with_context(|| sc.name.clone())?;
-            verdict_of(&file, &criterion, &ratings)?;
+            let verdict = verdict_of(&file, &criterion, &ratings)?;
+            let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
+            let elapsed = started.elapsed().as_secs_f64();
+            println!(
+                "[{finished}/{}] step {k} at {:.1} h: {} ({elapsed:.0} s; about {:.0} s left)",
+                mine.len(),
+                forecast[k].time_h,
+                match verdict {
+                    Some(v) if v.pass => "holds",
+                    Some(_) => "does not hold",
+                    None => "no verdict",
+                },
+                elapsed / finished as f64 * (mine.len() - finished) as f64
+            );
             Ok(())
         });
         made.into_iter().collect::<anyhow::Result<Vec<_>>>()?;

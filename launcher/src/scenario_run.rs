@@ -111,6 +111,13 @@ fn write_overridden_params(
 
 pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> anyhow::Result<()> {
     let scenario = Scenario::load(scenario_file)?;
+    // The set runs in real time: a long scenario takes as long on the wall clock.
+    println!(
+        "[holdfast run] `{}`: {:.0} s of vessel time on the real-time sim set, so about {:.0} min of wall time (a campaign runs it faster than real time); progress every 10 s, Ctrl-C stops it and keeps what was recorded",
+        scenario.name,
+        scenario.duration_s,
+        scenario.duration_s / 60.0
+    );
     std::fs::create_dir_all(out.join("recordings"))?;
     let set = scenario_set(&scenario, vessel, out)?;
     fixed_rate::signals::install_stop_handlers();
@@ -214,8 +221,9 @@ pub fn run(scenario_file: &Path, vessel: &Path, out: &Path, prefix: &str) -> any
         if last_progress.elapsed() > Duration::from_secs(10) {
             last_progress = Instant::now();
             println!(
-                "[holdfast run] vessel time {vessel_time:.0} / {} s",
-                scenario.duration_s
+                "[holdfast run] vessel time {vessel_time:.0} / {} s, about {:.0} s left",
+                scenario.duration_s,
+                (scenario.duration_s - vessel_time).max(0.0)
             );
         }
         std::thread::sleep(Duration::from_millis(5));

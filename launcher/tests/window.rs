@@ -57,7 +57,26 @@ fn window_confirms_steps_in_the_time_domain_and_resumes() {
     );
     let recording = out.join("recordings/step_0000.mcap");
     let modified = std::fs::metadata(&recording).unwrap().modified().unwrap();
-    assert_eq!(run(), text, "a rerun gives the same answer");
+    // Each confirmation run says so as it ends, with an estimate of what is left.
+    assert!(
+        text.contains("confirming 2 of 3 steps")
+            && text.contains("[2/2] step ")
+            && text.contains(" s left)"),
+        "{text}"
+    );
+    let verdicts = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| !l.starts_with('[') && !l.starts_with("confirming"))
+            .map(String::from)
+            .collect()
+    };
+    let again = run();
+    assert_eq!(
+        verdicts(&again),
+        verdicts(&text),
+        "a rerun gives the same answer"
+    );
+    assert!(!again.contains("confirming"), "{again}");
     assert_eq!(
         std::fs::metadata(&recording).unwrap().modified().unwrap(),
         modified,
