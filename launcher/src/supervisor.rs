@@ -603,15 +603,22 @@ pub fn default_set_file(name: &str) -> PathBuf {
 }
 
 /// A bundled file (`rel` under the project root): relative to the working directory if there,
-/// else in the source tree this binary was built from.
+/// else in the source tree this binary was built from — said on stderr, since that checkout's
+/// files may not be the ones the user is looking at.
 pub fn bundled_file(rel: &str) -> PathBuf {
-    let rel = PathBuf::from(rel);
-    if rel.exists() {
-        return rel;
+    let local = PathBuf::from(rel);
+    if local.exists() {
+        return local;
     }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    let built = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("..")
-        .join(rel)
+        .join(rel);
+    let built = built.canonicalize().unwrap_or(built);
+    eprintln!(
+        "note: no {rel} under the working directory; using the build checkout's {}",
+        built.display()
+    );
+    built
 }
 
 /// Loads and runs a set; the process exit code follows the outcome.

@@ -427,3 +427,32 @@ fn started_means_ready_and_a_child_that_dies_starting_is_named() {
     assert!(!out.contains("started controller"), "{out}");
     assert!(leftover_files(&prefix).is_empty(), "{out}");
 }
+
+#[test]
+fn a_binary_run_outside_a_checkout_says_whose_bundled_set_it_uses() {
+    let dir = temp_dir("outside");
+    let prefix = unique_prefix("outside");
+    let mut cmd = Command::new(holdfast());
+    cmd.args(["sim", "--ipc-prefix", &prefix])
+        .current_dir(&dir)
+        .process_group(0);
+    let mut w = Watched::spawn(cmd);
+    let built = repo("config/sets/sim.toml").canonicalize().unwrap();
+    let note = format!(
+        "note: no config/sets/sim.toml under the working directory; using the build checkout's {}",
+        built.display()
+    );
+    assert!(
+        w.wait_for_line(&note, Duration::from_secs(30)).is_some(),
+        "{}",
+        w.output()
+    );
+    w.wait_for_line("running; Ctrl-C stops it", Duration::from_secs(60))
+        .unwrap_or_else(|| panic!("{}", w.output()));
+    // SAFETY: signalling our own child's process group, as Ctrl-C would.
+    unsafe { libc::kill(-(w.child.id() as i32), libc::SIGINT) };
+    let status = w
+        .wait_exit(Duration::from_secs(10))
+        .expect("launcher exits");
+    assert!(status.success(), "{}", w.output());
+}
