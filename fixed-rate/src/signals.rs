@@ -28,6 +28,11 @@ pub fn install_stop_handlers() {
                 libc::sigaction(sig, &action, std::ptr::null_mut());
             }
         }
+        // A file-size limit (`ulimit -f`) then fails the write with EFBIG, which the writer
+        // names and salvages after, as it does a full disk's ENOSPC, instead of killing the
+        // process with its recording unfinished. Children inherit it.
+        // SAFETY: setting a signal's disposition to ignore.
+        unsafe { libc::signal(libc::SIGXFSZ, libc::SIG_IGN) };
     });
 }
 

@@ -108,3 +108,74 @@ fn an_interrupted_run_says_it_is_partial_and_keeps_no_final_recording() {
     let r = recorder::Recording::read(&out.join("recordings").join(&names[0])).unwrap();
     assert!(r.states.len() > 10, "the partial recording is readable");
 }
+
+/// A disk that fills during the run: the write refused is named, and the recording up to its
+/// last complete chunk is kept readable. The disk is filled by a file-size limit set on the
+/// running `holdfast run` alone once its set is up (its children's shared memory is larger
+/// than the limit): the kernel then refuses the write that would pass it, as a full disk does.
+#[test]
+fn a_run_onto_a_full_disk_names_the_cause_and_keeps_what_it_recorded() {
+    let dir = temp_dir("run_full");
+    let scenario = dir.join("scenario.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"full disk\"\nduration_s = 120.0\ntransient_s = 1.0\n\
+         [environment.waves]\nhs_m = 1.5\ntp_s = 8.0\ndirection_deg = 90.0\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let prefix = unique_prefix("run_full");
+    let mut w = Watched::spawn(run_command(&scenario, &out, &prefix));
+    let partial = out.join("recordings").join(format!(
+        "{}.partial",
+        campaign::campaign::recording_name(90.0)
+    ));
+    // Data on disk: the recorder has flushed at least once.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let size = loop {
+        let size = std::fs::metadata(&partial).map(|m| m.len()).unwrap_or(0);
+        if size > 0 {
+            break size;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "no recording data: {}",
+            w.output()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let limit = libc::rlimit {
+        rlim_cur: size + 30_000,
+        rlim_max: size + 30_000,
+    };
+    // SAFETY: setting a resource limit of our own child.
+    let set = unsafe {
+        libc::prlimit(
+            w.child.id() as i32,
+            libc::RLIMIT_FSIZE,
+            &limit,
+            std::ptr::null_mut(),
+        )
+    };
+    assert_eq!(set, 0, "{}", std::io::Error::last_os_error());
+    let status = w.wait_exit(Duration::from_secs(60)).expect("stops");
+    let text = w.output();
+    assert!(!status.success(), "{text}");
+    assert!(
+        text.contains("File too large")
+            && text.contains("the run is partial: its recording is kept as "),
+        "{text}"
+    );
+    let kept = text
+        .split("its recording is kept as ")
+        .nth(1)
+        .unwrap()
+        .split([':', '\n'])
+        .next()
+        .unwrap()
+        .trim()
+        .to_string();
+    let r = recorder::Recording::read(std::path::Path::new(&kept)).unwrap();
+    assert!(r.states.len() > 10, "{} states kept", r.states.len());
+    assert_eq!(r.total_gaps(), 0);
+}
