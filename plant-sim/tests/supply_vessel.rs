@@ -131,15 +131,17 @@ fn the_vessel_file_is_the_hull_of_its_data() {
     assert_eq!(f.vessel.thrusters.len(), 5);
 }
 
-/// Ignored until plant check's regular-wave rows suit a hull of this size (issue 28, "plant
-/// check for any hull"): in the 1 m regular wave at 1 rad/s from 135° the softly moored PSV's
-/// mean heading goes to −1.5° (the check stops at 1°), because the run takes the wave at the
-/// instantaneous position and heading (a fixed position gives 0.002°; the plant takes the phase
-/// at a 30 s low-passed position, plant-sim/src/plant.rs); and the passivity row wants every
-/// diagonal B(ω) ≥ 0 exactly, while the BEM data's yaw damping at 0.05–0.15 rad/s is −5 N·m·s
-/// (3.5e-9 of its 1.5e9 peak: round-off). Every other row passes.
+/// Ignored until plant check suits a hull of this size (issue 28, "plant check for any hull").
+/// In the 1 m regular wave at 1 rad/s from 135° the softly moored PSV's mean heading goes to
+/// −1.5° and the check stops (it allows 1°): the run takes the wave at the instantaneous
+/// position (−0.78°) and heading (−0.81°); at a fixed position it is 0.002° (the plant takes
+/// the phase at a 30 s low-passed position, plant-sim/src/plant.rs). With that gate lifted, 33
+/// of 35 rows pass; pitch at 1 rad/s is −4.6 % (2 % allowed; −1.6 % at a fixed position, where
+/// heave is +3.7 %: 1 rad/s is this hull's coupled heave resonance, 0.945 rad/s), and the
+/// passivity row wants every diagonal B(ω) ≥ 0 exactly, while the data's yaw damping at
+/// 0.05–0.15 rad/s is −5 N·m·s (3.5e-9 of its 1.5e9 peak: round-off).
 #[test]
-#[ignore = "plant check's regular-wave heading gate and exact B(ω) ≥ 0 row: see the comment"]
+#[ignore = "plant check's regular-wave rows and exact B(ω) ≥ 0 row on this hull: see the comment"]
 fn the_supply_vessel_passes_plant_check() {
     let c = run_files(
         &repo("config/vessels/supply_vessel.toml"),
