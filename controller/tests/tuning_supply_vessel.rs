@@ -11,7 +11,9 @@ use controller::params::{ControllerParams, ParamTable};
 use shared_types::config::VesselConfig;
 
 fn config(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../config").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../config")
+        .join(rel)
 }
 
 #[test]

@@ -31,8 +31,7 @@ fn the_supply_vessel_keeps_station_in_env1_from_every_direction() {
     ]);
     assert!(text.contains("8/8 runs"), "{text}");
     let metrics: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
     let dirs = metrics[0]["directions"].as_array().unwrap();
     assert_eq!(dirs.len(), 8);
     for d in dirs {
@@ -43,8 +42,14 @@ fn the_supply_vessel_keeps_station_in_env1_from_every_direction() {
             f("max_heading_offset_deg"),
         );
         println!("towards {dir:5.1}°: max offset {offset:.2} m, max heading {heading:.2}°");
-        assert!(offset < MAX_OFFSET_M, "towards {dir}°: offset {offset:.2} m");
-        assert!(heading < MAX_HEADING_DEG, "towards {dir}°: heading {heading:.2}°");
+        assert!(
+            offset < MAX_OFFSET_M,
+            "towards {dir}°: offset {offset:.2} m"
+        );
+        assert!(
+            heading < MAX_HEADING_DEG,
+            "towards {dir}°: heading {heading:.2}°"
+        );
         assert_eq!(d["sequence_gaps"].as_u64(), Some(0), "towards {dir}°");
     }
     let _ = std::fs::remove_dir_all(out.parent().unwrap());

@@ -30,8 +30,7 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 fn the_reader_matches_the_psv_generators_own_values() {
     let f = files();
     let db = &f.db;
-    let text =
-        std::fs::read_to_string(repo("data/hydro/supply_vessel/check_values.json")).unwrap();
+    let text = std::fs::read_to_string(repo("data/hydro/supply_vessel/check_values.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let g = |k: &str| v[k].as_f64().unwrap();
     let w = g("omega");
@@ -46,7 +45,11 @@ fn the_reader_matches_the_psv_generators_own_values() {
     assert!(close(db.damping[i][(1, 1)], g("B22"), 1e-5));
     assert!(close(db.added_mass[i][(0, 4)], -g("A15"), 1e-5));
     assert!(close(db.added_mass_infinite[(1, 1)], g("A_inf_22"), 1e-5));
-    assert!(close(db.added_mass_zero.unwrap()[(1, 1)], g("A_zero_22"), 1e-5));
+    assert!(close(
+        db.added_mass_zero.unwrap()[(1, 1)],
+        g("A_zero_22"),
+        1e-5
+    ));
     for (k, key) in [(2, "C33"), (3, "C44"), (4, "C55")] {
         assert!(close(db.restoring[(k, k)], g(key), 1e-5), "{key}");
     }
@@ -88,11 +91,10 @@ fn the_reader_matches_the_psv_generators_own_values() {
 #[test]
 fn the_vessel_file_is_the_hull_of_its_data() {
     let f = files();
-    let meta: toml::Table =
-        std::fs::read_to_string(repo("data/hydro/supply_vessel/metadata.toml"))
-            .unwrap()
-            .parse()
-            .unwrap();
+    let meta: toml::Table = std::fs::read_to_string(repo("data/hydro/supply_vessel/metadata.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
     let num = |t: &toml::Table, k: &str| {
         t[k].as_float()
             .or_else(|| t[k].as_integer().map(|i| i as f64))
@@ -100,7 +102,10 @@ fn the_vessel_file_is_the_hull_of_its_data() {
     };
     let d = &f.vessel.main_dimensions;
     let kg = d.draught_m - f.vessel.mass.cog_m[2];
-    assert!((kg - num(&meta, "kg_above_keel_m")).abs() < 0.001, "KG {kg}");
+    assert!(
+        (kg - num(&meta, "kg_above_keel_m")).abs() < 0.001,
+        "KG {kg}"
+    );
     let gm = num(&meta, "kb_m") + num(&meta, "bm_t_m") - kg;
     assert!((1.5..=2.5).contains(&gm), "GM_T {gm} m");
     let radii = meta["radii_of_gyration_m"].as_array().unwrap();
@@ -115,7 +120,10 @@ fn the_vessel_file_is_the_hull_of_its_data() {
     let hull = f.vessel.hull.as_ref().expect("[hull]");
     for (got, key) in [
         (hull.submerged_length_m, "submerged_length_m"),
-        (hull.lateral_underwater_area_m2, "lateral_underwater_area_m2"),
+        (
+            hull.lateral_underwater_area_m2,
+            "lateral_underwater_area_m2",
+        ),
         (
             hull.lateral_underwater_centroid_x_m,
             "lateral_underwater_centroid_x_m",
