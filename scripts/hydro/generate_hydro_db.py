@@ -18,7 +18,7 @@ dataset for the reader's tests (check_values.json).
 
     python3 -m venv .venv-hydro && .venv-hydro/bin/pip install -r scripts/hydro/requirements.txt
     .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel tanker  # ~9 min on 2 cores
-    .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel psv     # ~5 min
+    .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel psv     # ~5-7 min
     .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel psv --quick  # coarse, into /tmp
     .venv-hydro/bin/python scripts/hydro/generate_hydro_db.py --vessel psv --particulars  # no solve
 
