@@ -337,6 +337,19 @@ fn drift_from_a_dot9_equals_the_dot8_and_the_key_picks_the_source() {
         e.file.ends_with("t.7") && e.reason.contains("drift_source"),
         "{e}"
     );
+    // A .7 alone is found and read like the .8 it was written from.
+    let stem = data_set(
+        "dot7",
+        &[
+            base[0].clone(),
+            base[1].clone(),
+            base[2].clone(),
+            ("7", tanker("8")),
+        ],
+    );
+    let c = load(&stem, "").unwrap();
+    assert_eq!(c.drift_source, DriftSource::ControlSurface);
+    assert_eq!(bits(&c), bits(&full));
     // Body-axes rows are refused in a .8 (WAMIT writes them only in .9).
     let stem = data_set(
         "neg8",
