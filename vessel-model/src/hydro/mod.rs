@@ -439,6 +439,8 @@ impl HydroDatabase {
                 .into(),
         })?;
         let exc = wamit::read_excitation(&file(".3"), scales)?;
+        wamit::check_not_cut_short(&file(".3"), &exc.written, &rad.written)?;
+        wamit::check_not_cut_short(&file(".1"), &rad.written, &exc.written)?;
         let hst = wamit::read_restoring(&file(".hst"), scales)?;
         let mut warnings = Vec::new();
         let (drift_source, drift_file) = match source.drift_source {
@@ -509,6 +511,7 @@ impl HydroDatabase {
             Some(f) => {
                 let drift =
                     wamit::read_mean_drift(f, scales, drift_source == DriftSource::Pressure)?;
+                wamit::check_not_cut_short(f, &drift.written, &rad.written)?;
                 let drift_signs = [s[0], s[1], s[5]];
                 let (h, v, m) = complete_headings(
                     f,

@@ -127,6 +127,59 @@ pub struct Radiation {
     pub omegas: Vec<f64>,
     pub added_mass: Vec<Matrix6<f64>>,
     pub damping: Vec<Matrix6<f64>>,
+    /// How the file runs: its finite frequencies in the order written.
+    pub written: WrittenOrder,
+}
+
+/// The finite frequencies of a file in the order it writes them, and its last line: WAMIT
+/// writes every output of a run at the same periods in the same order, which is how a file cut
+/// at a frequency boundary (where no row is incomplete) is still found out
+/// ([`check_not_cut_short`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WrittenOrder {
+    pub omegas: Vec<f64>,
+    pub last_line: usize,
+}
+
+impl WrittenOrder {
+    fn saw(&mut self, w: f64, line: usize) {
+        if self.omegas.last().map(|l| key(*l)) != Some(key(w))
+            && !self.omegas.iter().any(|o| key(*o) == key(w))
+        {
+            self.omegas.push(w);
+        }
+        self.last_line = self.last_line.max(line);
+    }
+}
+
+/// Refuses `file` when its frequencies, in the order written, are a strict beginning of the
+/// radiation file's: it was cut short — at a frequency boundary, so no row of it is incomplete.
+pub fn check_not_cut_short(
+    file: &Path,
+    written: &WrittenOrder,
+    radiation: &WrittenOrder,
+) -> Result<(), HydroFileError> {
+    let (n, all) = (written.omegas.len(), &radiation.omegas);
+    let prefix = n < all.len()
+        && written
+            .omegas
+            .iter()
+            .zip(all)
+            .all(|(a, b)| key(*a) == key(*b));
+    if !prefix {
+        return Ok(());
+    }
+    let period = |w: f64| 2.0 * std::f64::consts::PI / w;
+    Err(err(
+        file,
+        written.last_line,
+        format!(
+            "ends after period {:.4} s, the {n}th of the {} periods the radiation file has, in its order: cut short (a run writes every file at the same periods; the next would be {:.4} s)",
+            period(written.omegas[n - 1]),
+            all.len(),
+            period(all[n])
+        ),
+    ))
 }
 
 pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileError> {
@@ -136,7 +189,9 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
     let mut finite: BTreeMap<i64, (f64, Matrix6<f64>, Matrix6<f64>)> = BTreeMap::new();
     // Which (i, j) entries each frequency has: every frequency must have the same ones (WAMIT
     // omits zero entries, but the same ones at every frequency), else the file is incomplete.
-    let mut present: BTreeMap<i64, (f64, u64)> = BTreeMap::new();
+    // Per frequency: (ω, entries present, its last line).
+    let mut present: BTreeMap<i64, (f64, u64, usize)> = BTreeMap::new();
+    let mut written = WrittenOrder::default();
     for row in rows(file, &text, &[4, 5]) {
         let (line, v) = row?;
         let (i, j) = (mode(file, line, v[1])?, mode(file, line, v[2])?);
@@ -157,15 +212,18 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
                     .or_insert((w, Matrix6::zeros(), Matrix6::zeros()));
                 e.1[(i, j)] = v[3] * scale;
                 e.2[(i, j)] = v[4] * scale * w;
-                present.entry(key(w)).or_insert((w, 0)).1 |= 1 << (6 * i + j);
+                written.saw(w, line);
+                let p = present.entry(key(w)).or_insert((w, 0, line));
+                p.1 |= 1 << (6 * i + j);
+                p.2 = p.2.max(line);
             }
         }
     }
     if finite.is_empty() {
         return Err(err(file, 0, "no finite-frequency rows"));
     }
-    let all = present.values().fold(0u64, |a, (_, m)| a | m);
-    for (w, m) in present.values() {
+    let all = present.values().fold(0u64, |a, (_, m, _)| a | m);
+    for (w, m, last_line) in present.values() {
         if *m != all {
             let missing: Vec<String> = (0..36)
                 .filter(|b| all & !m & (1 << b) != 0)
@@ -173,9 +231,9 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
                 .collect();
             return Err(err(
                 file,
-                0,
+                *last_line,
                 format!(
-                    "incomplete: period {:.4} s (ω = {w:.4} rad/s) lacks modes {} that other periods have",
+                    "incomplete: period {:.4} s (ω = {w:.4} rad/s) lacks modes {} that other periods have (missing after this line: the file cut short, or a row lost)",
                     2.0 * std::f64::consts::PI / w,
                     missing.join(" ")
                 ),
@@ -189,6 +247,7 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
         omegas,
         added_mass,
         damping,
+        written,
     })
 }
 
@@ -201,17 +260,23 @@ type Grid<T> = BTreeMap<i64, (f64, BTreeMap<i64, (f64, T)>)>;
 /// hull: which ones depends on the heading, not on the frequency.)
 #[derive(Default)]
 struct Presence {
-    cells: BTreeMap<(i64, i64), (f64, f64, u8)>,
+    /// (ω, β) → (ω, β, slots present, the cell's last line).
+    cells: BTreeMap<(i64, i64), (f64, f64, u8, usize)>,
     headings: BTreeMap<i64, f64>,
+    /// The last line read.
+    last_line: usize,
 }
 
 impl Presence {
-    fn mark(&mut self, w: f64, beta_deg: f64, slot: usize) {
-        self.cells
+    fn mark(&mut self, w: f64, beta_deg: f64, slot: usize, line: usize) {
+        let cell = self
+            .cells
             .entry((key(w), key(beta_deg)))
-            .or_insert((w, beta_deg, 0))
-            .2 |= 1 << slot;
+            .or_insert((w, beta_deg, 0, line));
+        cell.2 |= 1 << slot;
+        cell.3 = cell.3.max(line);
         self.headings.insert(key(beta_deg), beta_deg);
+        self.last_line = self.last_line.max(line);
     }
 
     /// `names[slot]` is the mode number a slot is written as.
@@ -224,17 +289,21 @@ impl Presence {
                 .filter(|((_, hb), _)| hb == kb)
                 .fold(0u8, |a, (_, c)| a | c.2);
             for (kw, w) in &freqs {
-                let have = self.cells.get(&(*kw, *kb)).map(|c| c.2).unwrap_or(0);
+                let cell = self.cells.get(&(*kw, *kb));
+                let have = cell.map(|c| c.2).unwrap_or(0);
                 if have != all {
+                    // Where the row is missing: after the cell's last row, or (no row of it at
+                    // all) at the end of the file.
+                    let line = cell.map(|c| c.3).unwrap_or(self.last_line);
                     let missing: Vec<String> = (0..names.len())
                         .filter(|s| all & !have & (1 << s) != 0)
                         .map(|s| names[s].to_string())
                         .collect();
                     return Err(err(
                         file,
-                        0,
+                        line,
                         format!(
-                            "incomplete: period {:.4} s (ω = {w:.4} rad/s), heading {b}° lacks mode(s) {} that other periods have at this heading",
+                            "incomplete: period {:.4} s (ω = {w:.4} rad/s), heading {b}° lacks mode(s) {} that other periods have at this heading (missing after this line: the file cut short, or a row lost)",
                             2.0 * std::f64::consts::PI / w,
                             missing.join(", ")
                         ),
@@ -280,12 +349,14 @@ pub struct Excitation {
     pub headings_deg: Vec<f64>,
     /// [ω][β][mode]
     pub values: Vec<Vec<[Complex<f64>; 6]>>,
+    pub written: WrittenOrder,
 }
 
 pub fn read_excitation(file: &Path, s: Scales) -> Result<Excitation, HydroFileError> {
     let text = read(file)?;
     let mut map: Grid<[Complex<f64>; 6]> = BTreeMap::new();
     let mut present = Presence::default();
+    let mut written = WrittenOrder::default();
     for row in rows(file, &text, &[7]) {
         let (line, v) = row?;
         let w = match frequency(v[0]) {
@@ -299,7 +370,8 @@ pub fn read_excitation(file: &Path, s: Scales) -> Result<Excitation, HydroFileEr
             .entry(key(v[1]))
             .or_insert((v[1], [Complex::new(0.0, 0.0); 6]));
         slot.1[i] = Complex::new(v[5] * scale, v[6] * scale);
-        present.mark(w, v[1], i);
+        present.mark(w, v[1], i, line);
+        written.saw(w, line);
     }
     present.check(file, &[1, 2, 3, 4, 5, 6])?;
     let (omegas, headings_deg, values) = flatten_grid(file, map, "no excitation rows")?;
@@ -307,6 +379,7 @@ pub fn read_excitation(file: &Path, s: Scales) -> Result<Excitation, HydroFileEr
         omegas,
         headings_deg,
         values,
+        written,
     })
 }
 
@@ -336,6 +409,7 @@ pub struct MeanDrift {
     pub headings_deg: Vec<f64>,
     /// [ω][β][surge, sway, yaw]
     pub values: Vec<Vec<[f64; 3]>>,
+    pub written: WrittenOrder,
 }
 
 /// Reads a mean-drift file in the `.8` layout (also that of `.7` and `.9`). `body_moments`
@@ -351,6 +425,7 @@ pub fn read_mean_drift(
     let text = read(file)?;
     let mut map: Grid<[f64; 3]> = BTreeMap::new();
     let mut present = Presence::default();
+    let mut written = WrittenOrder::default();
     let mut body_yaw_line = None;
     let mut any_yaw = false;
     for row in rows(file, &text, &[8]) {
@@ -379,7 +454,8 @@ pub fn read_mean_drift(
         let scale = s.rho * s.g * s.length_m.powi(1 + rot(i));
         let by_beta = &mut map.entry(key(w)).or_insert((w, BTreeMap::new())).1;
         by_beta.entry(key(v[1])).or_insert((v[1], [0.0; 3])).1[slot] = v[6] * scale;
-        present.mark(w, v[1], slot);
+        present.mark(w, v[1], slot, line);
+        written.saw(w, line);
     }
     if let (Some(line), false) = (body_yaw_line, any_yaw) {
         return Err(err(
@@ -394,6 +470,7 @@ pub fn read_mean_drift(
         omegas,
         headings_deg,
         values,
+        written,
     })
 }
 
@@ -496,6 +573,16 @@ mod tests {
                     e.reason.contains("incomplete") && e.reason.contains("lacks mode"),
                     ".{ext} cut at {cut}: {e}"
                 );
+                // The line named is where the row is missing: the file's end when cut there,
+                // and within a line or so of the row removed otherwise (the cell's last row).
+                if cut == lines.len() - 1 {
+                    assert_eq!(e.line, kept.len(), ".{ext} cut at its end: {e}");
+                } else {
+                    assert!(
+                        e.line > 0 && e.line <= kept.len(),
+                        ".{ext} cut at {cut}: {e}"
+                    );
+                }
             }
             // Intact, it reads.
             let p = tmp(&format!("whole.{ext}"), &text);
