@@ -192,6 +192,9 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
     // Per frequency: (ω, entries present, its last line).
     let mut present: BTreeMap<i64, (f64, u64, usize)> = BTreeMap::new();
     let mut written = WrittenOrder::default();
+    // Negative diagonal damping as read: (line, ω, mode, value), judged once each mode's
+    // largest value is known.
+    let mut negative: Vec<(usize, f64, usize, f64)> = Vec::new();
     for row in rows(file, &text, &[4, 5]) {
         let (line, v) = row?;
         let (i, j) = (mode(file, line, v[1])?, mode(file, line, v[2])?);
@@ -212,6 +215,9 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
                     .or_insert((w, Matrix6::zeros(), Matrix6::zeros()));
                 e.1[(i, j)] = v[3] * scale;
                 e.2[(i, j)] = v[4] * scale * w;
+                if i == j && v[4] < 0.0 {
+                    negative.push((line, w, i, v[4] * scale * w));
+                }
                 written.saw(w, line);
                 let p = present.entry(key(w)).or_insert((w, 0, line));
                 p.1 |= 1 << (6 * i + j);
@@ -236,6 +242,27 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
                     "incomplete: period {:.4} s (ω = {w:.4} rad/s) lacks modes {} that other periods have (missing after this line: the file cut short, or a row lost)",
                     2.0 * std::f64::consts::PI / w,
                     missing.join(" ")
+                ),
+            ));
+        }
+    }
+    // A body radiating waves loses energy: B_kk(ω) ≥ 0. A value below −1e-6 of the mode's
+    // largest is no solver round-off (that is ~1e-9) but a sign error or a broken solve, and
+    // would feed energy into the simulation.
+    for (line, w, k, b) in negative {
+        let peak = finite
+            .values()
+            .map(|(_, _, d)| d[(k, k)].abs())
+            .fold(0.0, f64::max);
+        if -b > 1e-6 * peak {
+            return Err(err(
+                file,
+                line,
+                format!(
+                    "negative radiation damping B{mode}{mode} = {b:.4e} at period {period:.4} s (ω = {w:.4} rad/s), {share:.2e} of the mode's largest {peak:.4e}: a radiating body loses energy (B ≥ 0); check the solve or the sign convention",
+                    mode = k + 1,
+                    period = 2.0 * std::f64::consts::PI / w,
+                    share = -b / peak
                 ),
             ));
         }
@@ -551,6 +578,46 @@ mod tests {
             .contains("non-finite"));
         let e = read_radiation(Path::new("/nonexistent/x.1"), S).unwrap_err();
         assert!(e.to_string().starts_with("/nonexistent/x.1:0: cannot read"));
+    }
+
+    #[test]
+    fn negative_radiation_damping_is_refused_by_line_but_round_off_is_not() {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/hydro/shuttle_tanker");
+        let text = std::fs::read_to_string(src.join("tanker.1")).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        // The sway damping row of a mid-range period.
+        let at = lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| {
+                let v: Vec<&str> = l.split_whitespace().collect();
+                v.len() == 5 && v[1] == "2" && v[2] == "2"
+            })
+            .nth(20)
+            .unwrap()
+            .0;
+        let with_b = |factor: f64| {
+            let mut kept: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+            let v: Vec<&str> = lines[at].split_whitespace().collect();
+            let peak = lines
+                .iter()
+                .filter_map(|l| {
+                    let v: Vec<&str> = l.split_whitespace().collect();
+                    (v.len() == 5 && v[1] == "2" && v[2] == "2").then(|| {
+                        let per: f64 = v[0].parse().unwrap();
+                        v[4].parse::<f64>().unwrap().abs() * 2.0 * std::f64::consts::PI / per
+                    })
+                })
+                .fold(0.0, f64::max);
+            let per: f64 = v[0].parse().unwrap();
+            let new_b = -factor * peak * per / (2.0 * std::f64::consts::PI);
+            kept[at] = format!("{} {} {} {} {new_b:e}", v[0], v[1], v[2], v[3]);
+            tmp(&format!("negb_{factor}.1"), &(kept.join("\n") + "\n"))
+        };
+        let e = read_radiation(&with_b(0.01), S).unwrap_err();
+        assert_eq!(e.line, at + 1, "{e}");
+        assert!(e.reason.contains("negative radiation damping B22"), "{e}");
+        assert!(read_radiation(&with_b(1e-9), S).is_ok());
     }
 
     #[test]
