@@ -277,6 +277,24 @@ fn physically_impossible_vessels_are_refused_naming_the_key() {
         "main_dimensions.displacement_kg",
         "block coefficient",
     );
+    // Judged by physics, not tanker proportions: a large semi-submersible (pontoons 120 m,
+    // 110 m across, 25 m draught, 58 000 t: 0.17 of its box) and a barge (0.96) are vessels.
+    let semi = good
+        .replace("lpp_m = 134.6", "lpp_m = 120.0")
+        .replace("beam_m = 22.8", "beam_m = 110.0")
+        .replace("draught_m = 8.655", "draught_m = 25.0")
+        .replace("displacement_kg = 21.402e6", "displacement_kg = 58.0e6")
+        .replace("mass_kg = 21.402e6", "mass_kg = 58.0e6")
+        .replace(
+            "radii_of_gyration_m = [7.98, 33.65, 33.65]",
+            "radii_of_gyration_m = [40.0, 40.0, 45.0]",
+        )
+        .replace("position_m = [60.59, 0.0]", "position_m = [50.0, 40.0]");
+    VesselConfig::parse(Path::new("semi.toml"), &semi).unwrap();
+    let barge = good
+        .replace("displacement_kg = 21.402e6", "displacement_kg = 26.1e6")
+        .replace("mass_kg = 21.402e6", "mass_kg = 26.1e6");
+    VesselConfig::parse(Path::new("barge.toml"), &barge).unwrap();
     // Mass that does not float at this displacement.
     let e = vessel_err(&good.replace("mass_kg = 21.402e6", "mass_kg = 40e6"));
     assert_names(

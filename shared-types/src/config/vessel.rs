@@ -150,17 +150,21 @@ impl VesselConfig {
         c.positive("main_dimensions.draught_m", d.draught_m)?;
         c.positive("main_dimensions.displacement_kg", d.displacement_kg)?;
         c.positive("mass.mass_kg", raw.mass.mass_kg)?;
-        // Ships, full scale: from a 10 m workboat to a 500 m VLCC. Outside that a number is a
-        // unit mix-up (model scale, tonnes for kg), not a vessel.
+        // Floating bodies at full scale, from a 5 m workboat to a 500 m VLCC and a 200 m-wide
+        // semi-submersible: outside that a number is a unit mix-up (model scale, mm), not a
+        // vessel. Proportions are not judged: a barge, a semi-submersible and a ship all float.
         c.in_range("main_dimensions.lpp_m", d.lpp_m, 5.0, 500.0)?;
-        c.in_range("main_dimensions.beam_m", d.beam_m, 1.0, 100.0)?;
+        c.in_range("main_dimensions.beam_m", d.beam_m, 1.0, 200.0)?;
         c.in_range("main_dimensions.draught_m", d.draught_m, 0.3, 40.0)?;
+        // A floating body displaces at most its Lpp × B × T box (a little more with a bulb or
+        // flare below the waterline); a semi-submersible's columns and pontoons fill ~0.15 of
+        // it. Tonnes written for kilograms give 0.001.
         let block = d.displacement_kg / (1025.0 * d.lpp_m * d.beam_m * d.draught_m);
-        if !(0.2..=1.05).contains(&block) {
+        if !(0.05..=1.05).contains(&block) {
             return Err(c.err(
                 "main_dimensions.displacement_kg",
                 format!(
-                    "gives a block coefficient of {block:.2} with Lpp × B × T (a ship has 0.35–0.9): check the units (kg, m)"
+                    "gives a block coefficient of {block:.3} with Lpp × B × T (a floating body fills 0.05–1.05 of that box: a semi-submersible ~0.15, a ship 0.35–0.9, a barge ~0.95): check the units (kg, m)"
                 ),
             ));
         }
