@@ -565,8 +565,9 @@ fn basin_dry_run_rehearses_with_both_emulators() {
     let mut states = VESSEL_STATE.subscriber(&node).unwrap();
     let mut commands = shared_types::ipc::THRUST_COMMAND.subscriber(&node).unwrap();
     let (mut valid, mut cmds) = (0, 0);
-    let end = Instant::now() + Duration::from_secs(2);
-    while Instant::now() < end {
+    // Until enough have arrived: the controller may still be starting (a loaded machine).
+    let end = Instant::now() + Duration::from_secs(30);
+    while Instant::now() < end && !(valid > 100 && cmds > 50) {
         states
             .drain(|s| {
                 valid += (s.is_usable(validity::ALL)

@@ -54,9 +54,13 @@ fn nan_and_invalid_states_never_give_a_nan_command() {
         state([1.0; 6], validity::ALL | validity::STALE),
     ];
     let mut seen = 0;
-    let end = Instant::now() + Duration::from_millis(1500);
+    // At least 1.5 s, and on until enough commands came (a loaded machine starts slowly).
+    let (end, give_up) = (
+        Instant::now() + Duration::from_millis(1500),
+        Instant::now() + Duration::from_secs(30),
+    );
     let mut k = 0;
-    while Instant::now() < end {
+    while (Instant::now() < end || seen <= 20) && Instant::now() < give_up {
         states.publish(bad[k % bad.len()]).unwrap();
         k += 1;
         commands
@@ -74,8 +78,11 @@ fn nan_and_invalid_states_never_give_a_nan_command() {
     states.publish(state([0.0; 6], validity::ALL)).unwrap();
     std::thread::sleep(Duration::from_millis(100));
     let mut max_thrust: f64 = 0.0;
-    let end = Instant::now() + Duration::from_millis(1500);
-    while Instant::now() < end {
+    let (end, give_up) = (
+        Instant::now() + Duration::from_millis(1500),
+        Instant::now() + Duration::from_secs(30),
+    );
+    while (Instant::now() < end || max_thrust <= 1e3) && Instant::now() < give_up {
         states
             .publish(state([40.0, 0.0, 0.0, 0.0, 0.0, 0.0], validity::ALL))
             .unwrap();

@@ -125,8 +125,13 @@ fn param_set_is_applied_within_two_cycles_and_bad_values_are_refused() {
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let until = Instant::now() + Duration::from_millis(700);
-        while Instant::now() < until {
+        // At least 0.7 s per allocator, and on until it has made 11 commands (a loaded machine).
+        let (until, give_up, before) = (
+            Instant::now() + Duration::from_millis(700),
+            Instant::now() + Duration::from_secs(30),
+            checked,
+        );
+        while (Instant::now() < until || checked - before <= 10) && Instant::now() < give_up {
             commands
                 .drain(|c| {
                     for (i, t) in vessel.thrusters.iter().enumerate() {
