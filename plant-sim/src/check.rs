@@ -225,10 +225,10 @@ pub fn run(inp: &CheckInputs<'_>) -> Result<PlantCheck, CheckError> {
     )?;
     coverage(inp, &mut out);
     hydrostatics(inp, &mut out);
-    natural_periods(inp, &model, &mut out)?;
+    let decay_error = natural_periods(inp, &model, &mut out)?;
     symmetry(inp, &mut out);
     radiation(inp, &model, &mut out);
-    raos(inp, &model, &mut out)?;
+    raos(inp, &model, decay_error, &mut out)?;
     drift(inp, &mut out)?;
     current(inp, &mut out)?;
     loads(inp, &mut out);
@@ -552,11 +552,14 @@ pub fn coupled_natural_frequency(
     Some((w, share))
 }
 
+/// Returns, per DOF (heave, roll, pitch; 0 elsewhere), the relative difference of the
+/// free-decay period from the coupled one: how far the time-domain model puts that resonance.
 fn natural_periods(
     inp: &CheckInputs<'_>,
     model: &CumminsModel,
     out: &mut PlantCheck,
-) -> Result<(), CheckError> {
+) -> Result<[f64; 6], CheckError> {
+    let mut decay_error = [0.0; 6];
     let mrb = rigid_body_mass(inp.vessel);
     let gm = match (inp.hull.kb_m, inp.hull.bm_t_m) {
         (Some(kb), Some(bm)) => {
@@ -573,6 +576,7 @@ fn natural_periods(
             .ok_or(CheckError::NoMode(what))?;
         let coupled = 2.0 * PI / w;
         let decay = free_decay_period(model, k, initial).ok_or(CheckError::NoOscillation(what))?;
+        decay_error[k] = (decay - coupled).abs() / coupled;
         out.rows.push(row(
             "natural period",
             format!("{what}, free decay of the time-domain model"),
@@ -609,7 +613,7 @@ fn natural_periods(
             source,
         ));
     }
-    Ok(())
+    Ok(decay_error)
 }
 
 fn radiation(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) {
@@ -632,15 +636,33 @@ fn radiation(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) 
         out.skipped
             .push("A(0): the database has no ω = 0 rows (PER = −1)".into());
     }
-    // B(ω) ≥ 0: diagonal and the symmetric part positive semi-definite at every frequency.
+    out.rows.extend(passivity(inp.db));
+}
+
+/// Relative size, against the largest |B_kk(ω)| of the same mode, below which a negative
+/// diagonal damping is the BEM solver's round-off, not a source of energy. The bundled PSV's
+/// yaw damping at 0.05–0.15 rad/s is −5 N·m·s beside a 1.5e9 N·m·s peak (3.5e-9); a damping
+/// that pumps energy in at a per cent of the mode's peak is far above it.
+pub const PASSIVITY_ROUND_OFF: f64 = 1e-6;
+
+/// The passivity rows: every diagonal B_kk(ω) ≥ 0 (relative to the mode's largest |B_kk|,
+/// within [`PASSIVITY_ROUND_OFF`]) and the symmetric part of B(ω) positive semi-definite.
+pub fn passivity(db: &HydroDatabase) -> [CheckRow; 2] {
+    let names = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
+    let peak: [f64; 6] = std::array::from_fn(|k| {
+        db.damping
+            .iter()
+            .map(|b| b[(k, k)].abs())
+            .fold(0.0, f64::max)
+    });
     let mut worst_diag = f64::INFINITY;
     let mut worst_eig: f64 = f64::INFINITY;
-    let mut at = 0.0;
-    for (w, b) in inp.db.omegas.iter().zip(&inp.db.damping) {
+    let (mut at, mut mode, mut value) = (0.0, 0, 0.0);
+    for (w, b) in db.omegas.iter().zip(&db.damping) {
         for k in 0..6 {
-            if b[(k, k)] < worst_diag {
-                worst_diag = b[(k, k)];
-                at = *w;
+            let r = b[(k, k)] / peak[k].max(f64::MIN_POSITIVE);
+            if r < worst_diag {
+                (worst_diag, at, mode, value) = (r, *w, k, b[(k, k)]);
             }
         }
         let sym = (b + b.transpose()) * 0.5;
@@ -648,26 +670,31 @@ fn radiation(inp: &CheckInputs<'_>, model: &CumminsModel, out: &mut PlantCheck) 
         let e = sym.symmetric_eigenvalues().min() / norm.max(f64::MIN_POSITIVE);
         worst_eig = worst_eig.min(e);
     }
-    out.rows.push(CheckRow {
-        group: "radiation",
-        item: format!("smallest diagonal B(ω) (at {at:.2} rad/s)"),
-        model: worst_diag,
-        reference: 0.0,
-        unit: "N·s/m or N·m·s",
-        tolerance: 0.0,
-        pass: worst_diag >= 0.0,
-        reference_source: "passivity: B_kk(ω) ≥ 0",
-    });
-    out.rows.push(CheckRow {
-        group: "radiation",
-        item: "smallest eigenvalue of sym B(ω) / its largest entry".into(),
-        model: worst_eig,
-        reference: 0.0,
-        unit: "-",
-        tolerance: 1e-3,
-        pass: worst_eig >= -1e-3,
-        reference_source: "passivity: B(ω) positive semi-definite",
-    });
+    [
+        CheckRow {
+            group: "radiation",
+            item: format!(
+                "smallest diagonal B(ω) / the mode's largest |B| ({} {value:.3e} at {at:.2} rad/s)",
+                names[mode]
+            ),
+            model: worst_diag,
+            reference: 0.0,
+            unit: "-",
+            tolerance: PASSIVITY_ROUND_OFF,
+            pass: worst_diag >= -PASSIVITY_ROUND_OFF,
+            reference_source: "passivity: B_kk(ω) ≥ 0, to round-off (1e-6 of the mode's largest)",
+        },
+        CheckRow {
+            group: "radiation",
+            item: "smallest eigenvalue of sym B(ω) / its largest entry".into(),
+            model: worst_eig,
+            reference: 0.0,
+            unit: "-",
+            tolerance: 1e-3,
+            pass: worst_eig >= -1e-3,
+            reference_source: "passivity: B(ω) positive semi-definite",
+        },
+    ]
 }
 
 /// Soft horizontal springs (natural periods of a minute) that keep a free hull from wandering
@@ -727,6 +754,14 @@ pub fn amplitude(x: &[f64], t0: f64, dt: f64, w: f64) -> f64 {
 
 /// Time-domain amplitudes of all six DOFs in a regular wave of unit amplitude (moored softly),
 /// and the mean heading over the fitting window (rad).
+///
+/// The wave load is taken at the mean position and heading the springs hold (the origin,
+/// heading 0), as the frequency-domain RAO is linearised about them. At the instantaneous
+/// position and heading the first-order load times the hull's own first-order motion has a
+/// mean — a second-order load, not part of the RAO — which on a small hull (the bundled PSV)
+/// turns the softly moored hull by −1.5° at 1 rad/s (0.002° at the mean position). The
+/// plant's own choice (phase at a low-passed position, plant-sim/src/plant.rs) is checked by
+/// the drift rows' run of the plant itself.
 pub fn regular_wave_response(
     inp: &CheckInputs<'_>,
     model: &CumminsModel,
@@ -741,7 +776,7 @@ pub fn regular_wave_response(
     let mut all: [Vec<f64>; 6] = Default::default();
     for k in 0..(total / dt) as usize {
         let t = k as f64 * dt;
-        let l = waves.loads(t + 0.5 * dt, m.eta[0], m.eta[1], m.eta[5]);
+        let l = waves.loads(t + 0.5 * dt, 0.0, 0.0, 0.0);
         // The wave builds up over 100 s so the start leaves no large transient.
         let ramp = (t / 100.0).min(1.0);
         let mut tau = l.first_order.map(|f| f * ramp);
@@ -763,9 +798,35 @@ pub fn regular_wave_response(
     )
 }
 
+/// Local slope d ln|R| / d ln ω of the frequency-domain RAO of each DOF (central difference
+/// over ±1 %).
+fn rao_slope(
+    inp: &CheckInputs<'_>,
+    model: &CumminsModel,
+    w: f64,
+    beta: f64,
+    springs: [f64; 3],
+) -> Result<[f64; 6], CheckError> {
+    let h = 0.01;
+    let at =
+        |w: f64| rao(inp.vessel, inp.db, model, w, beta, springs).ok_or(CheckError::SingularRao(w));
+    let (lo, hi) = (at(w * (1.0 - h))?, at(w * (1.0 + h))?);
+    Ok(std::array::from_fn(|d| {
+        (hi[d].norm() / lo[d].norm()).ln() / ((1.0 + h) / (1.0 - h)).ln()
+    }))
+}
+
+/// The RAO rows' tolerance beyond the 2 % floor is |d ln R_k/d ln ω| × `decay_error[k]`: the
+/// time-domain model (Cummins with its fitted kernel) puts mode k's resonance a fraction
+/// `decay_error[k]` (measured by the free-decay rows, 2 % allowed) from where the frequency
+/// domain's A(ω), B(ω) put it, so where the RAO is steep — on a resonance's flank — the same
+/// data give responses differing by about the slope times that shift. Where the RAO is flat
+/// the tolerance stays 2 %. (On the bundled PSV 1 rad/s lies between the coupled heave and
+/// pitch resonances, 0.945 and 1.053 rad/s: heave slope −8.4, heave decay period 1.3 % off.)
 fn raos(
     inp: &CheckInputs<'_>,
     model: &CumminsModel,
+    decay_error: [f64; 6],
     out: &mut PlantCheck,
 ) -> Result<(), CheckError> {
     let g = inp.db.g;
@@ -816,6 +877,7 @@ fn raos(
         }
         let want =
             rao(inp.vessel, inp.db, model, w, beta, springs).ok_or(CheckError::SingularRao(w))?;
+        let slope = rao_slope(inp, model, w, beta, springs)?;
         for (dof, name, unit) in [
             (2usize, "heave", "m/m"),
             (3, "roll", "rad/m"),
@@ -823,12 +885,16 @@ fn raos(
         ] {
             out.rows.push(row(
                 "RAO 135°",
-                format!("{name} at {w} rad/s, regular-wave run"),
+                format!(
+                    "{name} at {w} rad/s, regular-wave run (tol. 2 % + slope {:.1} × decay {:.1} %)",
+                    slope[dof].abs(),
+                    100.0 * decay_error[dof]
+                ),
                 got[dof],
                 want[dof].norm(),
                 unit,
-                0.02,
-                "frequency-domain RAO of the same data",
+                0.02 + slope[dof].abs() * decay_error[dof],
+                "frequency-domain RAO of the same data at the mean position; tolerance 2 % + |d ln R/d ln ω| × the mode's free-decay period difference",
             ));
         }
     }

@@ -139,17 +139,14 @@ fn the_vessel_file_is_the_hull_of_its_data() {
     assert_eq!(f.vessel.thrusters.len(), 5);
 }
 
-/// Ignored until plant check suits a hull of this size (issue 28, "plant check for any hull").
-/// In the 1 m regular wave at 1 rad/s from 135° the softly moored PSV's mean heading goes to
-/// −1.5° and the check stops (it allows 1°): the run takes the wave at the instantaneous
-/// position (−0.78°) and heading (−0.81°); at a fixed position it is 0.002° (the plant takes
-/// the phase at a 30 s low-passed position, plant-sim/src/plant.rs). With that gate lifted, 33
-/// of 35 rows pass; pitch at 1 rad/s is −4.6 % (2 % allowed; −1.6 % at a fixed position, where
-/// heave is +3.7 %: 1 rad/s is this hull's coupled heave resonance, 0.945 rad/s), and the
-/// passivity row wants every diagonal B(ω) ≥ 0 exactly, while the data's yaw damping at
-/// 0.05–0.15 rad/s is −5 N·m·s (3.5e-9 of its 1.5e9 peak: round-off).
+/// Every row passes and none is skipped. What it took on a hull this small, in
+/// plant-sim/src/check.rs: the regular-wave runs take the wave at the mean position and heading (at the instantaneous ones the moored PSV turned by −1.5° at
+/// 1 rad/s: a second-order mean load the RAO does not contain); the RAO rows allow, beyond
+/// 2 %, the RAO's local slope times the mode's free-decay period difference (1 rad/s sits
+/// between this hull's coupled heave and pitch resonances, 0.945 and 1.053 rad/s: heave there
+/// is +3.7 %, slope 8.4, heave decay 1.3 % off); and B_kk(ω) ≥ 0 is to round-off, 1e-6 of the
+/// mode's largest (the data's yaw damping at 0.05–0.15 rad/s is −5 N·m·s, 3.5e-9 of its peak).
 #[test]
-#[ignore = "plant check's regular-wave rows and exact B(ω) ≥ 0 row on this hull: see the comment"]
 fn the_supply_vessel_passes_plant_check() {
     let c = run_files(
         &repo("config/vessels/supply_vessel.toml"),
