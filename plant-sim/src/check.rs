@@ -512,7 +512,7 @@ pub fn free_decay_period(model: &CumminsModel, k: usize, initial: f64) -> Option
 /// value: at each ω the generalised symmetric eigenproblem C x = λ (M_RB + A(ω)) x (by the
 /// Cholesky factor of the inertia), taking the eigenvalue whose mode has the largest share of
 /// its kinetic energy in DOF k. `c` is the plant's restoring (heave, roll, pitch). Returns ω
-/// and that share.
+/// and that share; None when the iteration does not converge.
 pub fn coupled_natural_frequency(
     db: &HydroDatabase,
     mrb: &Matrix6<f64>,
@@ -522,6 +522,9 @@ pub fn coupled_natural_frequency(
     let c = (c + c.transpose()) * 0.5;
     let mut w = natural_frequency(db, mrb, k);
     let mut share = 0.0;
+    // Not converged in 100 steps (two close modes trading places): no answer, rather than
+    // whichever of them the last step picked.
+    let mut converged = false;
     for _ in 0..100 {
         let m = mrb + db.added_mass_at(w);
         let m = (m + m.transpose()) * 0.5;
@@ -543,13 +546,13 @@ pub fn coupled_natural_frequency(
         }
         let (next, f) = best?;
         share = f;
-        let done = (next - w).abs() <= 1e-12 * w;
+        converged = (next - w).abs() <= 1e-12 * w;
         w = next;
-        if done {
+        if converged {
             break;
         }
     }
-    Some((w, share))
+    converged.then_some((w, share))
 }
 
 /// Returns, per DOF (heave, roll, pitch; 0 elsewhere), the relative difference of the

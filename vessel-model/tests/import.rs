@@ -516,3 +516,43 @@ fn the_bundled_tankers_database_is_bit_for_bit_what_the_loader_gave_before_these
     assert_eq!(bits.len(), 21_908);
     assert_eq!(h, 0xb89c_5a9f_ac6f_eb74, "{h:#x}");
 }
+
+#[test]
+fn drift_at_fewer_periods_is_refused_as_cut_short_unless_the_plant_file_says_so() {
+    // The .8 without its last two periods in the order written: what a copy cut at a period
+    // boundary leaves, and what a drift run at fewer periods gives.
+    let text = tanker("8");
+    let periods: Vec<&str> = text
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .fold(Vec::new(), |mut v, p| {
+            if v.last() != Some(&p) {
+                v.push(p);
+            }
+            v
+        });
+    let kept = &periods[..periods.len() - 2];
+    let fewer: String = text
+        .lines()
+        .filter(|l| kept.contains(&l.split_whitespace().next().unwrap()))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let stem = data_set(
+        "fewer",
+        &[
+            ("1", tanker("1")),
+            ("3", tanker("3")),
+            ("hst", tanker("hst")),
+            ("8", fewer.clone()),
+        ],
+    );
+    let e = refused(load(&stem, ""));
+    assert!(
+        e.file.ends_with("t.8")
+            && e.line == fewer.lines().count()
+            && e.reason.contains("cut short"),
+        "{e}"
+    );
+    let db = load(&stem, "drift_at_fewer_periods = true").unwrap();
+    assert_eq!(db.drift_omegas.len(), full().drift_omegas.len() - 2);
+}

@@ -103,6 +103,10 @@ pub struct HydroSource {
     /// absent = all.
     #[serde(default)]
     pub omega_max_rad_s: Option<f64>,
+    /// The drift file was computed at fewer periods than the `.1` on purpose; without it a
+    /// drift file whose periods are a strict beginning of the `.1`'s is taken for one cut short.
+    #[serde(default)]
+    pub drift_at_fewer_periods: bool,
 }
 
 fn one() -> f64 {
@@ -299,8 +303,9 @@ fn asymmetry(rad: &wamit::Radiation, hst: &Matrix6<f64>, exc: &wamit::Excitation
 }
 
 /// The largest gap of an ascending periodic heading grid (rad) when it is more than twice the
-/// median spacing or more than 90° — so more than one heading missing in a row on a regular
-/// grid — as (start, end), end > start (end may exceed π); None when the set is complete.
+/// median (or mean) spacing or more than 90° — so more than one heading missing in a row on a
+/// regular grid — as (start, end), end > start (end may exceed π); None when the set is
+/// complete.
 fn missing_range(h: &[f64]) -> Option<(f64, f64)> {
     let n = h.len();
     let gaps: Vec<(f64, f64)> = (0..n)
@@ -313,7 +318,11 @@ fn missing_range(h: &[f64]) -> Option<(f64, f64)> {
         .iter()
         .copied()
         .max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)))?;
-    (worst.1 - worst.0 > (2.0 * median).min(PI / 2.0) + 1e-9).then_some(worst)
+    // Twice the median or twice the mean spacing, whichever is larger: a grid finer around
+    // head seas (10° there, 30° elsewhere) is complete; two missing in a row on a regular grid
+    // (a gap of 3 steps) is not.
+    let allowed = (2.0 * median).max(2.0 * 2.0 * PI / n as f64).min(PI / 2.0);
+    (worst.1 - worst.0 > allowed + 1e-9).then_some(worst)
 }
 
 /// A body-frame heading range as the file writes headings (degrees, in [0, 360)).
@@ -432,6 +441,7 @@ impl HydroDatabase {
         };
         let s = frame_signs(source.frame);
         let rad = wamit::read_radiation(&file(".1"), scales)?;
+        wamit::check_damping(&file(".1"), &rad, source.omega_max_rad_s)?;
         let a_inf = rad.a_infinite.ok_or_else(|| HydroFileError {
             file: file(".1"),
             line: 0,
@@ -510,8 +520,10 @@ impl HydroDatabase {
         let (drift_omegas, drift_headings_rad, drift_values, drift_mirrored) = match &drift_file {
             Some(f) => {
                 let drift =
-                    wamit::read_mean_drift(f, scales, drift_source == DriftSource::Pressure)?;
-                wamit::check_not_cut_short(f, &drift.written, &rad.written)?;
+                    wamit::read_mean_drift(f, scales, drift_source != DriftSource::Momentum)?;
+                if !source.drift_at_fewer_periods {
+                    wamit::check_not_cut_short(f, &drift.written, &rad.written)?;
+                }
                 let drift_signs = [s[0], s[1], s[5]];
                 let (h, v, m) = complete_headings(
                     f,

@@ -129,6 +129,51 @@ pub struct Radiation {
     pub damping: Vec<Matrix6<f64>>,
     /// How the file runs: its finite frequencies in the order written.
     pub written: WrittenOrder,
+    /// Diagonal damping below zero beyond round-off, as read: judged by
+    /// [`check_damping`] on the frequencies the plant keeps (a cut-off may drop them).
+    pub negative_damping: Vec<NegativeDamping>,
+}
+
+/// A B_kk(ω) < 0 entry of a `.1`, with the mode's largest |B_kk| over the file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NegativeDamping {
+    pub line: usize,
+    pub omega: f64,
+    pub mode: usize,
+    pub value: f64,
+    pub peak: f64,
+}
+
+/// A body radiating waves loses energy: B_kk(ω) ≥ 0. A value below −1e-6 of the mode's
+/// largest is no solver round-off (that is ~1e-9) but a sign error or a broken solve, and
+/// would feed energy into the simulation. Entries above `omega_max` (the plant file's cut-off,
+/// which drops them) are not judged.
+pub fn check_damping(
+    file: &Path,
+    r: &Radiation,
+    omega_max: Option<f64>,
+) -> Result<(), HydroFileError> {
+    let kept = |w: f64| omega_max.is_none_or(|m| w <= m);
+    match r
+        .negative_damping
+        .iter()
+        .find(|n| kept(n.omega) && -n.value > 1e-6 * n.peak)
+    {
+        None => Ok(()),
+        Some(n) => Err(err(
+            file,
+            n.line,
+            format!(
+                "negative radiation damping B{mode}{mode} = {b:.4e} at period {period:.4} s (ω = {w:.4} rad/s), {share:.2e} of the mode's largest {peak:.4e}: a radiating body loses energy (B ≥ 0); check the solve or the sign convention, or drop noisy high frequencies with hydrodynamics.omega_max_rad_s",
+                mode = n.mode + 1,
+                b = n.value,
+                period = 2.0 * std::f64::consts::PI / n.omega,
+                w = n.omega,
+                share = -n.value / n.peak,
+                peak = n.peak
+            ),
+        )),
+    }
 }
 
 /// The finite frequencies of a file in the order it writes them, and its last line: WAMIT
@@ -246,27 +291,19 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
             ));
         }
     }
-    // A body radiating waves loses energy: B_kk(ω) ≥ 0. A value below −1e-6 of the mode's
-    // largest is no solver round-off (that is ~1e-9) but a sign error or a broken solve, and
-    // would feed energy into the simulation.
-    for (line, w, k, b) in negative {
-        let peak = finite
-            .values()
-            .map(|(_, _, d)| d[(k, k)].abs())
-            .fold(0.0, f64::max);
-        if -b > 1e-6 * peak {
-            return Err(err(
-                file,
-                line,
-                format!(
-                    "negative radiation damping B{mode}{mode} = {b:.4e} at period {period:.4} s (ω = {w:.4} rad/s), {share:.2e} of the mode's largest {peak:.4e}: a radiating body loses energy (B ≥ 0); check the solve or the sign convention",
-                    mode = k + 1,
-                    period = 2.0 * std::f64::consts::PI / w,
-                    share = -b / peak
-                ),
-            ));
-        }
-    }
+    let negative_damping = negative
+        .into_iter()
+        .map(|(line, omega, mode, value)| NegativeDamping {
+            line,
+            omega,
+            mode,
+            value,
+            peak: finite
+                .values()
+                .map(|(_, _, d)| d[(mode, mode)].abs())
+                .fold(0.0, f64::max),
+        })
+        .collect();
     let (omegas, (added_mass, damping)) = finite.into_values().map(|(w, a, b)| (w, (a, b))).unzip();
     Ok(Radiation {
         a_zero: a0,
@@ -275,6 +312,7 @@ pub fn read_radiation(file: &Path, s: Scales) -> Result<Radiation, HydroFileErro
         added_mass,
         damping,
         written,
+        negative_damping,
     })
 }
 
@@ -614,10 +652,17 @@ mod tests {
             kept[at] = format!("{} {} {} {} {new_b:e}", v[0], v[1], v[2], v[3]);
             tmp(&format!("negb_{factor}.1"), &(kept.join("\n") + "\n"))
         };
-        let e = read_radiation(&with_b(0.01), S).unwrap_err();
+        let file = with_b(0.01);
+        let r = read_radiation(&file, S).unwrap();
+        let e = check_damping(&file, &r, None).unwrap_err();
         assert_eq!(e.line, at + 1, "{e}");
         assert!(e.reason.contains("negative radiation damping B22"), "{e}");
-        assert!(read_radiation(&with_b(1e-9), S).is_ok());
+        // Above a cut-off that drops it, it is not judged.
+        let w = r.negative_damping[0].omega;
+        assert!(check_damping(&file, &r, Some(w * 0.99)).is_ok());
+        assert!(check_damping(&file, &r, Some(w * 1.01)).is_err());
+        let file = with_b(1e-9);
+        assert!(check_damping(&file, &read_radiation(&file, S).unwrap(), None).is_ok());
     }
 
     #[test]
