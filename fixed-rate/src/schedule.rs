@@ -437,9 +437,10 @@ mod tests {
         let b = l.wait().unwrap();
         assert!(l.stats().deadline_misses >= 1);
         assert!(b.skipped_before >= 2, "{b:?}");
-        // The next cycle is on the grid and in the future, not a burst of late ones.
+        // The next cycle is on the grid, after the overrun, not a burst of late ones. (How late
+        // the OS then wakes the thread is the OS's: under load it can exceed a period.)
         assert_eq!((b.deadline_ns - a.deadline_ns) % 2_000_000, 0);
-        assert!(b.lateness_ns < 2_000_000 || l.stats().deadline_misses > 1);
+        assert!(b.deadline_ns >= a.deadline_ns + 3 * 2_000_000, "{a:?} {b:?}");
     }
 
     fn input_loop(period_ms: u64) -> FixedRateLoop {
@@ -587,11 +588,15 @@ mod tests {
                 InputWait::Stopped => panic!("not stopped"),
             }
         }
-        // None before the first input (its time is unknown), then one before each input, in
-        // the window and before the input was produced.
-        assert_eq!(
-            warm_ups.iter().map(|w| w.0).collect::<Vec<_>>(),
-            [1, 2, 3, 4],
+        // None before the first input (its time is unknown), then at most one before each
+        // input, in the window and before the input was produced. A thread the OS wakes only
+        // after the input was produced (2.6 ms late under stress -c 2) goes straight to the
+        // input: the warm-up is then skipped, never late or repeated.
+        let inputs: Vec<usize> = warm_ups.iter().map(|w| w.0).collect();
+        assert!(
+            !inputs.is_empty()
+                && inputs.windows(2).all(|w| w[0] < w[1])
+                && inputs.iter().all(|c| (1..=4).contains(c)),
             "{warm_ups:?}"
         );
         for (_, at, due) in &warm_ups {
