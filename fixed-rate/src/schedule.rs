@@ -440,7 +440,10 @@ mod tests {
         // The next cycle is on the grid, after the overrun, not a burst of late ones. (How late
         // the OS then wakes the thread is the OS's: under load it can exceed a period.)
         assert_eq!((b.deadline_ns - a.deadline_ns) % 2_000_000, 0);
-        assert!(b.deadline_ns >= a.deadline_ns + 3 * 2_000_000, "{a:?} {b:?}");
+        assert!(
+            b.deadline_ns >= a.deadline_ns + 3 * 2_000_000,
+            "{a:?} {b:?}"
+        );
     }
 
     fn input_loop(period_ms: u64) -> FixedRateLoop {
