@@ -345,12 +345,7 @@ pub fn port_starboard_difference(db: &HydroDatabase) -> Option<(f64, String)> {
     let ex = pairs(&db.headings_rad);
     for k in 0..6 {
         let sign = if k % 2 == 1 { -1.0 } else { 1.0 };
-        let peak = db
-            .excitation
-            .iter()
-            .flatten()
-            .map(|x| x[k].norm())
-            .fold(0.0, f64::max);
+        let peak = vessel_model::hydro::excitation_peak(&db.excitation, k);
         if peak == 0.0 {
             continue;
         }

@@ -281,12 +281,7 @@ fn asymmetry(rad: &wamit::Radiation, hst: &Matrix6<f64>, exc: &wamit::Excitation
     // Against the mode's largest value over the whole table: in the longest waves the
     // antisymmetric excitation is numerically zero, and its rounding is no asymmetry.
     for k in [1, 3, 5] {
-        let peak = exc
-            .values
-            .iter()
-            .flatten()
-            .map(|x| x[k].norm())
-            .fold(0.0, f64::max);
+        let peak = excitation_peak(&exc.values, k);
         if peak == 0.0 {
             continue;
         }
@@ -699,6 +694,16 @@ impl HydroDatabase {
             })
             .collect()
     }
+}
+
+/// The largest |X_k| of an excitation table [ω][β][mode] over every frequency and heading:
+/// what a mode's differences are judged against.
+pub fn excitation_peak(table: &[Vec<[Complex<f64>; 6]>], k: usize) -> f64 {
+    table
+        .iter()
+        .flatten()
+        .map(|x| x[k].norm())
+        .fold(0.0, f64::max)
 }
 
 /// Index i and weight t such that x lies between xs[i] and xs[i+1] (clamped).
